@@ -1,0 +1,1 @@
+//! Support code shared by glisten's cross-crate tests and benchmarks.
