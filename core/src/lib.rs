@@ -8,7 +8,23 @@
     clippy::float_arithmetic
 )]
 
+pub mod classify;
+mod clip;
+pub mod frame;
 pub mod math;
 pub mod mesh;
+mod raster;
 #[allow(clippy::float_arithmetic)]
 pub mod setup;
+pub mod shade;
+pub mod stats;
+pub mod target;
+pub mod transform;
+
+pub use frame::{Frame, RenderError, RenderOptions, Scene, render};
+pub use mesh::{Mesh, MeshError};
+pub use setup::SetupError;
+pub use shade::{Shading, ShadingMode};
+pub use stats::Stats;
+pub use target::{BandBuffer, BandStorage, OutputColor};
+pub use transform::{Camera, Pose, ProjectedVertex, Viewport};

@@ -100,10 +100,9 @@ pub enum MeshError {
 impl fmt::Display for MeshError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
-            Self::LengthMismatch { positions, normals } => write!(
-                f,
-                "mesh has {positions} positions but {normals} normals"
-            ),
+            Self::LengthMismatch { positions, normals } => {
+                write!(f, "mesh has {positions} positions but {normals} normals")
+            }
             Self::TooManyVertices { count } => write!(
                 f,
                 "mesh has {count} vertices; at most {MAX_VERTICES} are supported (u16 indices)"

@@ -215,6 +215,7 @@ pub fn normalize_q15(v: [i64; 3]) -> Option<[i32; 3]> {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
     use super::*;
 
@@ -234,7 +235,10 @@ mod tests {
             let len = (d.iter().map(|&c| (c as f64) * (c as f64)).sum::<f64>()).sqrt();
             for (q, c) in n.to_i32().iter().zip(d) {
                 let exact = c as f64 / len * 16384.0;
-                assert!((*q as f64 - exact).abs() <= 0.5 + 1e-6, "{d:?}: {q} vs {exact}");
+                assert!(
+                    (*q as f64 - exact).abs() <= 0.5 + 1e-6,
+                    "{d:?}: {q} vs {exact}"
+                );
             }
         }
         assert_eq!(Normal::from_direction([0, 0, 0]), None);

@@ -63,6 +63,7 @@ fn combine(a: u32, b: u32) -> u32 {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
     use super::*;
 

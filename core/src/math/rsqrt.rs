@@ -90,6 +90,7 @@ impl InvLength {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
     use super::*;
 
@@ -132,7 +133,16 @@ mod tests {
     #[test]
     fn extremes() {
         assert_eq!(InvLength::coarse(0), None);
-        for nn in [1u32, 2, 3, 4, u32::MAX, 1 << 30, (1 << 30) - 1, (1 << 30) + 1] {
+        for nn in [
+            1u32,
+            2,
+            3,
+            4,
+            u32::MAX,
+            1 << 30,
+            (1 << 30) - 1,
+            (1 << 30) + 1,
+        ] {
             let r = InvLength::coarse(nn).unwrap().refined();
             let e = exact(nn);
             assert!((value(r) - e).abs() / e < 2f64.powi(-26), "{nn}");

@@ -25,8 +25,7 @@ impl Angle {
         if denominator == 0 {
             return Self::ZERO;
         }
-        let units = ((numerator as u64 % denominator as u64) * 65536
-            + denominator as u64 / 2)
+        let units = ((numerator as u64 % denominator as u64) * 65536 + denominator as u64 / 2)
             / denominator as u64;
         Self(units as u16)
     }
@@ -80,6 +79,7 @@ impl Angle {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
     use super::*;
 
@@ -87,7 +87,10 @@ mod tests {
     fn trig_table() {
         // Every 7th unit over a full turn against f64.
         let mut worst = 0f64;
-        for u in (0..=u16::MAX).step_by(7).chain([16384, 32768, 49152, 65535]) {
+        for u in (0..=u16::MAX)
+            .step_by(7)
+            .chain([16384, 32768, 49152, 65535])
+        {
             let (s, c) = Angle(u).sin_cos();
             let a = f64::from(u) / 65536.0 * core::f64::consts::TAU;
             let es = (f64::from(s) - a.sin() * 2f64.powi(30)).abs();

@@ -1,8 +1,70 @@
-//! Everything built once, before the first frame: meshes, normals, the camera
-//! and the lighting. This is the only module where floats are allowed
-//! (`clippy::float_arithmetic` is denied everywhere else in the crate); what
-//! it produces is fixed point, and the per-frame code never sees a float.
+//! Everything built once, before the first frame: the camera, the lighting
+//! (with the cut-offs), meshes and their normals. This is the only module
+//! where floats are allowed (`clippy::float_arithmetic` is denied everywhere
+//! else in the crate); what it produces is fixed point, and the per-frame
+//! code never sees a float.
 //!
 //! Floats here are IEEE single precision, computed with `micromath`'s
 //! software routines and the basic operations only (no fused multiply-add),
 //! so the same setup gives the same bits on every target.
+
+use core::fmt;
+
+mod camera;
+pub mod lighting;
+
+pub use lighting::{Budget, DirectionalLight, Lighting, Material};
+
+/// Why a camera, material or light was rejected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum SetupError {
+    /// The field of view is not in `[1, 170]` degrees, or makes the focal
+    /// constant too large for the viewport.
+    FieldOfView,
+    /// `near` and `far` are not finite with `2^-8 <= near < far <= 32767`
+    /// and `far / near <= 4096`.
+    DepthRange,
+    /// A material parameter is out of range.
+    Material(&'static str),
+    /// A light parameter is out of range.
+    Light {
+        /// Index of the light.
+        index: usize,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// More than [`crate::shade::MAX_LIGHTS`] lights.
+    TooManyLights,
+    /// The error budget or the explicit `q` is not positive and finite.
+    Budget,
+}
+
+impl fmt::Display for SetupError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::FieldOfView => f.write_str("field of view must be within 1..=170 degrees"),
+            Self::DepthRange => f.write_str(
+                "near and far must satisfy 1/256 <= near < far <= 32767 and far/near <= 4096",
+            ),
+            Self::Material(reason) => write!(f, "invalid material: {reason}"),
+            Self::Light { index, reason } => write!(f, "invalid light {index}: {reason}"),
+            Self::TooManyLights => write!(f, "at most {} lights", crate::shade::MAX_LIGHTS),
+            Self::Budget => f.write_str("error budget and q must be positive and finite"),
+        }
+    }
+}
+
+impl core::error::Error for SetupError {}
+
+/// `x` rounded to the nearest integer, ties away from zero, with only an
+/// addition and a cast (deterministic on every target; `f32::round` is not
+/// in `core`).
+pub(crate) fn round(x: f32) -> i64 {
+    if x >= 0.0 {
+        (x + 0.5) as i64
+    } else {
+        -((-x + 0.5) as i64)
+    }
+}

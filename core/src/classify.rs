@@ -1,0 +1,294 @@
+//! The highlight test: can any pixel of a triangle have a specular term
+//! above the error budget? A pure function of the three vertex normals, the
+//! half vector `H` and the cut-off `c`; this is the method of the seed paper,
+//! corrected (see `method.md`, sections 3 and 4).
+//!
+//! # Why it is exact
+//!
+//! Phong shading interpolates the vertex normals `NA, NB, NC` with
+//! non-negative weights and renormalises. The directions it produces are
+//! exactly the spherical triangle spanned by the three normals (perspective
+//! weights are non-negative too), so a triangle can be shaded with Lambert
+//! iff the maximum of `n.H` over that spherical triangle is below `c`. On the
+//! sphere `n.H` has no critical point but `+-H`, so the maximum is 1 when `H`
+//! lies inside the triangle and on its boundary otherwise:
+//!
+//! ```text
+//! per triangle:   G_ij = Ni x Nj,  p_ij = Ni.Nj,  g2_ij = G_ij.G_ij,  D = NA.(NB x NC)
+//! per light:      a_i = Ni.H,  t_ij = G_ij.H
+//! Blinn  iff  some vertex:         a_i >= c |Ni|
+//!         or  H inside:            D != 0 and every t_ij has the sign of D (or is 0)
+//!         or  some edge interior:  u = |Nj|^2 a_i - p_ij a_j > 0  and  v = |Ni|^2 a_j - p_ij a_i > 0
+//!                                  (the point of the great circle closest to H lies inside the arc)
+//!                                  and  t_ij^2 <= (|H|^2 - c^2) g2_ij   (its cosine |H - (H.G^)G^| >= c)
+//! ```
+//!
+//! No square root, division or trigonometry. Writing `|Ni|^2` where unit
+//! normals would have 1 keeps the test exact for the quantised Q1.14
+//! normals, which are unit only to within rounding, and `|H|^2` does the same
+//! for the quantised `H`: the renderer's cosine is `n.H / |n|`, so the test
+//! bounds exactly that.
+//!
+//! Every product is formed exactly in integers (`i64`, and `i128` for the two
+//! squared edge terms), so the only approximation is the margin subtracted
+//! from `c` ([`HighlightCone::new`]), which covers the renderer's own
+//! per-pixel rounding. The seed paper tests only the vertices and edges
+//! ([`Test::EdgesOnly`]): it misses highlights inside a triangle.
+//!
+//! # Cost
+//!
+//! The vertex test exits early for triangles that hold a highlight. For the
+//! rest, a bounding cone rejects most triangles far from `H` before the edge
+//! and inside tests: with `d` the longest chord between vertex normals, every
+//! normal of the triangle is within `d` of each vertex normal, so
+//! `max n.H <= max_i a_i/|Ni| + d |H|`; if that is below `c` the triangle is
+//! Lambert. Per triangle and light this costs 9 multiplies for the `a_i`
+//! plus a few for the bound; the 9 for the `p_ij` are shared by all lights.
+//!
+//! # Degenerate cases
+//!
+//! - Two equal normals: `G = 0`, so `u = v = 0` and that edge defers to its
+//!   vertices; `D = 0` skips the inside test.
+//! - All normals equal (a flat triangle): vertices only.
+//! - Normals more than 90 degrees apart (`p_ij < 0`): the interpolated
+//!   normal can get arbitrarily short and its renormalisation imprecise, so
+//!   the triangle is classed Blinn.
+
+use crate::math::Normal;
+
+/// Which test to run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub enum Test {
+    /// Vertices, edge interiors and the inside of the triangle: exact.
+    Exact,
+    /// Vertices and edge interiors only, as in the seed paper (with its
+    /// formulas corrected): misses highlights inside a triangle.
+    EdgesOnly,
+}
+
+/// The per-light, per-frame half of the test: `H` and the cut-off.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct HighlightCone {
+    /// `H` in Q15.
+    h: [i32; 3],
+    /// The cut-off `c`, Q29, at least 1.
+    c: i64,
+    /// `c^2`, Q58.
+    c2: i64,
+    /// `|H|^2 - c^2`, Q58 (non-negative).
+    s2: i64,
+    /// `c` is 0 or less after the margin: every triangle is Blinn.
+    always: bool,
+}
+
+impl HighlightCone {
+    /// The test for half vector `h` (Q15, unit to within rounding) and a
+    /// cut-off `cos_q30` (Q30) lowered by `margin_q30` (Q30, see
+    /// [`crate::shade::Cutoff`]), rounded down: both only ever make the test
+    /// say Blinn more often.
+    pub fn new(h: [i32; 3], cos_q30: i32, margin_q30: i32) -> Self {
+        let hh: i64 = h.iter().map(|&x| i64::from(x) * i64::from(x)).sum(); // Q30
+        let c = (i64::from(cos_q30) - i64::from(margin_q30)) >> 1; // Q29, floor
+        let always = c <= 0;
+        let c = c.clamp(1, 1 << 29);
+        let c2 = c * c;
+        Self {
+            h,
+            c,
+            c2,
+            s2: ((hh << 28) - c2).max(0),
+            always,
+        }
+    }
+
+    /// The half vector, Q15.
+    pub fn half_vector(&self) -> [i32; 3] {
+        self.h
+    }
+}
+
+/// The per-triangle half of the test: the vertex normals and what all lights
+/// share. Building it costs 9 multiplies (the `|Ni|^2`) plus 9 (the `p_ij`).
+#[derive(Clone, Copy, Debug)]
+pub struct TriangleNormals {
+    n: [[i32; 3]; 3],
+    /// `|Ni|^2`, Q28.
+    nn: [i32; 3],
+    /// `p_ij` for the edges (0,1), (1,2), (2,0), Q28.
+    p: [i32; 3],
+    /// Upper bound of the largest squared chord between two vertex
+    /// directions, Q58.
+    chord2: i64,
+    /// Some pair of normals is more than 90 degrees apart.
+    wide: bool,
+}
+
+/// The edge pairs, in the order of [`TriangleNormals::p`].
+const EDGES: [(usize, usize); 3] = [(0, 1), (1, 2), (2, 0)];
+
+impl TriangleNormals {
+    /// The per-triangle quantities for three unit Q1.14 normals.
+    pub fn new(normals: [Normal; 3]) -> Self {
+        let n = normals.map(Normal::to_i32);
+        let nn = n.map(|v| dot(v, v));
+        let p = EDGES.map(|(i, j)| dot(n[i], n[j]));
+        let p_min = p.iter().copied().min().unwrap_or(0);
+        // chord^2 = 2 - 2 p / (|Ni||Nj|) <= 2 - 2 p (1 - 2^-11) for unit
+        // normals within Normal::UNIT_TOLERANCE; round up by 2 units.
+        let p_lo = i64::from(p_min) - (i64::from(p_min).max(0) >> 11) - 2;
+        let chord2 = ((2i64 << 28) - 2 * p_lo).max(0) << 30;
+        Self {
+            n,
+            nn,
+            p,
+            chord2,
+            wide: p_min < 0,
+        }
+    }
+
+    /// Whether any pixel of the triangle can have `n.H / |n| >= c` for this
+    /// light (`true`: shade it with Blinn).
+    pub fn needs_specular(&self, cone: &HighlightCone, test: Test) -> bool {
+        if cone.always || self.wide {
+            return true;
+        }
+        let a = self.n.map(|v| dot_h(v, cone.h)); // Q29
+        // Vertices: a_i >= c |Ni|, with |Ni| within 2^-12 of 1.
+        let mut upper = i64::MIN;
+        for (i, &ai) in a.iter().enumerate() {
+            let ai = i64::from(ai);
+            let slack = ai.abs() >> 11;
+            if ai - slack >= cone.c {
+                return true; // a_i >= c (1 + 2^-11) > c |Ni|
+            }
+            if ai + slack >= cone.c && vertex_exact(ai, self.nn[i], cone) {
+                return true;
+            }
+            upper = upper.max(ai + slack);
+        }
+        // Bounding cone: max n.H <= max a_i/|Ni| + chord |H|, |H| <= 1 + 2^-15.
+        let gap = cone.c - upper; // Q29
+        if gap > 0 && self.chord2 + (self.chord2 >> 13) < gap * gap {
+            return false;
+        }
+        self.exact_boundary_and_inside(&a, cone, test)
+    }
+
+    fn exact_boundary_and_inside(&self, a: &[i32; 3], cone: &HighlightCone, test: Test) -> bool {
+        let g = EDGES.map(|(i, j)| cross(self.n[i], self.n[j])); // Q28
+        let t = g.map(|gi| dot_h_wide(gi, cone.h)); // Q43
+        if test == Test::Exact {
+            // D = NA . (NB x NC), Q42.
+            let d: i64 = (0..3)
+                .map(|k| i64::from(self.n[0][k]) * i64::from(g[1][k]))
+                .sum();
+            let inside =
+                (d > 0 && t.iter().all(|&x| x >= 0)) || (d < 0 && t.iter().all(|&x| x <= 0));
+            if inside {
+                return true;
+            }
+        }
+        for (e, &(i, j)) in EDGES.iter().enumerate() {
+            let (ai, aj) = (i64::from(a[i]), i64::from(a[j]));
+            let p = i64::from(self.p[e]);
+            // Foot of H on the great circle inside the arc: Q57.
+            let u = i64::from(self.nn[j]) * ai - p * aj;
+            let v = i64::from(self.nn[i]) * aj - p * ai;
+            if u <= 0 || v <= 0 {
+                continue;
+            }
+            // Its cosine >= c:  t^2 <= (|H|^2 - c^2) g2.
+            let g2: i64 = g[e].iter().map(|&x| i64::from(x) * i64::from(x)).sum(); // Q56
+            let lhs = (i128::from(t[e]) * i128::from(t[e])) << 28; // Q114
+            let rhs = i128::from(cone.s2) * i128::from(g2); // Q114
+            if lhs <= rhs {
+                return true;
+            }
+        }
+        false
+    }
+}
+
+/// `a_i >= c |Ni|` exactly: `a_i > 0` and `a_i^2 >= c^2 |Ni|^2` (Q86).
+fn vertex_exact(ai: i64, nn: i32, cone: &HighlightCone) -> bool {
+    ai > 0 && (i128::from(ai * ai) << 28) >= i128::from(cone.c2) * i128::from(nn)
+}
+
+/// Dot product of two Q14 vectors: Q28, exact.
+fn dot(a: [i32; 3], b: [i32; 3]) -> i32 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Dot product of a Q14 normal and a Q15 half vector: Q29, exact (|.| <= 2^29
+/// plus rounding).
+fn dot_h(n: [i32; 3], h: [i32; 3]) -> i32 {
+    n[0] * h[0] + n[1] * h[1] + n[2] * h[2]
+}
+
+/// Dot product of a Q28 vector and a Q15 half vector: Q43, exact.
+fn dot_h_wide(g: [i32; 3], h: [i32; 3]) -> i64 {
+    (0..3).map(|k| i64::from(g[k]) * i64::from(h[k])).sum()
+}
+
+/// Cross product of two Q14 vectors: Q28, exact.
+fn cross(a: [i32; 3], b: [i32; 3]) -> [i32; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[cfg(test)]
+#[allow(clippy::float_arithmetic)] // tests compare against f64 references
+mod tests {
+    use super::*;
+    use crate::math::normalize_q15;
+
+    fn normal(x: f64, y: f64, z: f64) -> Normal {
+        let s = (1u64 << 40) as f64;
+        Normal::from_direction([(x * s) as i64, (y * s) as i64, (z * s) as i64]).unwrap()
+    }
+
+    fn cone(h: [f64; 3], c: f64) -> HighlightCone {
+        let s = (1u64 << 40) as f64;
+        let h = normalize_q15(h.map(|x| (x * s) as i64)).unwrap();
+        HighlightCone::new(h, (c * f64::from(1u32 << 30)) as i32, 0)
+    }
+
+    #[test]
+    fn vertex_edge_and_inside_cases() {
+        // A small triangle of normals around +z.
+        let t = TriangleNormals::new([
+            normal(0.1, 0.0, 1.0),
+            normal(-0.05, 0.09, 1.0),
+            normal(-0.05, -0.09, 1.0),
+        ]);
+        let c = 0.9999;
+        // H at +z: inside the triangle, no vertex or edge reaches it.
+        assert!(t.needs_specular(&cone([0.0, 0.0, 1.0], c), Test::Exact));
+        assert!(!t.needs_specular(&cone([0.0, 0.0, 1.0], c), Test::EdgesOnly));
+        // H at a vertex.
+        assert!(t.needs_specular(&cone([0.1, 0.0, 1.0], c), Test::EdgesOnly));
+        // H just beyond the middle of edge (1, 2), which is at x = -0.05.
+        let h = [-0.052, 0.0, 1.0];
+        assert!(t.needs_specular(&cone(h, 0.99999), Test::EdgesOnly));
+        // Far away: Lambert under both tests.
+        assert!(!t.needs_specular(&cone([1.0, 0.0, 0.2], 0.9), Test::Exact));
+        assert!(!t.needs_specular(&cone([0.0, -1.0, 0.0], 0.5), Test::Exact));
+    }
+
+    #[test]
+    fn degenerate_and_wide_triangles() {
+        let z = normal(0.0, 0.0, 1.0);
+        let flat = TriangleNormals::new([z, z, z]);
+        assert!(!flat.needs_specular(&cone([0.0, 0.2, 1.0], 0.999), Test::Exact));
+        assert!(flat.needs_specular(&cone([0.0, 0.01, 1.0], 0.999), Test::Exact));
+        let wide = TriangleNormals::new([z, normal(0.0, 0.0, -1.0), normal(1.0, 0.0, 0.0)]);
+        assert!(wide.needs_specular(&cone([0.0, 1.0, 0.0], 0.99), Test::Exact));
+        // A cut-off at or below zero after the margin: always Blinn.
+        let c = HighlightCone::new([0, 0, 32768], 1000, 2000);
+        assert!(flat.needs_specular(&c, Test::Exact));
+    }
+}

@@ -1,0 +1,145 @@
+//! Culling and clipping, between the vertex pass and the rasterizer.
+//!
+//! - A triangle whose three vertices are beyond the same viewport, near or
+//!   far plane ([`Outcode::REJECT`]) is culled without further work.
+//! - A triangle with a vertex behind the near plane, beyond the far plane or
+//!   outside the guard band ([`Outcode::CLIP`]) is clipped against those
+//!   planes in clip space (Sutherland-Hodgman), not dropped, and the
+//!   resulting convex polygon is fanned into triangles.
+//! - Back-facing and zero-area triangles are culled by the rasterizer's
+//!   setup, from the sign of the area it computes anyway.
+//!
+//! Every plane is linear in clip space, `d(v) >= 0` inside:
+//!
+//! ```text
+//! near:  w - near        far:  far - w
+//! guard: G w 2^8 -+ x,   G w 2^8 -+ y     (x, y are K v in Q24, G = 16368 sub-pixels)
+//! ```
+//!
+//! and an edge crossing one is cut at `p = p_in + (p_out - p_in) d_in / (d_in - d_out)`,
+//! always from the inside vertex, in exact `i128` products rounded once, so
+//! two triangles sharing an edge cut it at the same point. The normal of a
+//! new vertex is the same blend of the two vertex normals (not renormalised:
+//! it stays a positive combination, which is all the shading needs).
+
+use heapless::Vec;
+
+use crate::math::Vec3;
+use crate::raster::ScreenVertex;
+use crate::transform::{ClipVertex, GUARD, Outcode, Transform};
+
+/// Most vertices a triangle can have after clipping by six planes.
+pub(crate) const MAX_CLIPPED: usize = 9;
+
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    c: ClipVertex,
+    normal: [i32; 3],
+}
+
+/// The clip planes, in the order they are applied, with their outcode bits.
+const PLANES: [u16; 6] = [
+    Outcode::NEAR,
+    Outcode::FAR,
+    Outcode::GUARD_X,
+    Outcode::GUARD_X,
+    Outcode::GUARD_Y,
+    Outcode::GUARD_Y,
+];
+
+/// Signed distance of `c` to plane `k` (see the module doc).
+fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i128 {
+    let cam = t.camera();
+    let g = i128::from(GUARD) * i128::from(c.w << 8);
+    match k {
+        0 => i128::from(c.w - cam.near),
+        1 => i128::from(cam.far - c.w),
+        2 => g - i128::from(c.x),
+        3 => g + i128::from(c.x),
+        4 => g - i128::from(c.y),
+        _ => g + i128::from(c.y),
+    }
+}
+
+fn lerp(a: i64, b: i64, num: i128, den: i128) -> i64 {
+    let d = i128::from(b - a) * num;
+    let q = if d >= 0 {
+        (d + den / 2) / den
+    } else {
+        -((-d + den / 2) / den)
+    };
+    a + q as i64
+}
+
+/// Clips a triangle (model-space positions, Q14 normals) against the planes
+/// in `clip_bits` and projects the result: a convex polygon of up to
+/// [`MAX_CLIPPED`] screen vertices in the triangle's winding, or fewer than
+/// three if nothing is left.
+pub(crate) fn clip_triangle(
+    t: &Transform,
+    positions: [Vec3; 3],
+    normals: [[i32; 3]; 3],
+    clip_bits: u16,
+) -> Vec<ScreenVertex, MAX_CLIPPED> {
+    let mut poly: Vec<Point, MAX_CLIPPED> = Vec::new();
+    for (p, n) in positions.into_iter().zip(normals) {
+        // Capacity 9 > 3: cannot fail.
+        let _ = poly.push(Point {
+            c: t.clip_coords(p),
+            normal: n,
+        });
+    }
+    for (k, &bit) in PLANES.iter().enumerate() {
+        if clip_bits & bit == 0 || poly.len() < 3 {
+            continue;
+        }
+        let mut out: Vec<Point, MAX_CLIPPED> = Vec::new();
+        for i in 0..poly.len() {
+            let a = poly[i];
+            let b = poly[(i + 1) % poly.len()];
+            let (da, db) = (distance(t, k, &a.c), distance(t, k, &b.c));
+            if da >= 0 {
+                let _ = out.push(a);
+            }
+            if (da >= 0) != (db >= 0) {
+                let (inside, outside, d_in, d_out) = if da >= 0 {
+                    (a, b, da, db)
+                } else {
+                    (b, a, db, da)
+                };
+                let den = d_in - d_out;
+                let c = ClipVertex {
+                    x: lerp(inside.c.x, outside.c.x, d_in, den),
+                    y: lerp(inside.c.y, outside.c.y, d_in, den),
+                    w: lerp(inside.c.w, outside.c.w, d_in, den),
+                };
+                let normal: [i32; 3] = core::array::from_fn(|j| {
+                    lerp(
+                        i64::from(inside.normal[j]),
+                        i64::from(outside.normal[j]),
+                        d_in,
+                        den,
+                    ) as i32
+                });
+                // A convex polygon gains at most one vertex per plane.
+                let _ = out.push(Point { c, normal });
+            }
+        }
+        poly = out;
+    }
+    let mut screen = Vec::new();
+    if poly.len() < 3 {
+        return screen;
+    }
+    for p in &poly {
+        let v = t.project(&p.c, Outcode(0));
+        let _ = screen.push(ScreenVertex {
+            x: i32::from(v.x),
+            y: i32::from(v.y),
+            depth: i32::from(v.depth),
+            inv_w: i32::from(v.inv_w),
+            normal: p.normal,
+        });
+    }
+    screen
+}

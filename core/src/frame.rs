@@ -1,0 +1,472 @@
+//! One frame, end to end: the vertex pass, then band by band: clear, walk
+//! the triangles (reject, clip, cull, classify, rasterize and shade), write
+//! the band out.
+//!
+//! The vertex pass runs once per frame into a caller buffer of
+//! [`ProjectedVertex`] (10 bytes per mesh vertex). Each band then walks the
+//! whole triangle list: a triangle outside the band costs a few compares; one
+//! that spans several bands is set up (and classified) in each. Counters are
+//! kept exact by counting each triangle in its *home band*, the band that
+//! holds its first pixel row (clamped to the frame), so they are the same
+//! for every band height as long as the bands cover the frame once each, as
+//! [`Frame::draw`] does.
+
+use core::convert::Infallible;
+use core::fmt;
+
+use embedded_graphics::prelude::{DrawTarget, Point, Size};
+use embedded_graphics::primitives::Rectangle;
+use heapless::Vec;
+
+use crate::classify::{HighlightCone, Test, TriangleNormals};
+use crate::clip::clip_triangle;
+use crate::math::{Normal, normalize_q15};
+use crate::mesh::Mesh;
+use crate::raster::{ScreenVertex, Setup, pixel_rows};
+use crate::shade::{
+    Cutoff, FrameLight, MAX_LIGHTS, PixelCounts, PixelShader, Shading, ShadingMode, SpecularPolicy,
+};
+use crate::stats::Stats;
+use crate::target::{BandBuffer, BufferError, OutputColor};
+use crate::transform::{Camera, Outcode, Pose, PoseError, ProjectedVertex, Transform, Viewport};
+
+/// What to render: a mesh, its shading and the camera.
+#[derive(Debug)]
+pub struct Scene<'a, C> {
+    /// The mesh.
+    pub mesh: Mesh<'a>,
+    /// Material and lights, precomputed for colour format `C`.
+    pub shading: &'a Shading<C>,
+    /// The camera.
+    pub camera: &'a Camera,
+}
+
+/// How to render a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderOptions<C> {
+    /// Which specular test to run.
+    pub mode: ShadingMode,
+    /// Colour of pixels no triangle covers.
+    pub background: C,
+    /// In [`ShadingMode::Blinn`], also run the exact classifier on every
+    /// triangle and count significant specular terms in triangles it calls
+    /// Lambert ([`Stats::specular_missed`]; must be zero). For tests.
+    pub audit: bool,
+}
+
+impl<C> RenderOptions<C> {
+    /// Adaptive mode on `background`, no audit.
+    pub const fn new(background: C) -> Self {
+        Self {
+            mode: ShadingMode::Adaptive,
+            background,
+            audit: false,
+        }
+    }
+
+    /// The same options with another mode.
+    pub const fn with_mode(mut self, mode: ShadingMode) -> Self {
+        self.mode = mode;
+        self
+    }
+}
+
+/// Why a frame could not be rendered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum RenderError<E> {
+    /// A caller buffer is too small.
+    Buffer(BufferError),
+    /// The pose is out of range.
+    Pose(PoseError),
+    /// The band buffer's rows are not as wide as the viewport.
+    BandWidth {
+        /// Viewport width.
+        viewport: u16,
+        /// Band width.
+        band: usize,
+    },
+    /// The draw target failed.
+    Draw(E),
+}
+
+impl<E: fmt::Debug> fmt::Display for RenderError<E> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Buffer(e) => write!(f, "{e}"),
+            Self::Pose(e) => write!(f, "{e}"),
+            Self::BandWidth { viewport, band } => write!(
+                f,
+                "band rows are {band} pixels wide but the viewport is {viewport}"
+            ),
+            Self::Draw(e) => write!(f, "draw target error: {e:?}"),
+        }
+    }
+}
+
+impl<E: fmt::Debug> core::error::Error for RenderError<E> {}
+
+impl<E> From<BufferError> for RenderError<E> {
+    fn from(e: BufferError) -> Self {
+        Self::Buffer(e)
+    }
+}
+
+impl RenderError<Infallible> {
+    /// The same error for any draw-target error type.
+    pub fn widen<E>(self) -> RenderError<E> {
+        match self {
+            Self::Buffer(e) => RenderError::Buffer(e),
+            Self::Pose(e) => RenderError::Pose(e),
+            Self::BandWidth { viewport, band } => RenderError::BandWidth { viewport, band },
+            Self::Draw(never) => match never {},
+        }
+    }
+}
+
+/// A frame in progress: the vertex pass is done, bands can be rendered.
+#[derive(Debug)]
+pub struct Frame<'m, 'v, C> {
+    mesh: Mesh<'m>,
+    vertices: &'v [ProjectedVertex],
+    transform: Transform,
+    shader: PixelShader,
+    options: RenderOptions<C>,
+    viewport: Viewport,
+    stats: Stats,
+}
+
+/// How one triangle is shaded, per light.
+#[derive(Clone, Copy, Debug)]
+struct Classes {
+    /// Lights whose specular term the pixels evaluate (or test).
+    mask: u8,
+    /// Lights the exact classifier calls Blinn, when auditing.
+    audit: Option<u8>,
+}
+
+impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
+    /// Runs the vertex pass for `pose` into `vertices` (at least one entry
+    /// per mesh vertex) and rotates the lights into model space.
+    pub fn new(
+        scene: &Scene<'m, C>,
+        pose: &Pose,
+        options: RenderOptions<C>,
+        vertices: &'v mut [ProjectedVertex],
+    ) -> Result<Self, RenderError<Infallible>> {
+        pose.validate().map_err(RenderError::Pose)?;
+        let mesh = scene.mesh;
+        let needed = mesh.vertex_count();
+        if vertices.len() < needed {
+            return Err(RenderError::Buffer(BufferError::VertexBufferTooSmall {
+                needed,
+                available: vertices.len(),
+            }));
+        }
+        let transform = Transform::new(scene.camera, pose);
+        for (out, &p) in vertices.iter_mut().zip(mesh.positions()) {
+            *out = transform.project_vertex(p);
+        }
+        let vertices: &'v [ProjectedVertex] = vertices;
+        let shading = scene.shading;
+        let viewer = pose.viewer_in_model().unwrap_or([0, 0, 0]);
+        let mut lights = Vec::<FrameLight, MAX_LIGHTS>::new();
+        for terms in shading.lights() {
+            let l = pose.to_model(terms.direction()).unwrap_or([0, 0, 0]);
+            let sum = core::array::from_fn(|k| i64::from(l[k]) + i64::from(viewer[k]));
+            // L = -V: no half vector, no highlight from this light.
+            let (h, cut) = match normalize_q15(sum) {
+                Some(h) => (h, terms.cutoff().cos_q30()),
+                None => ([0, 0, 0], Cutoff::NEVER),
+            };
+            let light = FrameLight {
+                l,
+                h,
+                diffuse: terms.diffuse,
+                specular: terms.specular,
+                cut,
+                cone: HighlightCone::new(h, cut, terms.cutoff().margin_q30()),
+            };
+            // Shading holds at most MAX_LIGHTS lights.
+            let _ = lights.push(light);
+        }
+        let stats = Stats {
+            triangles: mesh.triangle_count() as u32,
+            specular_significant: (options.mode == ShadingMode::Blinn).then_some(0),
+            specular_missed: (options.mode == ShadingMode::Blinn && options.audit).then_some(0),
+            ..Stats::default()
+        };
+        Ok(Self {
+            mesh,
+            vertices,
+            transform,
+            shader: PixelShader {
+                ambient: shading.ambient,
+                lights,
+                shininess: shading.shininess(),
+                max_code: C::MAX_CODE,
+            },
+            options,
+            viewport: scene.camera.viewport(),
+            stats,
+        })
+    }
+
+    /// The counters so far (complete once every band has been rendered).
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// The viewport.
+    pub fn viewport(&self) -> Viewport {
+        self.viewport
+    }
+
+    /// Renders frame rows `first_row ..` into `band` (as many rows as it
+    /// holds, up to the bottom of the frame) and returns how many rows that
+    /// was. The band's colours are then ready to send, row-major.
+    pub fn render_band(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        first_row: u16,
+    ) -> Result<usize, RenderError<Infallible>> {
+        let vp = self.viewport;
+        if band.width != usize::from(vp.width()) {
+            return Err(RenderError::BandWidth {
+                viewport: vp.width(),
+                band: band.width,
+            });
+        }
+        let height = i32::from(vp.height());
+        let y0 = i32::from(first_row);
+        let rows = (band.rows as i32).min(height - y0).max(0);
+        band.clear(rows as usize, self.options.background);
+        if rows == 0 {
+            return Ok(0);
+        }
+        let in_band = |row: i32| row >= y0 && row < y0 + rows;
+        let mesh = self.mesh;
+        for tri in mesh.triangles() {
+            let idx = tri.map(usize::from);
+            let pv = idx.map(|i| self.vertices[i]);
+            let and = pv[0].outcode.0 & pv[1].outcode.0 & pv[2].outcode.0;
+            let or = pv[0].outcode.0 | pv[1].outcode.0 | pv[2].outcode.0;
+            if and & Outcode::REJECT != 0 {
+                if y0 == 0 {
+                    self.stats.triangles_culled += 1;
+                }
+                continue;
+            }
+            if or & Outcode::CLIP != 0 {
+                let normals = idx.map(|i| mesh.normals()[i]);
+                let positions = idx.map(|i| mesh.positions()[i]);
+                let poly = clip_triangle(
+                    &self.transform,
+                    positions,
+                    normals.map(Normal::to_i32),
+                    or & Outcode::CLIP,
+                );
+                let home = poly
+                    .iter()
+                    .map(|v| v.y)
+                    .min()
+                    .map_or(0, |y| pixel_rows(y, y, height).0.clamp(0, height - 1));
+                let home = in_band(home);
+                let mut classes = None;
+                let mut any = false;
+                for i in 1..poly.len().saturating_sub(1) {
+                    let Some(setup) = Setup::new(&[poly[0], poly[i], poly[i + 1]], vp) else {
+                        continue;
+                    };
+                    any = true;
+                    let c = *classes.get_or_insert_with(|| self.classify(normals, true));
+                    self.rasterize(&setup, c, band, y0, rows);
+                }
+                if home {
+                    self.count_triangle(any, true, classes);
+                }
+                continue;
+            }
+            let ys = pv.map(|v| i32::from(v.y));
+            let (top, bottom) = pixel_rows(
+                ys[0].min(ys[1]).min(ys[2]),
+                ys[0].max(ys[1]).max(ys[2]),
+                height,
+            );
+            let home = in_band(top.clamp(0, height - 1));
+            if !home && (bottom < y0 || top >= y0 + rows) {
+                continue;
+            }
+            let normals = idx.map(|i| mesh.normals()[i]);
+            let sv: [ScreenVertex; 3] = core::array::from_fn(|k| ScreenVertex {
+                x: i32::from(pv[k].x),
+                y: ys[k],
+                depth: i32::from(pv[k].depth),
+                inv_w: i32::from(pv[k].inv_w),
+                normal: normals[k].to_i32(),
+            });
+            let setup = Setup::new(&sv, vp);
+            let classes = setup.map(|_| {
+                let (lo, hi) = (
+                    pv.iter().map(|v| v.inv_w).min(),
+                    pv.iter().map(|v| v.inv_w).max(),
+                );
+                // Depth ratio above 2 within the triangle: the classifier's
+                // margin does not cover the shorter interpolated normals.
+                let steep = match (lo, hi) {
+                    (Some(lo), Some(hi)) => u32::from(hi) > 2 * u32::from(lo),
+                    _ => true,
+                };
+                self.classify(normals, steep)
+            });
+            if let (Some(setup), Some(c)) = (&setup, classes) {
+                self.rasterize(setup, c, band, y0, rows);
+            }
+            if home {
+                self.count_triangle(setup.is_some(), false, classes);
+            }
+        }
+        Ok(rows as usize)
+    }
+
+    /// Renders the whole frame band by band into `band` and writes each band
+    /// to `target` with one `fill_contiguous` call. Returns the counters.
+    pub fn draw<D: DrawTarget<Color = C>>(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        target: &mut D,
+    ) -> Result<Stats, RenderError<D::Error>> {
+        let height = self.viewport.height();
+        let width = u32::from(self.viewport.width());
+        let mut row = 0u16;
+        while row < height {
+            let rows = self.render_band(band, row).map_err(RenderError::widen)?;
+            if rows == 0 {
+                break;
+            }
+            let area = Rectangle::new(Point::new(0, i32::from(row)), Size::new(width, rows as u32));
+            target
+                .fill_contiguous(&area, band.colors(rows).iter().copied())
+                .map_err(RenderError::Draw)?;
+            row += rows as u16;
+        }
+        Ok(self.stats)
+    }
+
+    /// Which lights each pixel of a triangle with these normals evaluates.
+    /// `fallback`: the triangle was clipped or is steep in depth, so the
+    /// classifier's margin may not hold and it is classed Blinn.
+    fn classify(&self, normals: [Normal; 3], fallback: bool) -> Classes {
+        let lights = &self.shader.lights;
+        let all = ((1u16 << lights.len()) - 1) as u8;
+        let live = lights
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.cut != Cutoff::NEVER)
+            .fold(0u8, |m, (i, _)| m | 1 << i);
+        let run = |test: Test| -> u8 {
+            if fallback {
+                return live;
+            }
+            let tri = TriangleNormals::new(normals);
+            lights
+                .iter()
+                .enumerate()
+                .filter(|(i, l)| live & (1 << i) != 0 && tri.needs_specular(&l.cone, test))
+                .fold(0u8, |m, (i, _)| m | 1 << i)
+        };
+        match self.options.mode {
+            ShadingMode::Blinn => Classes {
+                mask: all,
+                audit: self.options.audit.then(|| run(Test::Exact)),
+            },
+            ShadingMode::Lambert => Classes {
+                mask: 0,
+                audit: None,
+            },
+            ShadingMode::Cutoff => Classes {
+                mask: live,
+                audit: None,
+            },
+            ShadingMode::Adaptive => Classes {
+                mask: run(Test::Exact),
+                audit: None,
+            },
+            ShadingMode::Paper => Classes {
+                mask: run(Test::EdgesOnly),
+                audit: None,
+            },
+        }
+    }
+
+    fn rasterize(
+        &mut self,
+        setup: &Setup,
+        classes: Classes,
+        band: &mut BandBuffer<'_, C>,
+        y0: i32,
+        rows: i32,
+    ) {
+        let policy = if self.options.mode == ShadingMode::Blinn {
+            SpecularPolicy::Always
+        } else {
+            SpecularPolicy::EarlyOut
+        };
+        let shader = &self.shader;
+        let mut counts = PixelCounts::default();
+        let shaded = setup.rasterize(band, y0, rows, |n| {
+            C::from_codes(shader.shade(n, classes.mask, policy, classes.audit, &mut counts))
+        });
+        let s = &mut self.stats;
+        let lights = shader.lights.len() as u32;
+        let tested = shaded * classes.mask.count_ones();
+        s.pixels_shaded += shaded;
+        s.specular_tested += tested;
+        s.specular_evaluated += counts.evaluated;
+        s.specular_skipped += shaded * lights - counts.evaluated;
+        if let Some(sig) = s.specular_significant.as_mut() {
+            *sig += counts.significant;
+        }
+        if let Some(missed) = s.specular_missed.as_mut() {
+            *missed += counts.significant_unclassed;
+        }
+    }
+
+    fn count_triangle(&mut self, rasterized: bool, clipped: bool, classes: Option<Classes>) {
+        let s = &mut self.stats;
+        if !rasterized {
+            s.triangles_culled += 1;
+            return;
+        }
+        s.triangles_rasterized += 1;
+        if clipped {
+            s.triangles_clipped += 1;
+        }
+        let blinn = match self.options.mode {
+            ShadingMode::Blinn | ShadingMode::Cutoff => true,
+            ShadingMode::Lambert => false,
+            ShadingMode::Adaptive | ShadingMode::Paper => classes.is_some_and(|c| c.mask != 0),
+        };
+        if blinn {
+            s.triangles_blinn += 1;
+        } else {
+            s.triangles_lambert += 1;
+        }
+    }
+}
+
+/// Renders one frame of `scene` at `pose` to `target`, in bands of the
+/// height `band` holds, with `vertices` as the vertex-pass buffer.
+pub fn render<C: OutputColor, D: DrawTarget<Color = C>>(
+    scene: &Scene<'_, C>,
+    pose: &Pose,
+    options: RenderOptions<C>,
+    vertices: &mut [ProjectedVertex],
+    band: &mut BandBuffer<'_, C>,
+    target: &mut D,
+) -> Result<Stats, RenderError<D::Error>> {
+    Frame::new(scene, pose, options, vertices)
+        .map_err(RenderError::widen)?
+        .draw(band, target)
+}

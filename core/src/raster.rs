@@ -1,0 +1,230 @@
+//! The rasterizer: edge functions with a top-left fill rule, attribute
+//! planes, and the span loop that depth-tests and shades each covered pixel.
+//!
+//! Coordinates are sub-pixels (4 bits) from the viewport centre, +y down;
+//! pixel `(i, j)` has its centre at `(16 i + 8 - 8 W, 16 j + 8 - 8 H)`. For the
+//! directed edge `a -> b` and a point `p`,
+//!
+//! ```text
+//! E_ab(p) = (b.y - a.y)(p.x - a.x) - (b.x - a.x)(p.y - a.y)
+//! ```
+//!
+//! and a front-facing triangle (counter-clockwise in a y-up view) has
+//! `E_01(v2) = 2 area > 0`; a pixel is covered when all three `E` are
+//! non-negative, counting a pixel centre exactly on an edge only for *top*
+//! edges (horizontal, interior below) and *left* edges (interior to the
+//! right). Two triangles sharing an edge see the same `E` with opposite
+//! sign, so each pixel along it is drawn exactly once: no cracks, no double
+//! writes. All coordinates are within the guard band (`|x|, |y| <= 16368`),
+//! so each product in `E` is below 2^30 and `E` fits an `i32` exactly.
+//!
+//! Attributes (depth, and the three components of the perspective-weighted
+//! normal) are planes in screen space: `A(p) = A0 + gx (p.x - x0) + gy (p.y - y0)`
+//! with `gx = (dy1 dA2 - dy2 dA1) / 2area` and `gy = (dx2 dA1 - dx1 dA2) / 2area`,
+//! computed with one reciprocal of `2area` per triangle (30 significant
+//! bits). Each row starts from the plane evaluated directly at that row, so
+//! the value at a pixel does not depend on where a band starts, and steps
+//! along the row with a per-pixel increment rounded to the value's unit:
+//! after `k` pixels the drift is at most `k/2` units (below 2^-20 of a unit
+//! normal across the widest viewport). The wrapping arithmetic is
+//! deliberate: outside the triangle the planes extrapolate freely, and at
+//! covered pixels the result is exact modulo 2^32 of an in-range value.
+
+use crate::target::BandBuffer;
+use crate::transform::{SUBPIXELS, Viewport};
+
+/// A vertex as the rasterizer sees it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct ScreenVertex {
+    /// Sub-pixels from the viewport centre (within the guard band).
+    pub x: i32,
+    pub y: i32,
+    /// Depth, `0..=65535`.
+    pub depth: i32,
+    /// Perspective weight `near / w` in Q16, `1..=65535`.
+    pub inv_w: i32,
+    /// Vertex normal, Q14 (unit for mesh vertices; shorter for vertices made
+    /// by clipping).
+    pub normal: [i32; 3],
+}
+
+/// Fraction bits the attribute planes carry beyond the attribute's unit.
+const PLANE_FRACTION: u32 = 8;
+
+/// A front-facing triangle ready to rasterize: its pixel bounding box and
+/// its edge and attribute planes.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Setup {
+    /// Inclusive pixel bounds, clamped to the viewport (may be empty:
+    /// `x_min > x_max`).
+    pub x_min: i32,
+    pub x_max: i32,
+    pub y_min: i32,
+    pub y_max: i32,
+    /// Edge functions (with the fill-rule bias) at the centre of pixel
+    /// `(x_min, y_min)`, and their steps per pixel in x and y.
+    e: [i32; 3],
+    e_dx: [i32; 3],
+    e_dy: [i32; 3],
+    /// Attribute planes (depth in Q14 fraction, normal in Q30) at the centre
+    /// of `(x_min, y_min)` with [`PLANE_FRACTION`] extra bits, and their
+    /// per-pixel gradients in the same units.
+    a: [i64; 4],
+    a_dx: [i64; 4],
+    a_dy: [i64; 4],
+}
+
+/// The perspective weights of a triangle, scaled so the largest is in
+/// `[2^15, 2^16)`: the interpolated normal is `sum b_i f_i N_i`, which the
+/// renormalisation turns into the perspective-correct direction.
+pub(crate) fn perspective_factors(inv_w: [i32; 3]) -> [i32; 3] {
+    let max = inv_w.iter().copied().max().unwrap_or(1).max(1) as u32;
+    let shift = max.leading_zeros().saturating_sub(16);
+    inv_w.map(|w| w << shift)
+}
+
+/// The first and last pixel index whose centre lies in `[lo, hi]` (sub-pixel
+/// coordinates from the centre of a viewport `size` pixels across), not
+/// clamped: pixel `i` has its centre at `16 i + 8 - 8 size`, so they are
+/// `ceil((lo - 8 + 8 size) / 16)` and `floor((hi - 8 + 8 size) / 16)`.
+pub(crate) fn pixel_rows(lo: i32, hi: i32, size: i32) -> (i32, i32) {
+    let first = (lo - 8 + 8 * size + SUBPIXELS - 1).div_euclid(SUBPIXELS);
+    let last = (hi - 8 + 8 * size).div_euclid(SUBPIXELS);
+    (first, last)
+}
+
+impl Setup {
+    /// Sets up a triangle for a `viewport`; `None` if it is back-facing or
+    /// has zero area.
+    pub fn new(v: &[ScreenVertex; 3], viewport: Viewport) -> Option<Self> {
+        let [v0, v1, v2] = v;
+        let (dx1, dy1) = (v1.x - v0.x, v1.y - v0.y);
+        let (dx2, dy2) = (v2.x - v0.x, v2.y - v0.y);
+        // Each product is below 2^30 (guard band): the difference fits.
+        let area2 = dy1 * dx2 - dx1 * dy2;
+        if area2 <= 0 {
+            return None;
+        }
+        let (w, h) = (i32::from(viewport.width()), i32::from(viewport.height()));
+        let x_lo = v0.x.min(v1.x).min(v2.x);
+        let x_hi = v0.x.max(v1.x).max(v2.x);
+        let y_lo = v0.y.min(v1.y).min(v2.y);
+        let y_hi = v0.y.max(v1.y).max(v2.y);
+        let (x_min, x_max) = pixel_rows(x_lo, x_hi, w);
+        let (x_min, x_max) = (x_min.max(0), x_max.min(w - 1));
+        let (y_min, y_max) = pixel_rows(y_lo, y_hi, h);
+        let (y_min, y_max) = (y_min.max(0), y_max.min(h - 1));
+        let cx = SUBPIXELS * x_min + 8 - 8 * w;
+        let cy = SUBPIXELS * y_min + 8 - 8 * h;
+
+        let mut e = [0; 3];
+        let mut e_dx = [0; 3];
+        let mut e_dy = [0; 3];
+        for (k, (a, b)) in [(v1, v2), (v2, v0), (v0, v1)].into_iter().enumerate() {
+            let (dx, dy) = (b.x - a.x, b.y - a.y);
+            let top_left = (dy == 0 && dx < 0) || dy > 0;
+            let bias = if top_left { 0 } else { -1 };
+            e[k] = dy * (cx - a.x) - dx * (cy - a.y) + bias;
+            e_dx[k] = dy * SUBPIXELS;
+            e_dy[k] = -dx * SUBPIXELS;
+        }
+
+        // 1 / area2 = r 2^(s-1) / 2^61, r in (2^30, 2^31].
+        let s = (area2 as u32).leading_zeros();
+        let m = u64::from((area2 as u32) << (s - 1));
+        let r = i128::from(((1u64 << 61) / m) as i64);
+        let shift = 61 - PLANE_FRACTION - (s - 1);
+        let f = perspective_factors([v0.inv_w, v1.inv_w, v2.inv_w]);
+        let values = |k: usize| -> [i64; 3] {
+            let vk = |vx: &ScreenVertex, fk: i32| -> i64 {
+                if k == 0 {
+                    i64::from(vx.depth) << 14
+                } else {
+                    i64::from(vx.normal[k - 1]) * i64::from(fk)
+                }
+            };
+            [vk(v0, f[0]), vk(v1, f[1]), vk(v2, f[2])]
+        };
+        let mut a = [0i64; 4];
+        let mut a_dx = [0i64; 4];
+        let mut a_dy = [0i64; 4];
+        for k in 0..4 {
+            let [a0, a1, a2] = values(k);
+            let (da1, da2) = (a1 - a0, a2 - a0);
+            let gx_num = i64::from(dy1) * da2 - i64::from(dy2) * da1;
+            let gy_num = i64::from(dx2) * da1 - i64::from(dx1) * da2;
+            // Per sub-pixel, with PLANE_FRACTION extra bits.
+            let gx = ((i128::from(gx_num) * r) >> shift) as i64;
+            let gy = ((i128::from(gy_num) * r) >> shift) as i64;
+            a[k] = (a0 << PLANE_FRACTION)
+                .wrapping_add(gx.wrapping_mul(i64::from(cx - v0.x)))
+                .wrapping_add(gy.wrapping_mul(i64::from(cy - v0.y)));
+            a_dx[k] = gx.wrapping_mul(i64::from(SUBPIXELS));
+            a_dy[k] = gy.wrapping_mul(i64::from(SUBPIXELS));
+        }
+        Some(Self {
+            x_min,
+            x_max,
+            y_min,
+            y_max,
+            e,
+            e_dx,
+            e_dy,
+            a,
+            a_dx,
+            a_dy,
+        })
+    }
+
+    /// Rasterizes the rows of the triangle inside `band` (whose first row is
+    /// frame row `band_y0`): for each covered pixel nearer than the depth
+    /// buffer, stores its depth and `shade(n)` with the interpolated normal
+    /// `n` (Q15). Returns the number of pixels shaded.
+    pub fn rasterize<C: Copy>(
+        &self,
+        band: &mut BandBuffer<'_, C>,
+        band_y0: i32,
+        band_rows: i32,
+        mut shade: impl FnMut([i32; 3]) -> C,
+    ) -> u32 {
+        let y_from = self.y_min.max(band_y0);
+        let y_to = self.y_max.min(band_y0 + band_rows - 1);
+        if y_from > y_to || self.x_min > self.x_max {
+            return 0;
+        }
+        let width = band.width;
+        let span = (self.x_max - self.x_min) as usize + 1;
+        let step: [i32; 4] = self
+            .a_dx
+            .map(|g| ((g + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION) as i32);
+        let mut shaded = 0;
+        for y in y_from..=y_to {
+            let dy = y - self.y_min;
+            let mut e: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * dy);
+            let mut a: [i32; 4] = core::array::from_fn(|k| {
+                (self.a[k].wrapping_add(self.a_dy[k].wrapping_mul(i64::from(dy))) >> PLANE_FRACTION)
+                    as i32
+            });
+            let row = (y - band_y0) as usize * width + self.x_min as usize;
+            let colors = &mut band.color[row..row + span];
+            let depths = &mut band.depth[row..row + span];
+            for (color, depth) in colors.iter_mut().zip(depths.iter_mut()) {
+                if (e[0] | e[1] | e[2]) >= 0 {
+                    let z = (a[0] >> 14).clamp(0, 65535) as u16;
+                    if z < *depth {
+                        *depth = z;
+                        *color = shade([a[1] >> 15, a[2] >> 15, a[3] >> 15]);
+                        shaded += 1;
+                    }
+                }
+                for (ek, dx) in e.iter_mut().zip(self.e_dx) {
+                    *ek += dx;
+                }
+                for (ak, sk) in a.iter_mut().zip(step) {
+                    *ak = ak.wrapping_add(sk);
+                }
+            }
+        }
+        shaded
+    }
+}

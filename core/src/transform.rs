@@ -1,0 +1,464 @@
+//! Model, view and perspective projection in fixed point: the vertex pass.
+//!
+//! A vertex `p` (16.16, model space) goes to view space by the [`Pose`],
+//!
+//! ```text
+//! v = position + scale * R * (p - pivot)        (camera at the origin, looking down -z)
+//! ```
+//!
+//! and then to the screen by the [`Camera`]: with `w = -v.z`, the focal
+//! constant `K = 8 f H` (`f = 1 / tan(fov_y / 2)`, `H` the viewport height) and
+//! 4 sub-pixel bits,
+//!
+//! ```text
+//! x = K v.x / w,   y = -K v.y / w          (sub-pixels from the viewport centre, y down)
+//! depth = 65535 * far / (far - near) * (1 - near / w)      (u16: 0 at near, 65535 at far)
+//! ```
+//!
+//! `depth` and `1/w` are affine in screen space, so the rasterizer
+//! interpolates them linearly; `1/w` weights the vertex normals so their
+//! interpolation is perspective-correct.
+//!
+//! Screen coordinates are kept inside a guard band of +-1023 pixels
+//! ([`GUARD`]) around the viewport centre, so the rasterizer's edge functions
+//! fit an `i32`; vertices outside it, behind the near plane or beyond the far
+//! plane are flagged in their [`Outcode`] and their triangles are clipped in
+//! [`crate::clip`].
+//!
+//! Lighting is done in model space: the light and half vectors are rotated
+//! into the model once per frame ([`Pose::to_model`]), so the mesh normals are
+//! used as stored. This needs a uniform scale, which is why [`Pose`] has one.
+
+use core::fmt;
+
+use crate::math::{I16F16, Q15_ONE, Rotation, Vec3, normalize_q15, trig::Angle};
+use crate::mesh::MAX_COORDINATE;
+
+/// Sub-pixel bits of screen coordinates.
+pub const SUBPIXEL_BITS: u32 = 4;
+/// Sub-pixels per pixel.
+pub const SUBPIXELS: i32 = 1 << SUBPIXEL_BITS;
+/// Half-width of the guard band, in sub-pixels from the viewport centre
+/// (1023 pixels): every rasterized coordinate is within `[-GUARD, GUARD]`, so
+/// differences of coordinates are below 2^15 and products of two below 2^30.
+pub const GUARD: i32 = 1023 * SUBPIXELS;
+/// Largest viewport side, in pixels: the viewport must fit the guard band.
+pub const MAX_VIEWPORT: u16 = 2046;
+
+/// Largest `far / near` ratio a camera may have, so `1/w` keeps at least 4
+/// significant bits in a `u16`.
+pub const MAX_DEPTH_RATIO: i64 = 4096;
+
+/// Size of the output image, in pixels (1 to [`MAX_VIEWPORT`] on each side).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Viewport {
+    width: u16,
+    height: u16,
+}
+
+impl Viewport {
+    /// A viewport of `width` x `height` pixels; `None` if either is 0 or
+    /// above [`MAX_VIEWPORT`].
+    pub const fn new(width: u16, height: u16) -> Option<Self> {
+        if width == 0 || height == 0 || width > MAX_VIEWPORT || height > MAX_VIEWPORT {
+            None
+        } else {
+            Some(Self { width, height })
+        }
+    }
+
+    /// Width in pixels.
+    pub const fn width(&self) -> u16 {
+        self.width
+    }
+
+    /// Height in pixels.
+    pub const fn height(&self) -> u16 {
+        self.height
+    }
+
+    /// Number of pixels.
+    pub const fn pixel_count(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+}
+
+/// A perspective camera at the origin looking down -z, with +y up; built in
+/// [`crate::setup`] by `Camera::perspective`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Camera {
+    pub(crate) viewport: Viewport,
+    /// `K = 8 f H` in Q8 (sub-pixels per view unit at depth 1, times 256).
+    pub(crate) focal_q8: i64,
+    /// Near and far distances, 16.16 bits.
+    pub(crate) near: i64,
+    pub(crate) far: i64,
+}
+
+impl Camera {
+    /// The viewport this camera renders.
+    pub const fn viewport(&self) -> Viewport {
+        self.viewport
+    }
+
+    /// Near clipping distance.
+    pub fn near(&self) -> I16F16 {
+        I16F16::from_bits(self.near as i32)
+    }
+
+    /// Far clipping distance.
+    pub fn far(&self) -> I16F16 {
+        I16F16::from_bits(self.far as i32)
+    }
+}
+
+/// Where the model is: `v = position + scale * rotation * (p - pivot)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Pose {
+    /// Rotation of the model about its pivot.
+    pub rotation: Rotation,
+    /// Uniform scale, in `(0, 256)`.
+    pub scale: I16F16,
+    /// The model-space point the pose rotates about and places.
+    pub pivot: Vec3,
+    /// Where the pivot goes in view space (the camera looks down -z).
+    pub position: Vec3,
+}
+
+/// Why a pose was rejected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum PoseError {
+    /// The scale is not in `(0, 256)`.
+    ScaleOutOfRange,
+    /// The pivot has a coordinate beyond +-4096 units.
+    PivotOutOfRange,
+}
+
+impl fmt::Display for PoseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::ScaleOutOfRange => "pose scale must be in (0, 256)",
+            Self::PivotOutOfRange => "pose pivot must be within +-4096 units",
+        })
+    }
+}
+
+impl core::error::Error for PoseError {}
+
+impl Pose {
+    /// A turntable pose: the model, centred on `pivot` and scaled by
+    /// `scale`, turned by `yaw` about the vertical axis, then tilted by
+    /// `pitch` towards the camera, `distance` in front of it.
+    pub fn turntable(
+        pivot: Vec3,
+        scale: I16F16,
+        yaw: Angle,
+        pitch: Angle,
+        distance: I16F16,
+    ) -> Self {
+        Self {
+            rotation: Rotation::about_x(pitch).then_after(Rotation::about_y(yaw)),
+            scale,
+            pivot,
+            position: Vec3::new(I16F16::ZERO, I16F16::ZERO, -distance),
+        }
+    }
+
+    /// Checks the ranges the vertex pass relies on.
+    pub fn validate(&self) -> Result<(), PoseError> {
+        let s = self.scale.to_bits();
+        if s <= 0 || s >= 256 << 16 {
+            return Err(PoseError::ScaleOutOfRange);
+        }
+        if self
+            .pivot
+            .to_bits()
+            .iter()
+            .any(|c| c.unsigned_abs() >= MAX_COORDINATE as u32)
+        {
+            return Err(PoseError::PivotOutOfRange);
+        }
+        Ok(())
+    }
+
+    /// A view-space direction (Q15, any length) rotated into model space and
+    /// normalised to a Q15 unit vector; `None` for zero.
+    pub fn to_model(&self, view_direction: [i32; 3]) -> Option<[i32; 3]> {
+        let d = self.rotation.transpose_apply(view_direction);
+        normalize_q15(d.map(i64::from))
+    }
+
+    /// The direction towards the viewer (at infinity, +z in view space), in
+    /// model space, Q15.
+    pub fn viewer_in_model(&self) -> Option<[i32; 3]> {
+        self.to_model([0, 0, Q15_ONE])
+    }
+}
+
+/// Outcode bits of a projected vertex: which planes it is outside of.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct Outcode(pub u16);
+
+impl Outcode {
+    /// Left of the viewport.
+    pub const LEFT: u16 = 1 << 0;
+    /// Right of the viewport.
+    pub const RIGHT: u16 = 1 << 1;
+    /// Above the viewport.
+    pub const TOP: u16 = 1 << 2;
+    /// Below the viewport.
+    pub const BOTTOM: u16 = 1 << 3;
+    /// Closer than the near plane (or behind the camera).
+    pub const NEAR: u16 = 1 << 4;
+    /// Beyond the far plane.
+    pub const FAR: u16 = 1 << 5;
+    /// Outside the guard band horizontally.
+    pub const GUARD_X: u16 = 1 << 6;
+    /// Outside the guard band vertically.
+    pub const GUARD_Y: u16 = 1 << 7;
+    /// Planes a triangle is rejected for when all three vertices are beyond
+    /// the same one.
+    pub const REJECT: u16 =
+        Self::LEFT | Self::RIGHT | Self::TOP | Self::BOTTOM | Self::NEAR | Self::FAR;
+    /// Planes a triangle must be clipped against when any vertex is beyond
+    /// them.
+    pub const CLIP: u16 = Self::NEAR | Self::FAR | Self::GUARD_X | Self::GUARD_Y;
+}
+
+/// A vertex after the vertex pass: 10 bytes, one per mesh vertex, kept for the
+/// whole frame so that banded rendering transforms each vertex once.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+pub struct ProjectedVertex {
+    /// Sub-pixels from the viewport centre, +x right (valid when the outcode
+    /// has no [`Outcode::CLIP`] bit).
+    pub x: i16,
+    /// Sub-pixels from the viewport centre, +y down.
+    pub y: i16,
+    /// Depth, 0 at the near plane, 65535 at the far plane.
+    pub depth: u16,
+    /// `near / w` in Q16 (at most 65535): the perspective weight.
+    pub inv_w: u16,
+    /// Which planes the vertex is outside of.
+    pub outcode: Outcode,
+}
+
+/// A vertex in clip space: the input of clipping and projection.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct ClipVertex {
+    /// `K v.x` and `-K v.y` in Q24 (16.16 view bits times `K` in Q8).
+    pub x: i64,
+    pub y: i64,
+    /// `w = -v.z`, 16.16 bits.
+    pub w: i64,
+}
+
+/// The per-frame transform: pose and camera combined.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Transform {
+    /// `scale * R` in Q24.
+    m: [[i64; 3]; 3],
+    pivot: [i64; 3],
+    position: [i64; 3],
+    camera: Camera,
+}
+
+impl Transform {
+    pub(crate) fn new(camera: &Camera, pose: &Pose) -> Self {
+        let s = i64::from(pose.scale.to_bits());
+        Self {
+            m: pose
+                .rotation
+                .0
+                .map(|row| row.map(|r| (s * i64::from(r)) >> 22)),
+            pivot: pose.pivot.to_bits().map(i64::from),
+            position: pose.position.to_bits().map(i64::from),
+            camera: *camera,
+        }
+    }
+
+    /// Model space to clip space. With coordinates and the pivot below 2^28
+    /// bits and the scale below 256, each product is below 2^61 and the sums
+    /// fit an `i64`; view coordinates saturate at +-32768 units.
+    pub(crate) fn clip_coords(&self, p: Vec3) -> ClipVertex {
+        let d = p.to_bits().map(i64::from);
+        let d = [
+            d[0] - self.pivot[0],
+            d[1] - self.pivot[1],
+            d[2] - self.pivot[2],
+        ];
+        let view: [i64; 3] = core::array::from_fn(|i| {
+            let r = self.m[i];
+            let v = ((r[0] * d[0] + r[1] * d[1] + r[2] * d[2]) >> 24) + self.position[i];
+            v.clamp(i64::from(i32::MIN), i64::from(i32::MAX))
+        });
+        let k = self.camera.focal_q8;
+        ClipVertex {
+            x: view[0] * k,
+            y: -view[1] * k,
+            w: -view[2],
+        }
+    }
+
+    /// The outcode of a clip-space vertex.
+    pub(crate) fn outcode(&self, c: &ClipVertex) -> Outcode {
+        let vp = self.camera.viewport;
+        // Compare x against (half-extent in sub-pixels) * w * 2^8, all < 2^62.
+        let w24 = c.w << 8;
+        let half_w = i64::from(vp.width) * 8;
+        let half_h = i64::from(vp.height) * 8;
+        let guard = i64::from(GUARD);
+        let mut code = 0;
+        let mut set = |cond: bool, bit: u16| {
+            if cond {
+                code |= bit;
+            }
+        };
+        set(c.x < -half_w * w24, Outcode::LEFT);
+        set(c.x > half_w * w24, Outcode::RIGHT);
+        set(c.y < -half_h * w24, Outcode::TOP);
+        set(c.y > half_h * w24, Outcode::BOTTOM);
+        set(c.w < self.camera.near, Outcode::NEAR);
+        set(c.w > self.camera.far, Outcode::FAR);
+        set(c.x.abs() > guard * w24, Outcode::GUARD_X);
+        set(c.y.abs() > guard * w24, Outcode::GUARD_Y);
+        Outcode(code)
+    }
+
+    /// Screen position, depth and perspective weight of a clip-space vertex
+    /// inside the near, far and guard planes (`near <= w <= far`,
+    /// `|x|, |y| <= GUARD * w`), each rounded to nearest.
+    pub(crate) fn project(&self, c: &ClipVertex, outcode: Outcode) -> ProjectedVertex {
+        let w = c.w.max(self.camera.near).max(1);
+        let w24 = w << 8;
+        let guard = i64::from(GUARD);
+        let x = div_round(c.x, w24).clamp(-guard, guard) as i16;
+        let y = div_round(c.y, w24).clamp(-guard, guard) as i16;
+        let cam = &self.camera;
+        // depth = 65535 * far (w - near) / ((far - near) w): both products are
+        // below 2^62; shifting them alike to below 2^46 keeps 45 bits of the
+        // ratio (which is at most 1) and room for the factor 65535.
+        let num = (w - cam.near).max(0) * cam.far;
+        let den = ((cam.far - cam.near) * w).max(1);
+        let shift = (64 - den.leading_zeros()).saturating_sub(46);
+        let depth = div_round(65535 * (num >> shift), (den >> shift).max(1)).clamp(0, 65535) as u16;
+        let inv_w = div_round(cam.near * 65535, w).clamp(1, 65535) as u16;
+        ProjectedVertex {
+            x,
+            y,
+            depth,
+            inv_w,
+            outcode,
+        }
+    }
+
+    /// The vertex pass for one vertex.
+    pub(crate) fn project_vertex(&self, p: Vec3) -> ProjectedVertex {
+        let c = self.clip_coords(p);
+        let outcode = self.outcode(&c);
+        if outcode.0 & Outcode::CLIP != 0 {
+            // Not projectable here: the clipper recomputes it from the model.
+            ProjectedVertex {
+                outcode,
+                ..ProjectedVertex::default()
+            }
+        } else {
+            self.project(&c, outcode)
+        }
+    }
+
+    pub(crate) fn camera(&self) -> &Camera {
+        &self.camera
+    }
+}
+
+/// `a / b` rounded to nearest (ties away from zero), for `b > 0`.
+pub(crate) fn div_round(a: i64, b: i64) -> i64 {
+    if a >= 0 {
+        (a + b / 2) / b
+    } else {
+        -((-a + b / 2) / b)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn camera_240() -> Camera {
+        // f = 2, near 1, far 5: K = 8 * 2 * 240 = 3840.
+        Camera {
+            viewport: Viewport::new(240, 240).unwrap(),
+            focal_q8: 3840 << 8,
+            near: 1 << 16,
+            far: 5 << 16,
+        }
+    }
+
+    fn pose(distance: i32) -> Pose {
+        Pose::turntable(
+            Vec3::ZERO,
+            I16F16::ONE,
+            Angle::ZERO,
+            Angle::ZERO,
+            I16F16::from_num(distance),
+        )
+    }
+
+    #[test]
+    fn projects_centre_and_corners() {
+        let t = Transform::new(&camera_240(), &pose(3));
+        let p = t.project_vertex(Vec3::ZERO);
+        assert_eq!((p.x, p.y), (0, 0));
+        assert_eq!(p.outcode, Outcode(0));
+        // (1 - 1/3) * 65535 * 5/4 = 54612.5
+        assert!((54612..=54613).contains(&p.depth), "{}", p.depth);
+        assert_eq!(p.inv_w, 21845);
+        // x = 1 at depth 3: K / 3 = 1280 sub-pixels = 80 px right; y up is screen up.
+        let q = t.project_vertex(Vec3::from_bits(1 << 16, 1 << 16, 0));
+        assert_eq!((q.x, q.y), (1280, -1280));
+    }
+
+    #[test]
+    fn flags_near_far_and_guard() {
+        let t = Transform::new(&camera_240(), &pose(3));
+        let behind = t.project_vertex(Vec3::from_bits(0, 0, 3 << 16));
+        assert_ne!(behind.outcode.0 & Outcode::NEAR, 0);
+        let far = t.project_vertex(Vec3::from_bits(0, 0, -3 << 16));
+        assert_ne!(far.outcode.0 & Outcode::FAR, 0);
+        let wide = t.project_vertex(Vec3::from_bits(20 << 16, 0, 0));
+        assert_ne!(wide.outcode.0 & Outcode::GUARD_X, 0);
+        assert_ne!(wide.outcode.0 & Outcode::RIGHT, 0);
+        assert_eq!(wide.outcode.0 & Outcode::GUARD_Y, 0);
+    }
+
+    #[test]
+    fn pose_validation() {
+        let mut p = pose(3);
+        assert!(p.validate().is_ok());
+        p.scale = I16F16::ZERO;
+        assert_eq!(p.validate(), Err(PoseError::ScaleOutOfRange));
+        p.scale = I16F16::ONE;
+        p.pivot = Vec3::from_bits(MAX_COORDINATE, 0, 0);
+        assert_eq!(p.validate(), Err(PoseError::PivotOutOfRange));
+    }
+
+    #[test]
+    fn viewer_direction_follows_the_rotation() {
+        let p = Pose::turntable(
+            Vec3::ZERO,
+            I16F16::ONE,
+            Angle::from_degrees(90),
+            Angle::ZERO,
+            I16F16::from_num(3),
+        );
+        // R_y(90) turns model +x to view -z (away from the camera), so the
+        // side facing the camera is model -x.
+        assert_eq!(p.viewer_in_model(), Some([-Q15_ONE, 0, 0]));
+    }
+}
