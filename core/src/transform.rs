@@ -32,7 +32,7 @@
 use core::fmt;
 
 use crate::math::{I16F16, Q15_ONE, Rotation, Vec3, normalize_q15, trig::Angle};
-use crate::mesh::MAX_COORDINATE;
+use crate::mesh::{MAX_COORDINATE, Mesh};
 
 /// Sub-pixel bits of screen coordinates.
 pub const SUBPIXEL_BITS: u32 = 4;
@@ -166,6 +166,18 @@ impl Pose {
             pivot,
             position: Vec3::new(I16F16::ZERO, I16F16::ZERO, -distance),
         }
+    }
+
+    /// A turntable pose that fits `mesh` to the unit sphere: its bounding
+    /// sphere's centre is the pivot and the scale is `1 / radius` (rounded;
+    /// clamped to the valid range), so with a camera `distance` away the
+    /// model fills about `2 f / distance` of the view height.
+    pub fn fit(mesh: &Mesh<'_>, yaw: Angle, pitch: Angle, distance: I16F16) -> Self {
+        let (centre, radius) = mesh.bounding_sphere();
+        let r = i64::from(radius.to_bits().max(1));
+        let scale = ((1i64 << 32) + r / 2) / r;
+        let scale = I16F16::from_bits(scale.clamp(1, (256 << 16) - 1) as i32);
+        Self::turntable(centre, scale, yaw, pitch, distance)
     }
 
     /// Checks the ranges the vertex pass relies on.
