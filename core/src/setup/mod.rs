@@ -11,6 +11,7 @@
 use core::fmt;
 
 mod camera;
+pub mod demo;
 pub mod lighting;
 
 pub use lighting::{Budget, DirectionalLight, Lighting, Material};
