@@ -1,0 +1,200 @@
+#!/usr/bin/env bash
+# Builds the glisten firmware for each machine, runs it under QEMU with exact
+# instruction counting, checks every CRC against firmware/expected-crc.txt
+# (the values the host test tests/firmware_crc.rs asserts) and prints the
+# memory figures.
+#
+#   firmware/run.sh            the three machines (what CI runs)
+#   firmware/run.sh --bands    also the band-height table (1, 8, 16, 240 rows)
+#                              on mps2-an386 and mps2-an385
+#
+# Installs what it needs when it is missing: the two rustup targets, rustup's
+# llvm-tools (for llvm-size), and Debian's qemu-system-arm, unpacked with
+# `apt-get download` + `dpkg -x` into .cache/qemu (git-ignored) rather than
+# installed, because installing it removes the preinstalled qemu-utils.
+#
+# Exits non-zero if a build fails, QEMU fails or times out (QEMU_TIMEOUT
+# seconds per run, default 300), or any CRC differs.
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+root=$(dirname "$here")
+cache="$root/.cache/qemu"
+QEMU_TIMEOUT=${QEMU_TIMEOUT:-300}
+bands=false
+for arg in "$@"; do
+    case "$arg" in
+    --bands) bands=true ;;
+    *)
+        echo "usage: $0 [--bands]" >&2
+        exit 2
+        ;;
+    esac
+done
+
+# The Debian packages qemu-system-arm needs beyond what this machine image
+# has (found with ldd on the unpacked binary).
+QEMU_DEBS="qemu-system-arm libfdt1 libcapstone4 libpmem1 libndctl6 libdaxctl1
+librdmacm1 libibverbs1 libnl-3-200 libnl-route-3-200 libslirp0 libvdeplug2"
+
+ensure_rust() {
+    local installed
+    installed=$(rustup target list --installed)
+    for t in thumbv6m-none-eabi thumbv7em-none-eabihf; do
+        grep -qx "$t" <<<"$installed" || rustup target add "$t"
+    done
+    rustup component list --installed | grep -q '^llvm-tools' ||
+        rustup component add llvm-tools
+    local sysroot
+    sysroot=$(rustc --print sysroot)
+    LLVM_SIZE=$(find "$sysroot/lib/rustlib" -name llvm-size -type f | head -n 1)
+    [ -x "$LLVM_SIZE" ] || {
+        echo "llvm-size not found in $sysroot" >&2
+        exit 1
+    }
+}
+
+qemu_works() {
+    LD_LIBRARY_PATH="$cache/root/usr/lib/x86_64-linux-gnu:$cache/root/lib/x86_64-linux-gnu" \
+        "$cache/root/usr/bin/qemu-system-arm" --version >/dev/null 2>&1
+}
+
+ensure_qemu() {
+    if ! qemu_works; then
+        echo "== unpacking Debian's qemu-system-arm into .cache/qemu"
+        rm -rf "$cache"
+        mkdir -p "$cache/debs" "$cache/root"
+        # shellcheck disable=SC2086 # a list of package names
+        if ! (cd "$cache/debs" && apt-get download $QEMU_DEBS 2>/dev/null); then
+            apt-get update -qq
+            (cd "$cache/debs" && apt-get download $QEMU_DEBS 2>/dev/null)
+        fi
+        for deb in "$cache"/debs/*.deb; do
+            dpkg -x "$deb" "$cache/root"
+        done
+        rm -rf "$cache/debs"
+    fi
+    export LD_LIBRARY_PATH="$cache/root/usr/lib/x86_64-linux-gnu:$cache/root/lib/x86_64-linux-gnu"
+    QEMU="$cache/root/usr/bin/qemu-system-arm"
+    local missing
+    missing=$(ldd "$QEMU" | grep 'not found' || true)
+    if [ -n "$missing" ]; then
+        echo "qemu-system-arm lacks shared libraries (add their packages to QEMU_DEBS):" >&2
+        echo "$missing" >&2
+        exit 1
+    fi
+    "$QEMU" --version | head -n 1
+}
+
+# build TARGET FEATURE OUT [BAND_ROWS]: the firmware ELF for one machine.
+build() {
+    local target=$1 feature=$2 out=$3 rows=${4:-}
+    (
+        cd "$here"
+        if [ -n "$rows" ]; then export GLISTEN_BAND_ROWS=$rows; else unset GLISTEN_BAND_ROWS; fi
+        cargo build --quiet --release --target "$target" --features "$feature"
+    )
+    cp "$here/target/$target/release/glisten-firmware" "$out"
+}
+
+# run MACHINE ELF LOG: runs the firmware, instruction-counting; QEMU's exit
+# status is the firmware's semihosting exit status.
+run() {
+    local machine=$1 elf=$2 log=$3
+    timeout "$QEMU_TIMEOUT" "$QEMU" -M "$machine" -nographic \
+        -semihosting-config enable=on,target=native \
+        -icount shift=0,align=off,sleep=off -kernel "$elf" >"$log" 2>&1
+}
+
+# check LOG: the CRC of every mode line against expected-crc.txt, and the
+# firmware's own verdict. Prints what is wrong; returns non-zero if anything is.
+check() {
+    local log=$1 scene bad=0 lines=0 mode crc expected
+    scene=$(sed -n 's/.*: scene \([^ ]*\) .*/\1/p' "$log" | head -n 1)
+    while read -r mode crc; do
+        lines=$((lines + 1))
+        expected=$(awk -v s="$scene" -v m="$mode" '$1 == s && $2 == m { print $3 }' \
+            "$here/expected-crc.txt")
+        if [ "$crc" != "$expected" ]; then
+            echo "  $scene $mode: firmware $crc, host ${expected:-none}"
+            bad=1
+        fi
+    done < <(sed -n 's/^mode=\([a-z]*\) crc=\(0x[0-9a-f]*\) .*/\1 \2/p' "$log")
+    if [ "$lines" -ne 4 ]; then
+        echo "  expected 4 mode lines, got $lines"
+        bad=1
+    fi
+    grep -q '^all CRCs match the host$' "$log" || bad=1
+    return $bad
+}
+
+# memory ELF LOG: flash and RAM of one build.
+memory() {
+    local elf=$1 log=$2 stack
+    stack=$(sed -n 's/.*stack used \([0-9]*\) B.*/\1/p' "$log")
+    "$LLVM_SIZE" -A "$elf" | awk -v stack="${stack:-0}" '
+        $1 == ".vector_table" || $1 == ".text" || $1 == ".rodata" { flash += $2 }
+        $1 == ".data" { data = $2 } $1 == ".bss" { bss = $2 }
+        END {
+            printf "  flash %d B (.vector_table+.text+.rodata+.data), RAM %d B = .data %d + .bss %d + stack %d (measured)\n",
+                flash + data, data + bss + stack, data, bss, stack
+        }'
+}
+
+ensure_rust
+ensure_qemu
+out="$here/target/qemu"
+mkdir -p "$out"
+
+passed=0
+failed=0
+start=$SECONDS
+for spec in "mps2-an386 thumbv7em-none-eabihf an386" \
+    "mps2-an385 thumbv6m-none-eabi an385" \
+    "microbit thumbv6m-none-eabi microbit"; do
+    read -r machine target feature <<<"$spec"
+    elf="$out/glisten-$feature.elf"
+    log="$out/glisten-$feature.log"
+    echo "== $machine ($target)"
+    build "$target" "$feature" "$elf"
+    status=0
+    run "$machine" "$elf" "$log" || status=$?
+    cat "$log"
+    memory "$elf" "$log"
+    if [ "$status" -ne 0 ]; then
+        echo "  FAILED: QEMU exited with status $status (124: timed out after ${QEMU_TIMEOUT}s)"
+        failed=$((failed + 1))
+    elif ! check "$log"; then
+        echo "  FAILED: CRCs differ from expected-crc.txt"
+        failed=$((failed + 1))
+    else
+        passed=$((passed + 1))
+    fi
+done
+
+if $bands; then
+    echo "== band heights: RAM and instructions per frame (vertex pass + bands, without output)"
+    for spec in "mps2-an386 thumbv7em-none-eabihf an386" "mps2-an385 thumbv6m-none-eabi an385"; do
+        read -r machine target feature <<<"$spec"
+        for rows in 1 8 16 240; do
+            elf="$out/glisten-$feature-$rows.elf"
+            log="$out/glisten-$feature-$rows.log"
+            build "$target" "$feature" "$elf" "$rows"
+            status=0
+            run "$machine" "$elf" "$log" || status=$?
+            if [ "$status" -ne 0 ] || ! check "$log"; then
+                echo "  $machine $rows rows: FAILED"
+                failed=$((failed + 1))
+                continue
+            fi
+            printf "  %-10s %3d rows:" "$machine" "$rows"
+            sed -n 's/^mode=\([a-z]*\) .* instructions=\([0-9]*\) .*/\1=\2/p' "$log" | tr '\n' ' '
+            echo
+            memory "$elf" "$log"
+        done
+    done
+fi
+
+echo "firmware runs took $((SECONDS - start)) s"
+echo "firmware: $passed passed, $failed failed"
+[ "$failed" -eq 0 ]
