@@ -76,7 +76,7 @@ pub struct HighlightCone {
     c: i64,
     /// `c^2`, Q58.
     c2: i64,
-    /// `|H|^2 - c^2`, Q58 (non-negative).
+    /// `|H|^2 - c^2`, Q58 (negative when `c > |H|`: nothing reaches `c`).
     s2: i64,
     /// `c` is 0 or less after the margin: every triangle is Blinn.
     always: bool,
@@ -97,7 +97,7 @@ impl HighlightCone {
             h,
             c,
             c2,
-            s2: ((hh << 28) - c2).max(0),
+            s2: (hh << 28) - c2,
             always,
         }
     }
@@ -186,7 +186,8 @@ impl TriangleNormals {
             let inside =
                 (d > 0 && t.iter().all(|&x| x >= 0)) || (d < 0 && t.iter().all(|&x| x <= 0));
             if inside {
-                return true;
+                // The maximum is |H| itself.
+                return cone.s2 >= 0;
             }
         }
         for (e, &(i, j)) in EDGES.iter().enumerate() {

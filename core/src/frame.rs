@@ -14,14 +14,15 @@
 use core::convert::Infallible;
 use core::fmt;
 
+use embedded_graphics::Pixel;
 use embedded_graphics::prelude::{DrawTarget, Point, Size};
 use embedded_graphics::primitives::Rectangle;
 use heapless::Vec;
 
 use crate::classify::{HighlightCone, Test, TriangleNormals};
-use crate::clip::clip_triangle;
+use crate::clip::{MAX_CLIPPED, clip_triangle};
 use crate::math::{Normal, normalize_q15};
-use crate::mesh::Mesh;
+use crate::mesh::{Mesh, Triangle};
 use crate::raster::{ScreenVertex, Setup, pixel_rows};
 use crate::shade::{
     Cutoff, FrameLight, MAX_LIGHTS, PixelCounts, PixelShader, Shading, ShadingMode, SpecularPolicy,
@@ -52,6 +53,9 @@ pub struct RenderOptions<C> {
     /// triangle and count significant specular terms in triangles it calls
     /// Lambert ([`Stats::specular_missed`]; must be zero). For tests.
     pub audit: bool,
+    /// Blend the pixels of triangles whose specular term is evaluated 50/50
+    /// with this colour: shows what the classifier picked.
+    pub blinn_tint: Option<C>,
 }
 
 impl<C> RenderOptions<C> {
@@ -61,6 +65,7 @@ impl<C> RenderOptions<C> {
             mode: ShadingMode::Adaptive,
             background,
             audit: false,
+            blinn_tint: None,
         }
     }
 
@@ -135,6 +140,32 @@ pub struct Frame<'m, 'v, C> {
     options: RenderOptions<C>,
     viewport: Viewport,
     stats: Stats,
+}
+
+/// What a triangle needs in one band.
+#[derive(Debug)]
+enum Work {
+    /// Not in this band (and counted elsewhere).
+    Skip,
+    /// Back-facing, zero area, or outside the view.
+    Culled,
+    /// One triangle to rasterize.
+    Single(Setup, Classes),
+    /// Clipped into a convex polygon, fanned into triangles.
+    Clipped(Vec<ScreenVertex, MAX_CLIPPED>, Classes),
+}
+
+#[derive(Debug)]
+struct Prepared {
+    work: Work,
+    /// This band is the triangle's home band (it is counted here).
+    home: bool,
+}
+
+/// The front-facing triangles of a fan over a clipped polygon.
+fn fan(poly: &[ScreenVertex], viewport: Viewport) -> impl Iterator<Item = Setup> + '_ {
+    (1..poly.len().saturating_sub(1))
+        .filter_map(move |i| Setup::new(&[poly[0], poly[i], poly[i + 1]], viewport))
 }
 
 /// How one triangle is shaded, per light.
@@ -238,96 +269,150 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 band: band.width,
             });
         }
-        let height = i32::from(vp.height());
         let y0 = i32::from(first_row);
-        let rows = (band.rows as i32).min(height - y0).max(0);
+        let rows = (band.rows as i32).min(i32::from(vp.height()) - y0).max(0);
         band.clear(rows as usize, self.options.background);
         if rows == 0 {
             return Ok(0);
         }
-        let in_band = |row: i32| row >= y0 && row < y0 + rows;
-        let mesh = self.mesh;
-        for tri in mesh.triangles() {
-            let idx = tri.map(usize::from);
-            let pv = idx.map(|i| self.vertices[i]);
-            let and = pv[0].outcode.0 & pv[1].outcode.0 & pv[2].outcode.0;
-            let or = pv[0].outcode.0 | pv[1].outcode.0 | pv[2].outcode.0;
-            if and & Outcode::REJECT != 0 {
-                if y0 == 0 {
-                    self.stats.triangles_culled += 1;
+        for tri in self.mesh.triangles() {
+            let prepared = self.prepare(tri, y0, rows);
+            let mut rasterized = false;
+            let (clipped, classes) = match &prepared.work {
+                Work::Skip => continue,
+                Work::Culled => (false, None),
+                Work::Single(setup, classes) => {
+                    rasterized = true;
+                    self.rasterize(setup, *classes, band, y0, rows);
+                    (false, Some(*classes))
                 }
-                continue;
-            }
-            if or & Outcode::CLIP != 0 {
-                let normals = idx.map(|i| mesh.normals()[i]);
-                let positions = idx.map(|i| mesh.positions()[i]);
-                let poly = clip_triangle(
-                    &self.transform,
-                    positions,
-                    normals.map(Normal::to_i32),
-                    or & Outcode::CLIP,
-                );
-                let home = poly
-                    .iter()
-                    .map(|v| v.y)
-                    .min()
-                    .map_or(0, |y| pixel_rows(y, y, height).0.clamp(0, height - 1));
-                let home = in_band(home);
-                let mut classes = None;
-                let mut any = false;
-                for i in 1..poly.len().saturating_sub(1) {
-                    let Some(setup) = Setup::new(&[poly[0], poly[i], poly[i + 1]], vp) else {
-                        continue;
-                    };
-                    any = true;
-                    let c = *classes.get_or_insert_with(|| self.classify(normals, true));
-                    self.rasterize(&setup, c, band, y0, rows);
+                Work::Clipped(poly, classes) => {
+                    for setup in fan(poly, vp) {
+                        rasterized = true;
+                        self.rasterize(&setup, *classes, band, y0, rows);
+                    }
+                    (true, Some(*classes))
                 }
-                if home {
-                    self.count_triangle(any, true, classes);
-                }
-                continue;
-            }
-            let ys = pv.map(|v| i32::from(v.y));
-            let (top, bottom) = pixel_rows(
-                ys[0].min(ys[1]).min(ys[2]),
-                ys[0].max(ys[1]).max(ys[2]),
-                height,
-            );
-            let home = in_band(top.clamp(0, height - 1));
-            if !home && (bottom < y0 || top >= y0 + rows) {
-                continue;
-            }
-            let normals = idx.map(|i| mesh.normals()[i]);
-            let sv: [ScreenVertex; 3] = core::array::from_fn(|k| ScreenVertex {
-                x: i32::from(pv[k].x),
-                y: ys[k],
-                depth: i32::from(pv[k].depth),
-                inv_w: i32::from(pv[k].inv_w),
-                normal: normals[k].to_i32(),
-            });
-            let setup = Setup::new(&sv, vp);
-            let classes = setup.map(|_| {
-                let (lo, hi) = (
-                    pv.iter().map(|v| v.inv_w).min(),
-                    pv.iter().map(|v| v.inv_w).max(),
-                );
-                // Depth ratio above 2 within the triangle: the classifier's
-                // margin does not cover the shorter interpolated normals.
-                let steep = match (lo, hi) {
-                    (Some(lo), Some(hi)) => u32::from(hi) > 2 * u32::from(lo),
-                    _ => true,
-                };
-                self.classify(normals, steep)
-            });
-            if let (Some(setup), Some(c)) = (&setup, classes) {
-                self.rasterize(setup, c, band, y0, rows);
-            }
-            if home {
-                self.count_triangle(setup.is_some(), false, classes);
+            };
+            if prepared.home {
+                self.count_triangle(rasterized, clipped, classes);
             }
         }
         Ok(rows as usize)
+    }
+
+    /// Draws the pixels each triangle covers, with no depth test, as
+    /// `color(triangle index, classed Blinn)` through `target.draw_iter`:
+    /// a tool for looking at the fill rule (with `MockDisplay`, which panics
+    /// when a pixel is drawn twice) and at the classifier's choices. Does
+    /// not touch the counters.
+    pub fn draw_coverage<D: DrawTarget<Color = C>>(
+        &self,
+        target: &mut D,
+        mut color: impl FnMut(usize, bool) -> C,
+    ) -> Result<(), D::Error> {
+        let vp = self.viewport;
+        let height = i32::from(vp.height());
+        for (index, tri) in self.mesh.triangles().iter().enumerate() {
+            let prepared = self.prepare(tri, 0, height);
+            let mut draw = |setup: &Setup, classes: Classes| {
+                let c = color(index, classes.mask != 0);
+                let mut result = Ok(());
+                setup.walk(0, height - 1, |x, y, _, _| {
+                    if result.is_ok() {
+                        result = target.draw_iter(core::iter::once(Pixel(Point::new(x, y), c)));
+                    }
+                });
+                result
+            };
+            match &prepared.work {
+                Work::Single(setup, classes) => draw(setup, *classes)?,
+                Work::Clipped(poly, classes) => {
+                    for setup in fan(poly, vp) {
+                        draw(&setup, *classes)?;
+                    }
+                }
+                Work::Skip | Work::Culled => {}
+            }
+        }
+        Ok(())
+    }
+
+    /// What one triangle needs in the band of `rows` rows from `y0`.
+    fn prepare(&self, tri: &Triangle, y0: i32, rows: i32) -> Prepared {
+        let height = i32::from(self.viewport.height());
+        let in_band = |row: i32| row >= y0 && row < y0 + rows;
+        let mesh = self.mesh;
+        let idx = tri.map(usize::from);
+        let pv = idx.map(|i| self.vertices[i]);
+        let and = pv[0].outcode.0 & pv[1].outcode.0 & pv[2].outcode.0;
+        let or = pv[0].outcode.0 | pv[1].outcode.0 | pv[2].outcode.0;
+        if and & Outcode::REJECT != 0 {
+            return Prepared {
+                work: Work::Culled,
+                home: y0 == 0,
+            };
+        }
+        let normals = || idx.map(|i| mesh.normals()[i]);
+        if or & Outcode::CLIP != 0 {
+            let positions = idx.map(|i| mesh.positions()[i]);
+            let normals = normals();
+            let poly = clip_triangle(
+                &self.transform,
+                positions,
+                normals.map(Normal::to_i32),
+                or & Outcode::CLIP,
+            );
+            let top = poly.iter().map(|v| v.y).min();
+            let home = in_band(top.map_or(0, |y| pixel_rows(y, y, height).0.clamp(0, height - 1)));
+            if poly.len() < 3 {
+                return Prepared {
+                    work: Work::Culled,
+                    home,
+                };
+            }
+            // Clipped: the margin's bound on the normal length may not hold.
+            let classes = self.classify(normals, true);
+            return Prepared {
+                work: Work::Clipped(poly, classes),
+                home,
+            };
+        }
+        let ys = pv.map(|v| i32::from(v.y));
+        let (top, bottom) = pixel_rows(
+            ys[0].min(ys[1]).min(ys[2]),
+            ys[0].max(ys[1]).max(ys[2]),
+            height,
+        );
+        let home = in_band(top.clamp(0, height - 1));
+        if !home && (bottom < y0 || top >= y0 + rows) {
+            return Prepared {
+                work: Work::Skip,
+                home,
+            };
+        }
+        let normals = normals();
+        let sv: [ScreenVertex; 3] = core::array::from_fn(|k| ScreenVertex {
+            x: i32::from(pv[k].x),
+            y: ys[k],
+            depth: i32::from(pv[k].depth),
+            inv_w: i32::from(pv[k].inv_w),
+            normal: normals[k].to_i32(),
+        });
+        let Some(setup) = Setup::new(&sv, self.viewport) else {
+            return Prepared {
+                work: Work::Culled,
+                home,
+            };
+        };
+        // Depth ratio above 2 within the triangle: the classifier's margin
+        // does not cover the shorter interpolated normals.
+        let inv_w = pv.map(|v| u32::from(v.inv_w));
+        let steep = inv_w.iter().max() > Some(&(2 * inv_w.iter().min().copied().unwrap_or(0)));
+        Prepared {
+            work: Work::Single(setup, self.classify(normals, steep)),
+            home,
+        }
     }
 
     /// Renders the whole frame band by band into `band` and writes each band
@@ -415,8 +500,17 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         };
         let shader = &self.shader;
         let mut counts = PixelCounts::default();
+        let tint = self
+            .options
+            .blinn_tint
+            .filter(|_| classes.mask != 0)
+            .map(OutputColor::to_codes);
         let shaded = setup.rasterize(band, y0, rows, |n| {
-            C::from_codes(shader.shade(n, classes.mask, policy, classes.audit, &mut counts))
+            let codes = shader.shade(n, classes.mask, policy, classes.audit, &mut counts);
+            C::from_codes(match tint {
+                None => codes,
+                Some(t) => core::array::from_fn(|ch| (codes[ch] + t[ch]) / 2),
+            })
         });
         let s = &mut self.stats;
         let lights = shader.lights.len() as u32;

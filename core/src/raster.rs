@@ -176,28 +176,20 @@ impl Setup {
         })
     }
 
-    /// Rasterizes the rows of the triangle inside `band` (whose first row is
-    /// frame row `band_y0`): for each covered pixel nearer than the depth
-    /// buffer, stores its depth and `shade(n)` with the interpolated normal
-    /// `n` (Q15). Returns the number of pixels shaded.
-    pub fn rasterize<C: Copy>(
-        &self,
-        band: &mut BandBuffer<'_, C>,
-        band_y0: i32,
-        band_rows: i32,
-        mut shade: impl FnMut([i32; 3]) -> C,
-    ) -> u32 {
-        let y_from = self.y_min.max(band_y0);
-        let y_to = self.y_max.min(band_y0 + band_rows - 1);
-        if y_from > y_to || self.x_min > self.x_max {
-            return 0;
+    /// Walks the covered pixels of frame rows `y_from..=y_to` (clamped to
+    /// the triangle), calling `pixel(x, y, z, n)` with the depth `z` and the
+    /// interpolated normal `n` (Q15) of each. This is the inner loop of the
+    /// renderer: per pixel, seven additions and a sign test, plus `pixel`.
+    #[inline(always)]
+    pub fn walk(&self, y_from: i32, y_to: i32, mut pixel: impl FnMut(i32, i32, u16, [i32; 3])) {
+        let y_from = self.y_min.max(y_from);
+        let y_to = self.y_max.min(y_to);
+        if self.x_min > self.x_max {
+            return;
         }
-        let width = band.width;
-        let span = (self.x_max - self.x_min) as usize + 1;
         let step: [i32; 4] = self
             .a_dx
             .map(|g| ((g + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION) as i32);
-        let mut shaded = 0;
         for y in y_from..=y_to {
             let dy = y - self.y_min;
             let mut e: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * dy);
@@ -205,17 +197,10 @@ impl Setup {
                 (self.a[k].wrapping_add(self.a_dy[k].wrapping_mul(i64::from(dy))) >> PLANE_FRACTION)
                     as i32
             });
-            let row = (y - band_y0) as usize * width + self.x_min as usize;
-            let colors = &mut band.color[row..row + span];
-            let depths = &mut band.depth[row..row + span];
-            for (color, depth) in colors.iter_mut().zip(depths.iter_mut()) {
+            for x in self.x_min..=self.x_max {
                 if (e[0] | e[1] | e[2]) >= 0 {
                     let z = (a[0] >> 14).clamp(0, 65535) as u16;
-                    if z < *depth {
-                        *depth = z;
-                        *color = shade([a[1] >> 15, a[2] >> 15, a[3] >> 15]);
-                        shaded += 1;
-                    }
+                    pixel(x, y, z, [a[1] >> 15, a[2] >> 15, a[3] >> 15]);
                 }
                 for (ek, dx) in e.iter_mut().zip(self.e_dx) {
                     *ek += dx;
@@ -225,6 +210,31 @@ impl Setup {
                 }
             }
         }
+    }
+
+    /// Rasterizes the rows of the triangle inside `band` (whose first row is
+    /// frame row `band_y0`, `band_rows` rows): for each covered pixel nearer
+    /// than the depth buffer, stores its depth and `shade(n)`. Returns the
+    /// number of pixels shaded.
+    #[inline(always)]
+    pub fn rasterize<C: Copy>(
+        &self,
+        band: &mut BandBuffer<'_, C>,
+        band_y0: i32,
+        band_rows: i32,
+        mut shade: impl FnMut([i32; 3]) -> C,
+    ) -> u32 {
+        let width = band.width;
+        let mut shaded = 0;
+        let (colors, depths) = (&mut *band.color, &mut *band.depth);
+        self.walk(band_y0, band_y0 + band_rows - 1, |x, y, z, n| {
+            let i = (y - band_y0) as usize * width + x as usize;
+            if z < depths[i] {
+                depths[i] = z;
+                colors[i] = shade(n);
+                shaded += 1;
+            }
+        });
         shaded
     }
 }

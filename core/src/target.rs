@@ -18,6 +18,8 @@ pub trait OutputColor: PixelColor + Copy {
     const MAX_CODE: [u32; 3];
     /// The colour with these channel codes (each at most its `MAX_CODE`).
     fn from_codes(codes: [u32; 3]) -> Self;
+    /// The channel codes of this colour.
+    fn to_codes(self) -> [u32; 3];
 }
 
 macro_rules! output_color {
@@ -31,6 +33,10 @@ macro_rules! output_color {
             #[inline(always)]
             fn from_codes(c: [u32; 3]) -> Self {
                 <$t>::new(c[0] as u8, c[1] as u8, c[2] as u8)
+            }
+            #[inline(always)]
+            fn to_codes(self) -> [u32; 3] {
+                [self.r().into(), self.g().into(), self.b().into()]
             }
         }
     )*};

@@ -1,0 +1,173 @@
+//! An f64 reference renderer, to measure the fixed-point renderer's error.
+//!
+//! It takes the fixed renderer's own projected vertex positions (so both
+//! cover exactly the same pixels, with the same top-left rule) and does
+//! everything else exactly in f64: barycentric weights, perspective-correct
+//! interpolation with the exact `w` of each vertex, renormalisation, the
+//! light and half vectors rotated into the model, `cos^n`, and the final
+//! rounding to codes. The inputs it shares with the fixed renderer are the
+//! scene's definition: the quantised mesh (16.16 positions, Q1.14 normals),
+//! the pose, the camera's near and far planes, the material and lights.
+
+use glisten::setup::{Lighting, Material};
+use glisten::transform::Outcode;
+use glisten::{Camera, Mesh, OutputColor, Pose, ProjectedVertex};
+
+/// Linear intensity per pixel (`None`: background) and the output codes.
+#[derive(Debug)]
+pub struct ReferenceImage {
+    pub width: usize,
+    pub height: usize,
+    pub codes: Vec<Option<[i32; 3]>>,
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn normalize(a: [f64; 3]) -> [f64; 3] {
+    let n = dot(a, a).sqrt();
+    a.map(|c| c / n)
+}
+
+/// Renders `mesh` in f64 (Blinn everywhere) using the fixed renderer's
+/// `vertices` for coverage; see the module doc.
+pub fn render_reference<C: OutputColor>(
+    mesh: Mesh<'_>,
+    pose: &Pose,
+    camera: &Camera,
+    material: &Material,
+    lighting: &Lighting,
+    vertices: &[ProjectedVertex],
+) -> ReferenceImage {
+    let vp = camera.viewport();
+    let (w, h) = (usize::from(vp.width()), usize::from(vp.height()));
+    let rot: [[f64; 3]; 3] = pose
+        .rotation
+        .0
+        .map(|row| row.map(|r| f64::from(r) / f64::from(1u32 << 30)));
+    let scale = pose.scale.to_num::<f64>();
+    let pivot = pose.pivot.to_bits().map(|b| f64::from(b) / 65536.0);
+    let position = pose.position.to_bits().map(|b| f64::from(b) / 65536.0);
+    let to_model = |v: [f64; 3]| -> [f64; 3] {
+        core::array::from_fn(|j| (0..3).map(|k| rot[k][j] * v[k]).sum())
+    };
+    let viewer = to_model([0.0, 0.0, 1.0]);
+    let lights: Vec<([f64; 3], [f64; 3], [f64; 3])> = lighting
+        .lights()
+        .iter()
+        .map(|l| {
+            let dir = normalize(l.direction.map(f64::from));
+            let lm = normalize(to_model(dir));
+            let hm = normalize(core::array::from_fn(|k| lm[k] + viewer[k]));
+            (lm, hm, l.intensity.map(f64::from))
+        })
+        .collect();
+    let color = material.color.map(f64::from);
+    let (ka, kd, ks) = (
+        f64::from(material.ka),
+        f64::from(material.kd),
+        f64::from(material.ks),
+    );
+    let n_exp = i32::from(material.shininess);
+    let ambient: [f64; 3] =
+        core::array::from_fn(|c| f64::from(lighting.ambient[c]) * ka * color[c]);
+    let (near, far) = (camera.near().to_num::<f64>(), camera.far().to_num::<f64>());
+
+    let wv: Vec<f64> = mesh
+        .positions()
+        .iter()
+        .map(|p| {
+            let d: [f64; 3] =
+                core::array::from_fn(|k| f64::from(p.to_bits()[k]) / 65536.0 - pivot[k]);
+            let vz = position[2] + scale * (0..3).map(|k| rot[2][k] * d[k]).sum::<f64>();
+            -vz
+        })
+        .collect();
+    let normals: Vec<[f64; 3]> = mesh
+        .normals()
+        .iter()
+        .map(|n| n.to_i32().map(|c| f64::from(c) / 16384.0))
+        .collect();
+
+    let mut depth = vec![f64::INFINITY; w * h];
+    let mut codes = vec![None; w * h];
+    for tri in mesh.triangles() {
+        let idx = tri.map(usize::from);
+        let pv = idx.map(|i| vertices[i]);
+        let or = pv.iter().fold(0, |a, v| a | v.outcode.0);
+        assert_eq!(
+            or & Outcode::CLIP,
+            0,
+            "the reference renders unclipped scenes only"
+        );
+        let x = pv.map(|v| i64::from(v.x));
+        let y = pv.map(|v| i64::from(v.y));
+        let area2 = (y[1] - y[0]) * (x[2] - x[0]) - (x[1] - x[0]) * (y[2] - y[0]);
+        if area2 <= 0 {
+            continue;
+        }
+        let edges = [(1, 2), (2, 0), (0, 1)];
+        // Pixel i has its centre at 16 i + 8 - 8 size: the bounding box.
+        let range = |lo: i64, hi: i64, size: usize| {
+            let s = size as i64;
+            let first = (lo - 8 + 8 * s + 15).div_euclid(16).max(0);
+            let last = (hi - 8 + 8 * s).div_euclid(16).min(s - 1);
+            first as usize..=last.max(first - 1) as usize
+        };
+        let ys = range(*y.iter().min().unwrap(), *y.iter().max().unwrap(), h);
+        let xs = range(*x.iter().min().unwrap(), *x.iter().max().unwrap(), w);
+        for py in ys {
+            let cy = 16 * py as i64 + 8 - 8 * h as i64;
+            for px in xs.clone() {
+                let cx = 16 * px as i64 + 8 - 8 * w as i64;
+                let mut e = [0i64; 3];
+                let mut inside = true;
+                for (k, &(a, b)) in edges.iter().enumerate() {
+                    let (dx, dy) = (x[b] - x[a], y[b] - y[a]);
+                    e[k] = dy * (cx - x[a]) - dx * (cy - y[a]);
+                    let top_left = (dy == 0 && dx < 0) || dy > 0;
+                    inside &= e[k] > 0 || (e[k] == 0 && top_left);
+                }
+                if !inside {
+                    continue;
+                }
+                let lambda = e.map(|v| v as f64 / area2 as f64);
+                let mu: [f64; 3] = core::array::from_fn(|k| lambda[k] / wv[idx[k]]);
+                let inv_w: f64 = mu.iter().sum();
+                let wp = 1.0 / inv_w;
+                let z = far * (wp - near) / ((far - near) * wp);
+                let i = py * w + px;
+                if z >= depth[i] {
+                    continue;
+                }
+                depth[i] = z;
+                let n = normalize(core::array::from_fn(|c| {
+                    (0..3).map(|k| mu[k] * normals[idx[k]][c]).sum::<f64>()
+                }));
+                let mut intensity = ambient;
+                for &(l, hv, il) in &lights {
+                    let cl = dot(n, l);
+                    let ch = dot(n, hv);
+                    for c in 0..3 {
+                        if cl > 0.0 {
+                            intensity[c] += il[c] * kd * color[c] * cl;
+                            if ch > 0.0 {
+                                intensity[c] += il[c] * ks * ch.powi(n_exp);
+                            }
+                        }
+                    }
+                }
+                codes[i] = Some(core::array::from_fn(|c| {
+                    let max = f64::from(C::MAX_CODE[c]);
+                    (intensity[c].min(1.0) * max).round() as i32
+                }));
+            }
+        }
+    }
+    ReferenceImage {
+        width: w,
+        height: h,
+        codes,
+    }
+}
