@@ -249,6 +249,11 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         self.stats
     }
 
+    /// The vertex pass's output, one entry per mesh vertex.
+    pub fn vertices(&self) -> &[ProjectedVertex] {
+        &self.vertices[..self.mesh.vertex_count()]
+    }
+
     /// The viewport.
     pub fn viewport(&self) -> Viewport {
         self.viewport
