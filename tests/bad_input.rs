@@ -85,7 +85,7 @@ fn mesh_errors_name_the_problem() {
 #[test]
 fn meshes_larger_than_their_buffers_are_refused_before_writing() {
     let mut storage = MeshStorage::<10, 10>::new();
-    let mut b = storage.builder();
+    let b = storage.builder();
     let e = b.reserve(11, 1).unwrap_err();
     assert_eq!(
         e,
