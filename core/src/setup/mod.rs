@@ -6,3 +6,6 @@
 //! Floats here are IEEE single precision, computed with `micromath`'s
 //! software routines and the basic operations only (no fused multiply-add),
 //! so the same setup gives the same bits on every target.
+
+pub mod normals;
+pub mod shapes;
