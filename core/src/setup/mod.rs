@@ -9,3 +9,5 @@
 
 pub mod normals;
 pub mod shapes;
+pub mod teapot;
+mod teapot_data;
