@@ -81,9 +81,13 @@ use super::shapes::{position, reserve, saturate};
 use super::teapot_data::{PATCH_COUNT, PATCHES, POINTS};
 
 /// The resolution of the demo model: 6 cells per patch side,
-/// [`DEFAULT_SIZE`] = 1,178 vertices and 2,256 triangles (about 35 KB as a
-/// mesh, 12 KB of per-frame vertex state in the renderer). Its triangles are
-/// within 0.3% of the model's size from the exact surface.
+/// [`DEFAULT_SIZE`] = 1,178 vertices and 2,256 triangles (35 KB as a mesh,
+/// 12 KB of per-frame vertex state in the renderer). Sampled at 10 cells per
+/// side, the exact surface is within 0.62% of the model's size (its largest
+/// side) of these triangles, the worst place being the spout just outside
+/// the body (`tests/teapot.rs`); 7 cells give 0.42% with 1,598 vertices and
+/// 3,080 triangles. It is also the coarsest resolution at which every face
+/// agrees with its corners' normals (see the module documentation).
 pub const DEFAULT_SUBDIVISIONS: u16 = 6;
 
 /// `(vertices, triangles)` of the teapot at [`DEFAULT_SUBDIVISIONS`].
