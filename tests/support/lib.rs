@@ -1,1 +1,3 @@
 //! Support code shared by glisten's cross-crate tests and benchmarks.
+
+pub mod obj;
