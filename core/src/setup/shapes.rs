@@ -311,9 +311,10 @@ pub const fn torus_knot_size(segments: u16, tube_segments: u16) -> (usize, usize
 /// Not checked: whether the tube passes through a neighbouring strand, which
 /// happens once `tube_radius` exceeds half the strand spacing (about 0.21 for
 /// the trefoil), and whether `segments` is enough to follow the curve: the
-/// mesh is closed and watertight for any count, but with fewer than about
-/// `8 max(p, q)` segments its faces stray from the tube and can tilt away
-/// from the vertex normals.
+/// mesh is closed and watertight for any count, but with too few segments
+/// its faces stray from the tube and can tilt away from the vertex normals.
+/// `8 max(p, q)` segments are enough (for every knot tried up to `(7, 3)`,
+/// any tube radius and up to 16 tube segments, 5 max(p, q) were).
 pub fn torus_knot(
     builder: &mut MeshBuilder<'_>,
     p: u16,
@@ -357,8 +358,10 @@ pub fn torus_knot(
             push_with_normal(builder, position, direction)?;
         }
     }
-    // d/dt x d/dv = |C'| (tube direction) points outwards, so (k, j) ->
-    // (k + 1, j) -> (k + 1, j + 1) is counter-clockwise seen from outside.
+    // d/dt x d/dv = r |C'| (1 - r k_v) (cos v n + sin v b), with k_v the
+    // curve's curvature towards that side, below 1 / r: it points outwards,
+    // so (k, j) -> (k + 1, j) -> (k + 1, j + 1) is counter-clockwise seen
+    // from outside.
     let v = |k: usize, j: usize| (base + (k % along) * around + j % around) as u16;
     push_grid(builder, along, around, |k, j| {
         [
@@ -824,6 +827,11 @@ pub(crate) mod tests {
             (3, 2, 64, 8, 0.15),
             (3, 5, 200, 10, 0.05),
             (1, 1, 16, 3, 0.25),
+            // 8 max(p, q) segments, as the documentation promises.
+            (3, 5, 40, 16, 0.25),
+            (2, 7, 56, 16, 0.25),
+            (7, 3, 56, 16, 0.25),
+            (1, 1, 8, 16, 0.25),
         ] {
             let size = torus_knot_size(segments, tube);
             let mut buffers = Buffers::new(size);

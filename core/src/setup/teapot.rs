@@ -27,9 +27,9 @@
 //! a sheet. (The handle's lower end touches the body exactly at one of the
 //! body's patch corners, Newell's point 69 at `(-2, 0, 0.9)`, but it is a
 //! separate sheet passing into the body there: joining the two at one
-//! vertex would mix their normals.) Within a sheet, neighbouring patches share their boundary control points exactly (as
-//! numbers, not always as point numbers), so their common edges are the same
-//! cubic curves. A boundary grid point is computed from the four control
+//! vertex would mix their normals.) Within a sheet, neighbouring patches
+//! share their boundary control points exactly (as numbers, not always as
+//! point numbers), so their common edges are the same cubic curves. A boundary grid point is computed from the four control
 //! points of its edge curve alone, in a canonical direction (the
 //! lexicographically smaller of the point sequence and its reverse; for a
 //! palindrome, the parameter nearer the start), so both patches get the same
@@ -73,7 +73,7 @@
 
 use core::cmp::Ordering;
 
-use crate::math::Normal;
+use crate::math::{Normal, Vec3};
 use crate::mesh::{MeshBuilder, MeshError};
 
 use super::normals::{add, dot, scale, sqrt, unit_normal};
@@ -117,8 +117,8 @@ pub const fn teapot_size(subdivisions: u16) -> (usize, usize) {
 }
 
 /// Appends the teapot at `subdivisions` cells per patch side
-/// ([`MIN_SUBDIVISIONS`]..=[`MAX_SUBDIVISIONS`]; [`DEFAULT_SUBDIVISIONS`] for the demo model)
-/// to `builder`, using `scratch` (at least [`teapot_size`]`.0` entries) to
+/// ([`MIN_SUBDIVISIONS`]..=[`MAX_SUBDIVISIONS`]; [`DEFAULT_SUBDIVISIONS`]
+/// for the demo model) to `builder`, using `scratch` (at least [`teapot_size`]`.0` entries) to
 /// sum the normals of welded vertices.
 ///
 /// Errors, before anything is written: [`MeshError::InvalidShape`] for a
@@ -157,72 +157,42 @@ pub fn teapot(
         });
     }
     let base = builder.vertex_count();
+    let scratch = &mut scratch[..vertices];
     let s = usize::from(subdivisions);
-    let steps = f32::from(subdivisions);
     // Vertex indices of the previous and the current grid row of a patch.
     let mut previous = [0u16; MAX_SUBDIVISIONS as usize + 1];
     let mut current = [0u16; MAX_SUBDIVISIONS as usize + 1];
     for sheet in SHEETS {
-        let sheet_start = builder.vertex_count() - base;
+        let sheet_start = builder.vertex_count();
         for &patch in sheet {
             let net = PATCHES[usize::from(patch)].map(|k| to_model(POINTS[usize::from(k) - 1]));
             for i in 0..=s {
-                for (j, slot) in current.iter_mut().enumerate().take(s + 1) {
-                    let (u, v) = (i as f32 / steps, j as f32 / steps);
-                    let on_row_edge = i == 0 || i == s;
-                    let on_column_edge = j == 0 || j == s;
-                    let point = if on_row_edge {
-                        let r = if i == 0 { 0 } else { 3 };
-                        curve_point(
-                            [net[4 * r], net[4 * r + 1], net[4 * r + 2], net[4 * r + 3]],
-                            j,
-                            s,
-                        )
-                    } else if on_column_edge {
-                        let c = if j == 0 { 0 } else { 3 };
-                        curve_point([net[c], net[4 + c], net[8 + c], net[12 + c]], i, s)
-                    } else {
-                        evaluate(&net, u, v).point
-                    };
-                    let point = position(point);
-                    let normal = patch_normal(&net, u, v);
+                for (j, slot) in current[..=s].iter_mut().enumerate() {
+                    let (point, on_boundary) = grid_point(&net, i, j, s);
+                    let normal = patch_normal(&net, i, j, s);
                     let (positions, _, _) = builder.parts_mut();
-                    let welded = if on_row_edge || on_column_edge {
-                        positions[base + sheet_start..]
-                            .iter()
-                            .position(|&q| q == point)
-                            .map(|k| sheet_start + k)
+                    let welded = if on_boundary {
+                        positions[sheet_start..].iter().position(|&q| q == point)
                     } else {
                         None
                     };
-                    let local = match welded {
-                        Some(local) => {
-                            scratch[local] = add(scratch[local], normal);
-                            local
+                    let index = match welded {
+                        Some(k) => {
+                            let index = sheet_start + k;
+                            scratch[index - base] = add(scratch[index - base], normal);
+                            index
                         }
                         None => {
-                            let local =
-                                usize::from(builder.push_vertex(point, Normal::PLUS_Z)?) - base;
-                            scratch[local] = normal;
-                            local
+                            let index = usize::from(builder.push_vertex(point, Normal::PLUS_Z)?);
+                            scratch[index - base] = normal;
+                            index
                         }
                     };
                     // reserve() checked that every index fits a u16.
-                    *slot = (base + local) as u16;
+                    *slot = index as u16;
                 }
                 if i > 0 {
-                    for j in 0..s {
-                        // (u, v) -> (u, v + 1) -> (u + 1, v + 1) turns about
-                        // S_v x S_u, the outward normal.
-                        let (a, b) = (previous[j], previous[j + 1]);
-                        let (c, d) = (current[j + 1], current[j]);
-                        for triangle in [[a, b, c], [a, c, d]] {
-                            let [x, y, z] = triangle;
-                            if x != y && y != z && x != z {
-                                builder.push_triangle(triangle)?;
-                            }
-                        }
-                    }
+                    push_cells(builder, &previous[..=s], &current[..=s])?;
                 }
                 core::mem::swap(&mut previous, &mut current);
             }
@@ -234,6 +204,50 @@ pub fn teapot(
         *normal = unit_normal(*sum).unwrap_or(Normal::PLUS_Z);
     }
     Ok(())
+}
+
+/// Grid point `(i, j)` of the patch with control net `net` (rounded to
+/// 16.16), and whether it is on the patch's boundary, where it is computed
+/// from the edge curve alone so that the neighbouring patch gets the same
+/// bits.
+fn grid_point(net: &[[f32; 3]; 16], i: usize, j: usize, s: usize) -> (Vec3, bool) {
+    let point = if i == 0 || i == s {
+        let r = if i == 0 { 0 } else { 12 };
+        curve_point([net[r], net[r + 1], net[r + 2], net[r + 3]], j, s)
+    } else if j == 0 || j == s {
+        let c = if j == 0 { 0 } else { 3 };
+        curve_point([net[c], net[4 + c], net[8 + c], net[12 + c]], i, s)
+    } else {
+        evaluate(net, parameter(i, s), parameter(j, s)).point
+    };
+    (position(point), i == 0 || i == s || j == 0 || j == s)
+}
+
+/// Pushes the two triangles of each cell between two grid rows, less any
+/// that repeat an index (along a collapsed edge).
+fn push_cells(
+    builder: &mut MeshBuilder<'_>,
+    previous: &[u16],
+    current: &[u16],
+) -> Result<(), MeshError> {
+    for j in 0..previous.len() - 1 {
+        // (u, v) -> (u, v + 1) -> (u + 1, v + 1) turns about S_v x S_u, the
+        // outward normal.
+        let (a, b) = (previous[j], previous[j + 1]);
+        let (c, d) = (current[j + 1], current[j]);
+        for triangle in [[a, b, c], [a, c, d]] {
+            let [x, y, z] = triangle;
+            if x != y && y != z && x != z {
+                builder.push_triangle(triangle)?;
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `k / s`.
+fn parameter(k: usize, s: usize) -> f32 {
+    k as f32 / s as f32
 }
 
 /// Distinct patch edges that do not collapse to a point.
@@ -326,7 +340,7 @@ fn curve_point(points: [[f32; 3]; 4], k: usize, s: usize) -> [f32; 3] {
         Ordering::Greater => (reversed, s - k),
         Ordering::Equal => (points, k.min(s - k)),
     };
-    combine(points, bernstein(k as f32 / s as f32))
+    combine(points, bernstein(parameter(k, s)))
 }
 
 /// A point of a patch and its two partial derivatives.
@@ -365,9 +379,10 @@ fn cross(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
     ]
 }
 
-/// The outward unit normal of the patch at `(u, v)`, taken slightly inside
-/// the patch at a pole (see the module documentation).
-fn patch_normal(net: &[[f32; 3]; 16], u: f32, v: f32) -> [f32; 3] {
+/// The outward unit normal of the patch at grid point `(i, j)`, taken
+/// slightly inside the patch at a pole (see the module documentation).
+fn patch_normal(net: &[[f32; 3]; 16], i: usize, j: usize, s: usize) -> [f32; 3] {
+    let (u, v) = (parameter(i, s), parameter(j, s));
     let sample = evaluate(net, u, v);
     let mut n = cross(sample.dv, sample.du);
     if dot(n, n) < DEGENERATE * DEGENERATE {
@@ -391,7 +406,6 @@ mod tests {
     use std::vec::Vec;
 
     use super::*;
-    use crate::math::Vec3;
     use crate::mesh::Mesh;
     use crate::setup::shapes::tests::{
         Buffers, assert_no_degenerate_triangles, assert_normals_agree_with_winding, directed_edges,
@@ -522,6 +536,32 @@ mod tests {
             })
             .fold(0.0, f64::max);
         assert!((radius - 1.04).abs() < 0.005, "radius {radius}");
+    }
+
+    /// The pole test of `patch_normal` catches exactly the collapsed points,
+    /// at every resolution, with a wide margin.
+    #[test]
+    fn only_the_poles_are_degenerate() {
+        let mut smallest = f32::INFINITY;
+        for s in usize::from(MIN_SUBDIVISIONS)..=usize::from(MAX_SUBDIVISIONS) {
+            for (p, patch) in PATCHES.iter().enumerate() {
+                let net = patch.map(|k| to_model(POINTS[usize::from(k) - 1]));
+                let collapsed_first_row = (20..24).contains(&p) || (28..32).contains(&p);
+                for i in 0..=s {
+                    for j in 0..=s {
+                        let sample = evaluate(&net, parameter(i, s), parameter(j, s));
+                        let n = cross(sample.dv, sample.du);
+                        let length = sqrt(dot(n, n));
+                        if collapsed_first_row && i == 0 {
+                            assert!(length < DEGENERATE, "{p} {s} {j}: {length}");
+                        } else {
+                            smallest = smallest.min(length);
+                        }
+                    }
+                }
+            }
+        }
+        assert!(smallest > 3.7e-3, "{smallest}");
     }
 
     /// The spout tip constant is the maximum of the lip profile.
