@@ -34,7 +34,7 @@
 use micromath::F32Ext;
 
 use crate::math::{Normal, Vec3};
-use crate::mesh::{MeshBuilder, MeshError, Triangle};
+use crate::mesh::{MAX_COORDINATE, MeshBuilder, MeshError, Triangle};
 
 /// How the faces around a vertex are weighted in its normal (see the module
 /// documentation).
@@ -53,7 +53,9 @@ pub enum NormalWeighting {
 ///
 /// Everything is checked before anything is written: a buffer shorter than
 /// `positions` gives [`MeshError::BufferTooSmall`] (`what` is `"normals"` or
-/// `"normal accumulator"`), an index that is not a vertex gives
+/// `"normal accumulator"`), a coordinate a [`Mesh`](crate::mesh::Mesh)
+/// would reject (`|c| >=` [`MAX_COORDINATE`]) gives
+/// [`MeshError::PositionOutOfRange`], an index that is not a vertex gives
 /// [`MeshError::IndexOutOfRange`]. Never panics.
 ///
 /// ```
@@ -98,6 +100,16 @@ pub fn vertex_normals(
             needed: n,
             available: accumulator.len(),
         });
+    }
+    // In range, edges are below 2^29 and the i64 cross products cannot
+    // overflow.
+    let in_range = |p: &Vec3| {
+        p.to_bits()
+            .iter()
+            .all(|c| c.unsigned_abs() < MAX_COORDINATE as u32)
+    };
+    if let Some(vertex) = positions.iter().position(|p| !in_range(p)) {
+        return Err(MeshError::PositionOutOfRange { vertex });
     }
     for (t, triangle) in triangles.iter().enumerate() {
         if let Some(&index) = triangle.iter().find(|&&i| usize::from(i) >= n) {
@@ -493,6 +505,28 @@ mod tests {
         );
         assert_eq!(normals, [Normal::from_bits(1, 2, 3); 3]);
         assert_eq!(acc, [[7.0f32; 3]; 3]);
+        let far = [Vec3::ZERO, Vec3::from_bits(0, i32::MIN, 0), Vec3::ZERO];
+        assert_eq!(
+            vertex_normals(
+                &far,
+                &[[0, 1, 2]],
+                NormalWeighting::Area,
+                &mut acc,
+                &mut normals
+            ),
+            Err(MeshError::PositionOutOfRange { vertex: 1 })
+        );
+        // The largest coordinates a mesh accepts work.
+        let m = MAX_COORDINATE - 1;
+        let big = [
+            Vec3::from_bits(-m, -m, -m),
+            Vec3::from_bits(m, -m, m),
+            Vec3::from_bits(-m, m, m),
+        ];
+        for w in [NormalWeighting::Area, NormalWeighting::Angle] {
+            vertex_normals(&big, &[[0, 1, 2]], w, &mut acc, &mut normals).unwrap();
+            assert!(normals.iter().all(|n| n.is_unit() && n.to_i32()[0] < 0));
+        }
         assert_eq!(
             vertex_normals(
                 &positions,
