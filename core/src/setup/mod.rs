@@ -13,6 +13,10 @@ use core::fmt;
 mod camera;
 pub mod demo;
 pub mod lighting;
+pub mod normals;
+pub mod shapes;
+pub mod teapot;
+mod teapot_data;
 
 pub use lighting::{Budget, DirectionalLight, Lighting, Material};
 
