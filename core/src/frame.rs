@@ -23,13 +23,15 @@ use crate::classify::{HighlightCone, Test, TriangleNormals};
 use crate::clip::{MAX_CLIPPED, clip_triangle};
 use crate::math::{Normal, normalize_q15};
 use crate::mesh::{Mesh, Triangle};
-use crate::raster::{ScreenVertex, Setup, pixel_rows};
+use crate::raster::{ScreenVertex, Setup};
 use crate::shade::{
     Cutoff, FrameLight, MAX_LIGHTS, PixelCounts, PixelShader, Shading, ShadingMode, SpecularPolicy,
 };
 use crate::stats::Stats;
 use crate::target::{BandBuffer, BufferError, OutputColor};
-use crate::transform::{Camera, Outcode, Pose, PoseError, ProjectedVertex, Transform, Viewport};
+use crate::transform::{
+    Camera, Outcode, Pose, PoseError, ProjectedVertex, SUBPIXELS, Transform, Viewport,
+};
 
 /// What to render: a mesh, its shading and the camera.
 #[derive(Debug)]
@@ -140,6 +142,40 @@ pub struct Frame<'m, 'v, C> {
     options: RenderOptions<C>,
     viewport: Viewport,
     stats: Stats,
+}
+
+/// The rows of one band, in the forms the per-triangle tests need.
+#[derive(Clone, Copy, Debug)]
+struct BandRange {
+    y0: i32,
+    /// Sub-pixel `y` of the centres of the band's first and last rows.
+    centre_lo: i32,
+    centre_hi: i32,
+    /// A triangle's home band is this one when its smallest `y` is in
+    /// `(home_lo, home_hi]`: its first row of pixel centres, clamped to the
+    /// frame, is in the band.
+    home_lo: i32,
+    home_hi: i32,
+}
+
+impl BandRange {
+    fn new(y0: i32, rows: i32, height: i32) -> Self {
+        let centre = |row: i32| SUBPIXELS * row + 8 - 8 * height;
+        let (centre_lo, centre_hi) = (centre(y0), centre(y0 + rows - 1));
+        Self {
+            y0,
+            centre_lo,
+            centre_hi,
+            home_lo: if y0 == 0 { i32::MIN } else { centre_lo - SUBPIXELS },
+            home_hi: if y0 + rows >= height { i32::MAX } else { centre_hi },
+        }
+    }
+
+    /// Whether a triangle whose smallest sub-pixel `y` is `y` (or the frame's
+    /// top, for one outside the view) is counted in this band.
+    fn is_home(&self, y: i32) -> bool {
+        y > self.home_lo && y <= self.home_hi
+    }
 }
 
 /// What a triangle needs in one band.
@@ -274,14 +310,16 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 band: band.width,
             });
         }
+        let height = i32::from(vp.height());
         let y0 = i32::from(first_row);
-        let rows = (band.rows as i32).min(i32::from(vp.height()) - y0).max(0);
+        let rows = (band.rows as i32).min(height - y0).max(0);
         band.clear(rows as usize, self.options.background);
         if rows == 0 {
             return Ok(0);
         }
+        let range = BandRange::new(y0, rows, height);
         for tri in self.mesh.triangles() {
-            let prepared = self.prepare(tri, y0, rows);
+            let prepared = self.prepare(tri, &range);
             let mut rasterized = false;
             let (clipped, classes) = match &prepared.work {
                 Work::Skip => continue,
@@ -319,7 +357,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         let vp = self.viewport;
         let height = i32::from(vp.height());
         for (index, tri) in self.mesh.triangles().iter().enumerate() {
-            let prepared = self.prepare(tri, 0, height);
+            let prepared = self.prepare(tri, &BandRange::new(0, height, height));
             let mut draw = |setup: &Setup, classes: Classes| {
                 let c = color(index, classes.mask != 0);
                 let mut result = Ok(());
@@ -343,63 +381,35 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         Ok(())
     }
 
-    /// What one triangle needs in the band of `rows` rows from `y0`.
-    fn prepare(&self, tri: &Triangle, y0: i32, rows: i32) -> Prepared {
-        let height = i32::from(self.viewport.height());
-        let in_band = |row: i32| row >= y0 && row < y0 + rows;
-        let mesh = self.mesh;
-        let idx = tri.map(usize::from);
-        let pv = idx.map(|i| self.vertices[i]);
-        let and = pv[0].outcode.0 & pv[1].outcode.0 & pv[2].outcode.0;
-        let or = pv[0].outcode.0 | pv[1].outcode.0 | pv[2].outcode.0;
+    /// What one triangle needs in `band`. The common case (no clipping, not
+    /// in this band) costs three index loads and a handful of compares.
+    fn prepare(&self, tri: &Triangle, band: &BandRange) -> Prepared {
+        let [a, b, c] = tri.map(|i| &self.vertices[usize::from(i)]);
+        let and = a.outcode.0 & b.outcode.0 & c.outcode.0;
+        let or = a.outcode.0 | b.outcode.0 | c.outcode.0;
         if and & Outcode::REJECT != 0 {
             return Prepared {
                 work: Work::Culled,
-                home: y0 == 0,
+                home: band.y0 == 0,
             };
         }
-        let normals = || idx.map(|i| mesh.normals()[i]);
         if or & Outcode::CLIP != 0 {
-            let positions = idx.map(|i| mesh.positions()[i]);
-            let normals = normals();
-            let poly = clip_triangle(
-                &self.transform,
-                positions,
-                normals.map(Normal::to_i32),
-                or & Outcode::CLIP,
-            );
-            let top = poly.iter().map(|v| v.y).min();
-            let home = in_band(top.map_or(0, |y| pixel_rows(y, y, height).0.clamp(0, height - 1)));
-            if poly.len() < 3 {
-                return Prepared {
-                    work: Work::Culled,
-                    home,
-                };
-            }
-            // Clipped: the margin's bound on the normal length may not hold.
-            let classes = self.classify(normals, true);
-            return Prepared {
-                work: Work::Clipped(poly, classes),
-                home,
-            };
+            return self.prepare_clipped(tri, or & Outcode::CLIP, band);
         }
-        let ys = pv.map(|v| i32::from(v.y));
-        let (top, bottom) = pixel_rows(
-            ys[0].min(ys[1]).min(ys[2]),
-            ys[0].max(ys[1]).max(ys[2]),
-            height,
-        );
-        let home = in_band(top.clamp(0, height - 1));
-        if !home && (bottom < y0 || top >= y0 + rows) {
+        let y_lo = i32::from(a.y.min(b.y).min(c.y));
+        let y_hi = i32::from(a.y.max(b.y).max(c.y));
+        let home = band.is_home(y_lo);
+        if !home && (y_hi < band.centre_lo || y_lo > band.centre_hi) {
             return Prepared {
                 work: Work::Skip,
                 home,
             };
         }
-        let normals = normals();
+        let normals = tri.map(|i| self.mesh.normals()[usize::from(i)]);
+        let pv = [a, b, c];
         let sv: [ScreenVertex; 3] = core::array::from_fn(|k| ScreenVertex {
             x: i32::from(pv[k].x),
-            y: ys[k],
+            y: i32::from(pv[k].y),
             depth: i32::from(pv[k].depth),
             inv_w: i32::from(pv[k].inv_w),
             normal: normals[k].to_i32(),
@@ -413,9 +423,34 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         // Depth ratio above 2 within the triangle: the classifier's margin
         // does not cover the shorter interpolated normals.
         let inv_w = pv.map(|v| u32::from(v.inv_w));
-        let steep = inv_w.iter().max() > Some(&(2 * inv_w.iter().min().copied().unwrap_or(0)));
+        let steep = inv_w[0].max(inv_w[1]).max(inv_w[2]) > 2 * inv_w[0].min(inv_w[1]).min(inv_w[2]);
         Prepared {
             work: Work::Single(setup, self.classify(normals, steep)),
+            home,
+        }
+    }
+
+    /// The rare path of [`Self::prepare`]: a triangle crossing the near or
+    /// far plane or the guard band.
+    fn prepare_clipped(&self, tri: &Triangle, clip_bits: u16, band: &BandRange) -> Prepared {
+        let idx = tri.map(usize::from);
+        let positions = idx.map(|i| self.mesh.positions()[i]);
+        let normals = idx.map(|i| self.mesh.normals()[i]);
+        let poly = clip_triangle(&self.transform, positions, normals.map(Normal::to_i32), clip_bits);
+        let home = match poly.iter().map(|v| v.y).min() {
+            Some(y) if poly.len() >= 3 => band.is_home(y),
+            _ => band.y0 == 0,
+        };
+        if poly.len() < 3 {
+            return Prepared {
+                work: Work::Culled,
+                home,
+            };
+        }
+        // Clipped: the margin's bound on the normal length may not hold.
+        let classes = self.classify(normals, true);
+        Prepared {
+            work: Work::Clipped(poly, classes),
             home,
         }
     }

@@ -179,35 +179,54 @@ impl Setup {
     /// Walks the covered pixels of frame rows `y_from..=y_to` (clamped to
     /// the triangle), calling `pixel(x, y, z, n)` with the depth `z` and the
     /// interpolated normal `n` (Q15) of each. This is the inner loop of the
-    /// renderer: per pixel, seven additions and a sign test, plus `pixel`.
+    /// renderer. Along a row the covered pixels are one run (the triangle
+    /// is convex), so the walk steps only the edge functions up to the run,
+    /// jumps the attributes there, and stops at its end; per covered pixel it
+    /// costs seven additions and a sign test, plus `pixel`.
     #[inline(always)]
     pub fn walk(&self, y_from: i32, y_to: i32, mut pixel: impl FnMut(i32, i32, u16, [i32; 3])) {
         let y_from = self.y_min.max(y_from);
         let y_to = self.y_max.min(y_to);
-        if self.x_min > self.x_max {
+        if self.x_min > self.x_max || y_from > y_to {
             return;
         }
         let step: [i32; 4] = self
             .a_dx
             .map(|g| ((g + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION) as i32);
+        let first = i64::from(y_from - self.y_min);
+        let mut e_row: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * (y_from - self.y_min));
+        // The planes advance exactly (integers) from row to row, so the value
+        // at a pixel does not depend on the band the walk starts in.
+        let mut a_row: [i64; 4] =
+            core::array::from_fn(|k| self.a[k].wrapping_add(self.a_dy[k].wrapping_mul(first)));
         for y in y_from..=y_to {
-            let dy = y - self.y_min;
-            let mut e: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * dy);
-            let mut a: [i32; 4] = core::array::from_fn(|k| {
-                (self.a[k].wrapping_add(self.a_dy[k].wrapping_mul(i64::from(dy))) >> PLANE_FRACTION)
-                    as i32
-            });
-            for x in self.x_min..=self.x_max {
-                if (e[0] | e[1] | e[2]) >= 0 {
-                    let z = (a[0] >> 14).clamp(0, 65535) as u16;
-                    pixel(x, y, z, [a[1] >> 15, a[2] >> 15, a[3] >> 15]);
+            let mut e = e_row;
+            let mut x = self.x_min;
+            while x <= self.x_max && (e[0] | e[1] | e[2]) < 0 {
+                for (ek, dx) in e.iter_mut().zip(self.e_dx) {
+                    *ek += dx;
                 }
+                x += 1;
+            }
+            let skipped = x - self.x_min;
+            let mut a: [i32; 4] = core::array::from_fn(|k| {
+                ((a_row[k] >> PLANE_FRACTION) as i32).wrapping_add(step[k].wrapping_mul(skipped))
+            });
+            while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
+                pixel(x, y, (a[0] >> 14) as u16, [a[1] >> 15, a[2] >> 15, a[3] >> 15]);
                 for (ek, dx) in e.iter_mut().zip(self.e_dx) {
                     *ek += dx;
                 }
                 for (ak, sk) in a.iter_mut().zip(step) {
                     *ak = ak.wrapping_add(sk);
                 }
+                x += 1;
+            }
+            for (ek, dy) in e_row.iter_mut().zip(self.e_dy) {
+                *ek += dy;
+            }
+            for (ak, dy) in a_row.iter_mut().zip(self.a_dy) {
+                *ak = ak.wrapping_add(dy);
             }
         }
     }

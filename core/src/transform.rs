@@ -12,7 +12,7 @@
 //!
 //! ```text
 //! x = K v.x / w,   y = -K v.y / w          (sub-pixels from the viewport centre, y down)
-//! depth = 65535 * far / (far - near) * (1 - near / w)      (u16: 0 at near, 65535 at far)
+//! depth = 65535 * far / (far - near) * (1 - near / w)      (u16, clamped to 1..=65534)
 //! ```
 //!
 //! `depth` and `1/w` are affine in screen space, so the rasterizer
@@ -252,7 +252,7 @@ pub struct ProjectedVertex {
     pub x: i16,
     /// Sub-pixels from the viewport centre, +y down.
     pub y: i16,
-    /// Depth, 0 at the near plane, 65535 at the far plane.
+    /// Depth, 1 at the near plane, 65534 at the far plane.
     pub depth: u16,
     /// `near / w` in Q16 (at most 65535): the perspective weight.
     pub inv_w: u16,
@@ -358,7 +358,10 @@ impl Transform {
         let num = (w - cam.near).max(0) * cam.far;
         let den = ((cam.far - cam.near) * w).max(1);
         let shift = (64 - den.leading_zeros()).saturating_sub(46);
-        let depth = div_round(65535 * (num >> shift), (den >> shift).max(1)).clamp(0, 65535) as u16;
+        // Kept within 1..=65534 so interpolation (exact to within a fraction
+        // of a unit between the vertices) never leaves 0..=65535, and 65535
+        // stays free for empty pixels.
+        let depth = div_round(65535 * (num >> shift), (den >> shift).max(1)).clamp(1, 65534) as u16;
         let inv_w = div_round(cam.near * 65535, w).clamp(1, 65535) as u16;
         ProjectedVertex {
             x,
