@@ -166,8 +166,16 @@ impl BandRange {
             y0,
             centre_lo,
             centre_hi,
-            home_lo: if y0 == 0 { i32::MIN } else { centre_lo - SUBPIXELS },
-            home_hi: if y0 + rows >= height { i32::MAX } else { centre_hi },
+            home_lo: if y0 == 0 {
+                i32::MIN
+            } else {
+                centre_lo - SUBPIXELS
+            },
+            home_hi: if y0 + rows >= height {
+                i32::MAX
+            } else {
+                centre_hi
+            },
         }
     }
 
@@ -436,7 +444,12 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         let idx = tri.map(usize::from);
         let positions = idx.map(|i| self.mesh.positions()[i]);
         let normals = idx.map(|i| self.mesh.normals()[i]);
-        let poly = clip_triangle(&self.transform, positions, normals.map(Normal::to_i32), clip_bits);
+        let poly = clip_triangle(
+            &self.transform,
+            positions,
+            normals.map(Normal::to_i32),
+            clip_bits,
+        );
         let home = match poly.iter().map(|v| v.y).min() {
             Some(y) if poly.len() >= 3 => band.is_home(y),
             _ => band.y0 == 0,

@@ -309,7 +309,7 @@ impl<'b> MeshBuilder<'b> {
     /// whole size before writing anything.
     pub fn reserve(&self, vertices: usize, triangles: usize) -> Result<(), MeshError> {
         let vertex_capacity = self.positions.len().min(self.normals.len());
-        let needed = self.vertex_count + vertices;
+        let needed = self.vertex_count.saturating_add(vertices);
         if needed > vertex_capacity.min(MAX_VERTICES) {
             return Err(if needed > MAX_VERTICES {
                 MeshError::TooManyVertices { count: needed }
@@ -321,7 +321,7 @@ impl<'b> MeshBuilder<'b> {
                 }
             });
         }
-        let needed = self.triangle_count + triangles;
+        let needed = self.triangle_count.saturating_add(triangles);
         if needed > self.triangles.len() {
             return Err(MeshError::BufferTooSmall {
                 what: "triangles",

@@ -194,7 +194,8 @@ impl Setup {
             .a_dx
             .map(|g| ((g + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION) as i32);
         let first = i64::from(y_from - self.y_min);
-        let mut e_row: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * (y_from - self.y_min));
+        let mut e_row: [i32; 3] =
+            core::array::from_fn(|k| self.e[k] + self.e_dy[k] * (y_from - self.y_min));
         // The planes advance exactly (integers) from row to row, so the value
         // at a pixel does not depend on the band the walk starts in.
         let mut a_row: [i64; 4] =
@@ -213,7 +214,12 @@ impl Setup {
                 ((a_row[k] >> PLANE_FRACTION) as i32).wrapping_add(step[k].wrapping_mul(skipped))
             });
             while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
-                pixel(x, y, (a[0] >> 14) as u16, [a[1] >> 15, a[2] >> 15, a[3] >> 15]);
+                pixel(
+                    x,
+                    y,
+                    (a[0] >> 14) as u16,
+                    [a[1] >> 15, a[2] >> 15, a[3] >> 15],
+                );
                 for (ek, dx) in e.iter_mut().zip(self.e_dx) {
                     *ek += dx;
                 }

@@ -7,7 +7,7 @@ use core::marker::PhantomData;
 use heapless::Vec;
 use micromath::F32Ext;
 
-use super::{SetupError, round};
+use super::{SetupError, round, sqrt};
 use crate::math::pow::{MAX_SHININESS, pow_q30};
 use crate::math::{I16F16, Q30_ONE, normalize_q15};
 use crate::shade::{Cutoff, LightTerms, MAX_LIGHTS, Shading};
@@ -154,7 +154,7 @@ pub const DIRECTION_ERROR: f32 = 1.0 / 1024.0;
 fn margin_q30(c: f32) -> i32 {
     let e = DIRECTION_ERROR;
     let lo = (c - 2.0 * e).max(0.0);
-    let sin = F32Ext::sqrt((1.0 - lo * lo).max(0.0));
+    let sin = sqrt(1.0 - lo * lo);
     let m = e * sin + e * e + 1.0 / 67_108_864.0;
     (round(m * Q30_ONE as f32) + 2) as i32
 }
@@ -189,7 +189,7 @@ impl<C: OutputColor> Shading<C> {
             Budget::Lsb(e) | Budget::ExplicitQ(e) if !(e.is_finite() && e > 0.0) => {
                 return Err(SetupError::Budget);
             }
-            Budget::ExplicitQ(q) if q > 30.0 => return Err(SetupError::Budget),
+            Budget::ExplicitQ(q) if q >= 30.0 => return Err(SetupError::Budget),
             _ => {}
         }
         if !lighting.ambient.iter().all(|&a| coefficient(a)) {
@@ -284,7 +284,7 @@ impl<C: OutputColor> Shading<C> {
                 (q, cos)
             }
             Budget::ExplicitQ(q) => {
-                let threshold = round(F32Ext::powf(2.0, 30.0 - q)).max(1) as u32;
+                let threshold = round(exp2(30.0 - q)).max(1) as u32;
                 (q, first_significant(|c| pow_q30(c as u32, n) >= threshold))
             }
         };
@@ -299,6 +299,19 @@ impl<C: OutputColor> Shading<C> {
             q: I16F16::saturating_from_num(q),
         }
     }
+}
+
+/// `2^x` for `x` in `[0, 31)`: the integer part exactly, the fraction by its
+/// Taylor series `e^(f ln 2)` to the 9th power (relative error below 1e-7).
+fn exp2(x: f32) -> f32 {
+    let whole = x as u32; // x >= 0: truncation is the floor
+    let t = (x - whole as f32) * core::f32::consts::LN_2;
+    let (mut term, mut sum) = (1.0f32, 1.0f32);
+    for k in 1..10 {
+        term = term * t / k as f32;
+        sum += term;
+    }
+    sum * (1u32 << whole.min(30)) as f32
 }
 
 /// The smallest Q30 cosine `c` in `0..=2^30` with `significant(c)`, by
@@ -322,4 +335,19 @@ fn first_significant(significant: impl Fn(i32) -> bool) -> i32 {
         }
     }
     hi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn exp2_is_accurate() {
+        for i in 0..300 {
+            let x = i as f32 * 0.1;
+            let exact = 2f64.powf(f64::from(x));
+            let got = f64::from(exp2(x));
+            assert!((got - exact).abs() / exact < 3e-7, "{x}: {got} vs {exact}");
+        }
+    }
 }

@@ -30,7 +30,8 @@ use crate::math::trig::Angle;
 use crate::math::{Normal, Vec3};
 use crate::mesh::{MAX_VERTICES, MeshBuilder, MeshError, Triangle};
 
-use super::normals::{add, length, round_to_i64, scale, unit_normal};
+use super::normals::{add, length, scale, unit_normal};
+use super::round;
 
 /// Vertices and triangles of [`uv_sphere`]: `(slices * (stacks - 1) + 2,
 /// 2 * slices * (stacks - 1))`, saturating at `usize::MAX` (only meaningful
@@ -557,7 +558,7 @@ fn push_with_normal(
 /// A position with each coordinate rounded to the nearest 16.16 value
 /// (coordinates are far inside the `i32` range here).
 pub(crate) fn position(p: [f32; 3]) -> Vec3 {
-    let [x, y, z] = p.map(|c| round_to_i64(c * 65536.0) as i32);
+    let [x, y, z] = p.map(|c| round(c * 65536.0) as i32);
     Vec3::from_bits(x, y, z)
 }
 

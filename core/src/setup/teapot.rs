@@ -76,8 +76,9 @@ use core::cmp::Ordering;
 use crate::math::{Normal, Vec3};
 use crate::mesh::{MeshBuilder, MeshError};
 
-use super::normals::{add, dot, scale, sqrt, unit_normal};
+use super::normals::{add, dot, scale, unit_normal};
 use super::shapes::{position, reserve, saturate};
+use super::sqrt;
 use super::teapot_data::{PATCH_COUNT, PATCHES, POINTS};
 
 /// The resolution of the demo model: 6 cells per patch side,
