@@ -340,6 +340,67 @@ fn first_significant(significant: impl Fn(i32) -> bool) -> i32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
+
+    /// The cut-off is exactly the threshold of the shader's own specular
+    /// term, for every shininess: the term at the cut-off is significant,
+    /// the term one Q30 step below it is not (and by monotonicity nothing
+    /// below is). The closed form `2^(-q/n)` agrees to within the
+    /// quantisation of the factors.
+    fn check_every_shininess<C: OutputColor>(intensity: f32, ks: f32, lights: usize) {
+        let mut lighting = Lighting::new([0.1; 3]);
+        for _ in 0..lights {
+            lighting = lighting
+                .with_light(DirectionalLight::white([0.0, 0.3, 1.0], intensity))
+                .unwrap();
+        }
+        for n in 1..=MAX_SHININESS {
+            let m = Material::new([0.5; 3], 0.1, 0.5, ks, n);
+            let shading = Shading::<C>::new(&m, &lighting, Budget::default()).unwrap();
+            let light = &shading.lights()[0];
+            let c = light.cutoff().cos_q30();
+            let k = lights as u32;
+            assert!(shading.is_significant(light, c, k, 1 << 16), "n={n}");
+            assert!(!shading.is_significant(light, c - 1, k, 1 << 16), "n={n}");
+            let q = f64::from(light.cutoff().q().to_num::<f32>());
+            let closed = 2f64.powf(-q / f64::from(n));
+            let exact = f64::from(c) / f64::from(Q30_ONE);
+            let ratio = (exact / closed).powi(i32::from(n));
+            assert!((ratio - 1.0).abs() < 0.02, "n={n}: c^n off by {ratio}");
+        }
+    }
+
+    #[test]
+    fn cutoff_is_the_threshold_of_the_shader_for_every_shininess() {
+        check_every_shininess::<Rgb565>(1.0, 1.0, 1);
+        check_every_shininess::<Rgb888>(1.0, 1.0, 1);
+        check_every_shininess::<Rgb888>(0.7, 0.6, 3);
+        check_every_shininess::<Rgb565>(4.0, 0.9, 2);
+    }
+
+    #[test]
+    fn q_matches_the_table_of_method_md() {
+        let l = Lighting::new([0.0; 3])
+            .with_light(DirectionalLight::white([0.0, 0.0, 1.0], 1.0))
+            .unwrap();
+        let m = Material::new([1.0; 3], 0.0, 1.0, 1.0, 64);
+        let q = |s: &Shading<Rgb888>| s.lights()[0].cutoff().q().to_num::<f32>();
+        // 8-bit output, full-scale light, ks = 1: q = log2(255) = 7.99.
+        let s8 = Shading::<Rgb888>::new(&m, &l, Budget::default()).unwrap();
+        assert!((q(&s8) - 255f32.log2()).abs() < 0.01, "{}", q(&s8));
+        // RGB565: the 6-bit green channel decides: log2(63) = 5.98.
+        let s6 = Shading::<Rgb565>::new(&m, &l, Budget::default()).unwrap();
+        let q6 = s6.lights()[0].cutoff().q().to_num::<f32>();
+        assert!((q6 - 63f32.log2()).abs() < 0.01, "{q6}");
+        // An explicit q: c^n >= 2^-q.
+        let s = Shading::<Rgb888>::new(&m, &l, Budget::ExplicitQ(9.0)).unwrap();
+        let c = f64::from(s.lights()[0].cutoff().cos_q30()) / f64::from(Q30_ONE);
+        assert!((c.powi(64) - 2f64.powi(-9)).abs() < 1e-6, "{c}");
+        // ks = 0: never significant.
+        let dull = Material::new([1.0; 3], 0.0, 1.0, 0.0, 64);
+        let s = Shading::<Rgb888>::new(&dull, &l, Budget::default()).unwrap();
+        assert_eq!(s.lights()[0].cutoff().cos_q30(), Cutoff::NEVER);
+    }
 
     #[test]
     fn exp2_is_accurate() {
