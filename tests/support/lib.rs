@@ -2,6 +2,7 @@
 //! in-memory draw target, scene helpers, and an f64 reference renderer.
 
 pub mod image;
+pub mod meshes;
 pub mod obj;
 pub mod reference;
 pub mod scene;

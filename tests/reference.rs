@@ -1,0 +1,79 @@
+//! The fixed-point renderer against the f64 reference renderer of
+//! `tests/support/reference.rs`, which shares its coverage and does the
+//! shading exactly. The stated maximum error per channel is asserted.
+
+use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
+use glisten::math::trig::Angle;
+use glisten::setup::{Material, demo};
+use glisten::{OutputColor, ShadingMode};
+use glisten_tests::image::channels;
+use glisten_tests::meshes::OwnedMesh;
+use glisten_tests::reference::render_reference;
+use glisten_tests::scene::{Setup, render};
+
+/// Largest per-channel error against the reference, and a histogram of
+/// errors 0, 1, 2, 3+ over covered pixels.
+fn errors<C: OutputColor + RgbColor>(mesh: &OwnedMesh, n: u16, poses: u32) -> (i32, [u64; 4]) {
+    let mut worst = 0;
+    let mut hist = [0u64; 4];
+    for i in 0..poses {
+        let setup = Setup::demo(160, Material::PLASTIC.with_shininess(n));
+        let shading = setup.shading::<C>();
+        let camera = setup.camera();
+        let m = mesh.mesh();
+        let pose = demo::pose(&m, Angle::from_degrees(13), i, poses, setup.distance);
+        let fixed = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 0);
+        let reference = render_reference::<C>(
+            m,
+            &pose,
+            &camera,
+            &setup.material,
+            &setup.lighting,
+            &fixed.vertices,
+        );
+        for (k, r) in reference.codes.iter().enumerate() {
+            let Some(r) = r else { continue };
+            let f = channels(fixed.image.pixels[k]);
+            let e = (0..3).map(|c| (f[c] - r[c]).abs()).max().unwrap();
+            worst = worst.max(e);
+            hist[e.min(3) as usize] += 1;
+        }
+    }
+    (worst, hist)
+}
+
+/// Stated bound: at most 1 LSB per channel from the exact result, for
+/// every n, on at most 5% of the pixels (the rest are exact). The 1 LSB is
+/// rounding: the fixed-point intensity is within about 2^-12 of exact
+/// (the Q15 normal and light vectors, the Q12 factors, the reciprocal
+/// square root within 2^-14 for diffuse and 2^-26 for specular, `pow`
+/// within 2n Q30 units), so a channel whose exact value is within that of
+/// a rounding boundary can round the other way.
+#[test]
+fn within_one_lsb_of_the_f64_reference() {
+    let meshes = [
+        OwnedMesh::sphere(48, 24),
+        OwnedMesh::torus(48, 24),
+        OwnedMesh::teapot(),
+    ];
+    for mesh in &meshes {
+        for n in [1u16, 8, 64, 512, 2048] {
+            for (format, (worst, hist)) in [
+                ("rgb888", errors::<Rgb888>(mesh, n, 3)),
+                ("rgb565", errors::<Rgb565>(mesh, n, 3)),
+            ] {
+                let total: u64 = hist.iter().sum();
+                eprintln!(
+                    "{} n={n} {format}: max {worst} LSB, histogram {hist:?}",
+                    mesh.name
+                );
+                assert!(worst <= 1, "{} n={n} {format}: {worst} LSB", mesh.name);
+                assert!(
+                    hist[1] * 20 <= total,
+                    "{} n={n} {format}: {hist:?}",
+                    mesh.name
+                );
+            }
+        }
+    }
+}
