@@ -558,13 +558,18 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             .blinn_tint
             .filter(|_| classes.mask != 0)
             .map(OutputColor::to_codes);
-        let shaded = setup.rasterize(band, y0, rows, |n| {
-            let codes = shader.shade(n, classes.mask, policy, classes.audit, &mut counts);
-            C::from_codes(match tint {
-                None => codes,
-                Some(t) => core::array::from_fn(|ch| (codes[ch] + t[ch]) / 2),
+        let shaded = if classes.mask == 0 && classes.audit.is_none() {
+            // No specular work at all: the Lambert tier, its own inner loop.
+            setup.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n)))
+        } else {
+            setup.rasterize(band, y0, rows, |n| {
+                let codes = shader.shade(n, classes.mask, policy, classes.audit, &mut counts);
+                C::from_codes(match tint {
+                    None => codes,
+                    Some(t) => core::array::from_fn(|ch| (codes[ch] + t[ch]) / 2),
+                })
             })
-        });
+        };
         let s = &mut self.stats;
         let lights = shader.lights.len() as u32;
         let tested = shaded * classes.mask.count_ones();

@@ -226,10 +226,12 @@ pub(crate) struct FrameLight {
     pub cone: HighlightCone,
 }
 
-/// Difference between the coarse and the refined cosine is below
-/// `2^-14 |cos| + 1` Q30 units; an early-out compares the coarse cosine with
-/// the cut-off lowered by twice that, and refines only above it.
-const COARSE_GUARD: i32 = 1 << 17;
+/// The early-out's first look uses the 32-bit coarse cosine: the coarse
+/// reciprocal length is within 2^-14 (4 Q16 units) of the refined one and
+/// the 32-bit product truncates by up to 8 more, so a pixel whose coarse
+/// cosine is more than this many Q16 units below the cut-off is below it
+/// for certain; only the others are refined.
+const COARSE_GUARD_Q16: i32 = 16;
 
 /// How a triangle's pixels treat one light's specular term.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -258,6 +260,36 @@ pub(crate) struct PixelShader {
 }
 
 impl PixelShader {
+    /// Ambient plus diffuse for every light: the whole of Lambert shading,
+    /// and the first half of every other tier. Returns the intensities
+    /// (Q16) and the reciprocal length, `None` for a zero normal (which gets
+    /// the ambient term only: the documented fallback).
+    #[inline(always)]
+    fn diffuse(&self, n: [i32; 3]) -> ([u32; 3], Option<InvLength>) {
+        let mut acc = self.ambient;
+        let nn = (n[0] * n[0]) as u32 + (n[1] * n[1]) as u32 + (n[2] * n[2]) as u32;
+        let Some(inv) = InvLength::coarse(nn) else {
+            return (acc, None);
+        };
+        for light in &self.lights {
+            let cos_l = inv.cosine_q16(dot(n, light.l));
+            if cos_l > 0 {
+                // Q16, at most 1.0 (the coarse cosine can round above it).
+                let d = (cos_l as u32).min(1 << 16);
+                for (a, k) in acc.iter_mut().zip(light.diffuse) {
+                    *a += (d * k) >> 12;
+                }
+            }
+        }
+        (acc, Some(inv))
+    }
+
+    /// Shades a pixel of a triangle with no specular work (Lambert).
+    #[inline(always)]
+    pub fn shade_lambert(&self, n: [i32; 3]) -> [u32; 3] {
+        self.to_codes(self.diffuse(n).0)
+    }
+
     /// Shades one pixel with the interpolated normal `n` (Q15, any length).
     /// Lights in `mask` get their specular term under `policy`; in audit mode
     /// (`audit_mask` given) significant terms of lights outside it are
@@ -271,23 +303,11 @@ impl PixelShader {
         audit_mask: Option<u8>,
         counts: &mut PixelCounts,
     ) -> [u32; 3] {
-        let mut acc = self.ambient;
-        let nn = (n[0] * n[0]) as u32 + (n[1] * n[1]) as u32 + (n[2] * n[2]) as u32;
-        let Some(inv) = InvLength::coarse(nn) else {
-            // A zero normal (possible only where interpolated normals cancel):
-            // documented fallback, ambient only.
+        let (mut acc, inv) = self.diffuse(n);
+        let Some(inv) = inv else {
             return self.to_codes(acc);
         };
         for (l, light) in self.lights.iter().enumerate() {
-            let nl = dot(n, light.l);
-            let cos_l = inv.cosine(nl);
-            if cos_l > 0 {
-                // Q16, at most 1.0 (the coarse cosine can round above it).
-                let d = ((cos_l as u32) >> 14).min(1 << 16);
-                for (a, k) in acc.iter_mut().zip(light.diffuse) {
-                    *a += (d * k) >> 12;
-                }
-            }
             if mask & (1 << l) == 0 {
                 continue;
             }
@@ -295,20 +315,22 @@ impl PixelShader {
             let cos_h = match policy {
                 SpecularPolicy::Always => {
                     let cos_h = inv.refined().cosine(nh);
+                    let lit = dot(n, light.l) > 0;
                     counts.evaluated += 1;
-                    if nl > 0 && cos_h >= light.cut {
+                    if lit && cos_h >= light.cut {
                         counts.significant += 1;
                         if audit_mask.is_some_and(|m| m & (1 << l) == 0) {
                             counts.significant_unclassed += 1;
                         }
                     }
-                    if nl <= 0 {
+                    if !lit {
                         continue; // S = 0 where the light is behind the surface
                     }
                     cos_h
                 }
                 SpecularPolicy::EarlyOut => {
-                    if nl <= 0 || inv.cosine(nh) < light.cut.saturating_sub(COARSE_GUARD) {
+                    let coarse = inv.cosine_q16(nh);
+                    if coarse < (light.cut >> 14) - COARSE_GUARD_Q16 || dot(n, light.l) <= 0 {
                         continue;
                     }
                     let cos_h = inv.refined().cosine(nh);

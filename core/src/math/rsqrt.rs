@@ -12,25 +12,31 @@
 //! shift, so [`InvLength::cosine`] is one `i64` multiply and a shift.
 //!
 //! `nn` is normalised by an even shift to `m` in `[2^30, 2^32)`, i.e.
-//! `u = m / 2^32` in `[1/4, 1)`, and `Y = 1/sqrt(u)` is read from a 193-entry
-//! table at `u = (64 + i)/256` with linear interpolation on 12 fraction bits.
+//! `u = m / 2^32` in `[1/4, 1)`, and `Y = 1/sqrt(u)` is read from a table at
+//! `u = k/256` (`k` in 64..=256) with linear interpolation on 12 fraction bits.
 //! That *coarse* value is within 2^-14 (relative) of exact; one Newton step
 //! `Y' = Y + Y (1 - u Y^2) / 2` gives the *refined* value, within 2^-26.
 //! Both bounds are asserted by the tests below against f64 over every
 //! table bucket.
 
-/// `Y_i = 1 / sqrt((64 + i) / 256)` in Q30: `floor(sqrt(2^68 / (64 + i)))`,
-/// within 1 LSB of exact, and exact at both ends.
-const TABLE: [u32; 193] = {
-    let mut t = [0u32; 193];
-    let mut i = 0;
-    while i < 193 {
-        let k = 64 + i as u128;
-        t[i] = ((1u128 << 68) / k).isqrt() as u32;
-        i += 1;
+/// `Y_k = 1 / sqrt(k / 256)` in Q30 for `k` in `64..=256`:
+/// `floor(sqrt(2^68 / k))`, within 1 LSB of exact, and exact at both ends.
+/// Indexed directly by `m >> 24` (entries below 64 are unused), so the
+/// index and its successor are in range by construction, with no check.
+const TABLE: [u32; 257] = {
+    let mut t = [0u32; 257];
+    let mut k = 64;
+    while k < 257 {
+        t[k] = ((1u128 << 68) / k as u128).isqrt() as u32;
+        k += 1;
     }
     t
 };
+
+/// Squared lengths below this (`|n| < 2^-10`) count as a zero normal: the
+/// interpolated normal only gets that short where vertex normals nearly
+/// cancel, and the shader then falls back to the ambient term.
+pub const MIN_LENGTH_SQUARED: u32 = 1 << 10;
 
 /// `2^15 / sqrt(nn)` for a squared length `nn` in Q30: see the module doc.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,30 +45,37 @@ pub struct InvLength {
     y: u32,
     /// `nn` shifted left by an even amount into `[2^30, 2^32)`.
     m: u32,
-    /// `31 - j`, where `nn` was shifted left by `2j`.
-    shift: u32,
+    /// `j`, where `nn` was shifted left by `2j` (at most 10).
+    j: u32,
 }
 
 impl InvLength {
     /// The table-and-interpolation value: relative error below 2^-14, enough
-    /// for diffuse shading. `None` when `nn` is 0 (a zero normal).
-    #[inline]
+    /// for diffuse shading. `None` below [`MIN_LENGTH_SQUARED`].
+    ///
+    /// Interpolated unit-ish normals have `nn` within a factor 16 of 2^30, so
+    /// the normalising shift is found with two compares (no count of leading
+    /// zeros, which a Cortex-M0 does not have).
+    #[inline(always)]
     pub fn coarse(nn: u32) -> Option<Self> {
-        if nn == 0 {
+        let j = if nn >= 1 << 30 {
+            0
+        } else if nn >= 1 << 28 {
+            1
+        } else if nn >= 1 << 26 {
+            2
+        } else if nn >= MIN_LENGTH_SQUARED {
+            nn.leading_zeros() / 2
+        } else {
             return None;
-        }
-        let j = nn.leading_zeros() / 2;
+        };
         let m = nn << (2 * j);
-        let idx = ((m >> 24) - 64) as usize; // m >> 24 is in [64, 256)
+        let k = (m >> 24) as usize; // in 64..=255
         let frac = (m >> 12) & 0xFFF;
-        let (hi, lo) = (TABLE[idx], TABLE[idx + 1]);
+        let (hi, lo) = (TABLE[k], TABLE[k + 1]);
         // (hi - lo) < 2^24, so (hi - lo) >> 5 times a 12-bit fraction fits.
         let y = hi - ((((hi - lo) >> 5) * frac) >> 7);
-        Some(Self {
-            y,
-            m,
-            shift: 31 - j,
-        })
+        Some(Self { y, m, j })
     }
 
     /// One Newton step on the coarse value: relative error below 2^-26, for
@@ -81,11 +94,26 @@ impl InvLength {
     }
 
     /// `dot * 2^15 / sqrt(nn)`: the cosine in Q30 when `dot` is the Q30 dot
-    /// product of the normal with a unit Q15 vector. Rounded to nearest.
+    /// product of the normal with a unit Q15 vector. Rounded to nearest;
+    /// one `i64` multiply.
     #[inline]
     pub fn cosine(self, dot: i32) -> i32 {
+        let shift = 31 - self.j;
         let p = i64::from(dot) * i64::from(self.y);
-        ((p + (1 << (self.shift - 1))) >> self.shift) as i32
+        ((p + (1 << (shift - 1))) >> shift) as i32
+    }
+
+    /// The same cosine in Q16 from the top 15 bits of both factors, in one
+    /// 32-bit multiply: up to 8 Q16 units below `cosine(dot) >> 14` (each
+    /// truncation loses up to 2^-14 of its factor), for diffuse shading
+    /// (8 units are 0.03 of an 8-bit LSB) and the early-out's first look.
+    ///
+    /// `|dot| <= |n| 2^15 < 2^(31 - j)`, so `dot >> (15 - j)` keeps 15
+    /// significant bits of a cosine near 1 whatever the normal's length, and
+    /// the product stays below 2^31.
+    #[inline(always)]
+    pub fn cosine_q16(self, dot: i32) -> i32 {
+        ((dot >> (15 - self.j)) * (self.y >> 16) as i32) >> 14
     }
 }
 
@@ -99,20 +127,20 @@ mod tests {
     }
 
     fn value(inv: InvLength) -> f64 {
-        f64::from(inv.y) / 2f64.powi(30) * 2f64.powi(30 - inv.shift as i32)
+        f64::from(inv.y) / 2f64.powi(30) * 2f64.powi(inv.j as i32 - 1)
     }
 
     #[test]
     fn table_ends_are_exact() {
-        assert_eq!(TABLE[0], 1 << 31);
-        assert_eq!(TABLE[192], 1 << 30);
+        assert_eq!(TABLE[64], 1 << 31);
+        assert_eq!(TABLE[256], 1 << 30);
     }
 
     #[test]
     fn error_bounds_hold_over_every_bucket() {
         let (mut worst_coarse, mut worst_refined) = (0f64, 0f64);
         // Every bucket, at many points, across several octaves of nn.
-        for shift in [0u32, 2, 3, 8, 15, 16, 24, 30] {
+        for shift in [0u32, 2, 3, 8, 15, 16, 20] {
             for i in 0..(192u32 * 64) {
                 let m = (1u64 << 30) + u64::from(i) * ((3u64 << 30) / (192 * 64)) + 12345;
                 let nn = (m >> shift) as u32;
@@ -133,11 +161,11 @@ mod tests {
     #[test]
     fn extremes() {
         assert_eq!(InvLength::coarse(0), None);
+        assert_eq!(InvLength::coarse(MIN_LENGTH_SQUARED - 1), None);
         for nn in [
-            1u32,
-            2,
-            3,
-            4,
+            MIN_LENGTH_SQUARED,
+            1 << 11,
+            3 << 20,
             u32::MAX,
             1 << 30,
             (1 << 30) - 1,
@@ -146,6 +174,29 @@ mod tests {
             let r = InvLength::coarse(nn).unwrap().refined();
             let e = exact(nn);
             assert!((value(r) - e).abs() / e < 2f64.powi(-26), "{nn}");
+        }
+        // The 32-bit cosine agrees with the 64-bit one.
+        for nn in [
+            MIN_LENGTH_SQUARED,
+            1 << 17,
+            3 << 26,
+            1 << 28,
+            5 << 27,
+            1 << 30,
+            u32::MAX,
+        ] {
+            let inv = InvLength::coarse(nn).unwrap();
+            let len = f64::from(nn).sqrt();
+            // |dot| <= |n| 2^15, as for a unit light or half vector.
+            for f in [0.0, 0.01, -0.5, 0.7, 0.999, 1.0] {
+                let dot = (len * 32768.0 * f) as i32;
+                let wide = inv.cosine(dot) >> 14;
+                let narrow = inv.cosine_q16(dot);
+                assert!(
+                    narrow <= wide + 1 && narrow >= wide - 8,
+                    "{nn} {dot}: {narrow} vs {wide}"
+                );
+            }
         }
         // A unit normal along +Z against +Z: cosine exactly 1.
         let inv = InvLength::coarse(1 << 30).unwrap().refined();
