@@ -74,6 +74,47 @@ pub(crate) struct Setup {
     a_dy: [i64; 4],
 }
 
+/// `2^PLANE_FRACTION / a` for a triangle's doubled area `a` (1 to 2^31),
+/// as a 31-bit mantissa and a shift, built without a 64-bit division: the
+/// area is normalised to `m` in `[2^30, 2^31)`, a 32-bit division gives
+/// `2^61 / m` to 16 bits, and one Newton step `r += r (2^61 - m r) / 2^61`
+/// brings it to within 2^-29.
+#[derive(Clone, Copy, Debug)]
+struct Reciprocal {
+    /// `2^61 / m`, in `(2^30, 2^31]`.
+    r: i64,
+    /// `61 - PLANE_FRACTION - (s - 1)`, with `a = m / 2^(s-1)`.
+    shift: u32,
+}
+
+impl Reciprocal {
+    fn new(area2: i32) -> Self {
+        let s = (area2 as u32).leading_zeros(); // area2 > 0, so s <= 31
+        let m = i64::from((area2 as u32) << (s - 1));
+        // 2^31 / (m >> 15) is 2^46 / m to 16 bits; times 2^15 it is 2^61 / m.
+        let r0 = i64::from((1u32 << 31) / ((m >> 15) as u32)) << 15;
+        let e = (1i64 << 61) - m * r0; // |e| < 2^47
+        let r = r0 + ((r0 * (e >> 16)) >> 45);
+        Self {
+            r,
+            shift: 61 - PLANE_FRACTION - (s - 1),
+        }
+    }
+
+    /// `v * 2^PLANE_FRACTION / a`, floored, for `|v| < 2^47`: `v r` in two
+    /// 64-bit products of its 24-bit halves.
+    fn scale(self, v: i64) -> i64 {
+        let (hi, lo) = (v >> 24, v & 0xFF_FFFF);
+        let shift = self.shift as i64;
+        if shift >= 24 {
+            ((hi * self.r) >> (shift - 24)) + ((lo * self.r) >> shift)
+        } else {
+            // Only for a = 1 (s = 31): the products are small.
+            ((hi * self.r) << (24 - shift)) + ((lo * self.r) >> shift)
+        }
+    }
+}
+
 /// The perspective weights of a triangle, scaled so the largest is in
 /// `[2^15, 2^16)`: the interpolated normal is `sum b_i f_i N_i`, which the
 /// renormalisation turns into the perspective-correct direction.
@@ -129,11 +170,7 @@ impl Setup {
             e_dy[k] = -dx * SUBPIXELS;
         }
 
-        // 1 / area2 = r 2^(s-1) / 2^61, r in (2^30, 2^31].
-        let s = (area2 as u32).leading_zeros();
-        let m = u64::from((area2 as u32) << (s - 1));
-        let r = i128::from(((1u64 << 61) / m) as i64);
-        let shift = 61 - PLANE_FRACTION - (s - 1);
+        let recip = Reciprocal::new(area2);
         let f = perspective_factors([v0.inv_w, v1.inv_w, v2.inv_w]);
         let values = |k: usize| -> [i64; 3] {
             let vk = |vx: &ScreenVertex, fk: i32| -> i64 {
@@ -154,8 +191,8 @@ impl Setup {
             let gx_num = i64::from(dy1) * da2 - i64::from(dy2) * da1;
             let gy_num = i64::from(dx2) * da1 - i64::from(dx1) * da2;
             // Per sub-pixel, with PLANE_FRACTION extra bits.
-            let gx = ((i128::from(gx_num) * r) >> shift) as i64;
-            let gy = ((i128::from(gy_num) * r) >> shift) as i64;
+            let gx = recip.scale(gx_num);
+            let gy = recip.scale(gy_num);
             a[k] = (a0 << PLANE_FRACTION)
                 .wrapping_add(gx.wrapping_mul(i64::from(cx - v0.x)))
                 .wrapping_add(gy.wrapping_mul(i64::from(cy - v0.y)));
@@ -261,5 +298,44 @@ impl Setup {
             }
         });
         shaded
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::float_arithmetic)] // tests compare against f64 references
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reciprocal_within_2_pow_minus_28() {
+        let mut a = 1i64;
+        while a < 1 << 31 {
+            for area2 in [
+                a,
+                a + 1,
+                a * 3 / 2 + 7,
+                (2 * a - 1).min(i64::from(i32::MAX)),
+            ] {
+                let area2 = area2 as i32;
+                let rc = Reciprocal::new(area2);
+                let s = (area2 as u32).leading_zeros();
+                let got = rc.r as f64 * 2f64.powi(s as i32 - 1) / 2f64.powi(61);
+                let exact = 1.0 / f64::from(area2);
+                assert!(
+                    (got / exact - 1.0).abs() < 2f64.powi(-28),
+                    "{area2}: {got} vs {exact}"
+                );
+                // scale() against exact division, for small and large values.
+                for v in [1i64, -1, 12345, -(1 << 40) + 3, (1 << 46) + 99] {
+                    let want = (v as f64) * 256.0 / f64::from(area2);
+                    let got = rc.scale(v) as f64;
+                    assert!(
+                        (got - want).abs() <= want.abs() * 2f64.powi(-27) + 2.0,
+                        "{area2} {v}"
+                    );
+                }
+            }
+            a *= 2;
+        }
     }
 }
