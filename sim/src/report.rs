@@ -1,0 +1,119 @@
+//! The counters as a table (standard output) and as the `--stats-json`
+//! object.
+
+use std::fmt::Write as _;
+
+use crate::run::{Comparison, Totals};
+
+/// The keys of the `--stats-json` object, in order, with their values:
+/// exactly the counters the issue lists, plus `max_diff` and
+/// `pixels_differing` with `--compare`.
+pub fn entries(
+    totals: &Totals,
+    comparison: Option<&Comparison>,
+) -> Vec<(&'static str, Option<u64>)> {
+    let t = totals;
+    let mut entries = vec![
+        ("frames", Some(t.frames)),
+        ("triangles", Some(t.triangles)),
+        ("triangles_culled", Some(t.triangles_culled)),
+        ("triangles_clipped", Some(t.triangles_clipped)),
+        ("triangles_rasterized", Some(t.triangles_rasterized)),
+        ("triangles_blinn", Some(t.triangles_blinn)),
+        ("triangles_lambert", Some(t.triangles_lambert)),
+        ("pixels_shaded", Some(t.pixels_shaded)),
+        ("specular_evaluated", Some(t.specular_evaluated)),
+        ("specular_skipped", Some(t.specular_skipped)),
+        ("specular_significant", t.specular_significant),
+    ];
+    if let Some(c) = comparison {
+        entries.push(("max_diff", Some(u64::from(c.max_diff))));
+        entries.push(("pixels_differing", Some(c.pixels_differing)));
+    }
+    entries
+}
+
+/// The `--stats-json` object: one line, integer values, `null` for
+/// `specular_significant` when no blinn-mode render gave it.
+pub fn json(totals: &Totals, comparison: Option<&Comparison>) -> String {
+    let fields: Vec<String> = entries(totals, comparison)
+        .into_iter()
+        .map(|(key, value)| match value {
+            Some(v) => format!("\"{key}\": {v}"),
+            None => format!("\"{key}\": null"),
+        })
+        .collect();
+    format!("{{{}}}\n", fields.join(", "))
+}
+
+/// The counters as a table: the totals and, for a turntable, the mean per
+/// frame; then the share of specular terms skipped.
+pub fn table(totals: &Totals, comparison: Option<&Comparison>, lights: usize) -> String {
+    let mut out = String::new();
+    let per_frame = totals.frames > 1;
+    let _ = write!(out, "{:<22} {:>12}", "counter", "total");
+    if per_frame {
+        let _ = write!(out, " {:>12}", "per frame");
+    }
+    out.push('\n');
+    for (key, value) in entries(totals, comparison) {
+        let _ = write!(out, "{key:<22} ");
+        match value {
+            Some(v) => {
+                let _ = write!(out, "{v:>12}");
+                let averaged = !matches!(key, "frames" | "max_diff");
+                if per_frame && averaged {
+                    let _ = write!(out, " {:>12.1}", v as f64 / totals.frames as f64);
+                }
+            }
+            None => {
+                let _ = write!(out, "{:>12}", "n/a");
+            }
+        }
+        out.push('\n');
+    }
+    let pairs = totals.pixels_shaded * lights as u64;
+    if pairs > 0 {
+        let _ = writeln!(
+            out,
+            "specular terms skipped: {:.1}% of {} (pixel, light) pairs",
+            100.0 * totals.specular_skipped as f64 / pairs as f64,
+            pairs
+        );
+    }
+    if totals.triangles_rasterized > 0 {
+        let _ = writeln!(
+            out,
+            "triangles classed Blinn: {:.1}% of those rasterized",
+            100.0 * totals.triangles_blinn as f64 / totals.triangles_rasterized as f64
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn json_has_exactly_the_keys() {
+        let t = Totals {
+            frames: 2,
+            specular_significant: None,
+            ..Totals::default()
+        };
+        let j = json(&t, None);
+        assert!(j.contains("\"specular_significant\": null"), "{j}");
+        assert!(!j.contains("max_diff"));
+        let c = Comparison {
+            max_diff: 1,
+            pixels_differing: 7,
+        };
+        let j = json(&t, Some(&c));
+        assert!(
+            j.contains("\"max_diff\": 1, \"pixels_differing\": 7}"),
+            "{j}"
+        );
+        assert_eq!(entries(&t, Some(&c)).len(), 13);
+    }
+}

@@ -1,0 +1,368 @@
+//! The live window (cargo feature `window`, SDL2): a turntable of the model
+//! with the counters and the frame time on screen.
+//!
+//! Keys:
+//!
+//! | key | does |
+//! |---|---|
+//! | `1`..`5` or `b` `l` `c` `a` `p` | mode: blinn, lambert, cutoff, adaptive, paper |
+//! | `+` / `-` (also `]` / `[`) | shininess times 2 / divided by 2 (1..=2048) |
+//! | arrows | move the (first) light: left/right about the vertical axis, up/down towards or away from it, 15 degrees a press |
+//! | `o` | overlay: tint the triangles classed Blinn |
+//! | `d` | diff view: the differences against blinn mode, amplified (`run::diff_image`) |
+//! | space | pause or resume the turntable |
+//! | `q`, Escape | quit |
+
+use std::time::Instant;
+
+use embedded_graphics::mono_font::MonoTextStyle;
+use embedded_graphics::mono_font::ascii::FONT_6X10;
+use embedded_graphics::pixelcolor::{Rgb888, RgbColor};
+use embedded_graphics::prelude::{DrawTarget, Drawable, OriginDimensions, Point, Size};
+use embedded_graphics::text::{Baseline, Text};
+use embedded_graphics_simulator::sdl2::Keycode;
+use embedded_graphics_simulator::{
+    OutputSettingsBuilder, SimulatorDisplay, SimulatorEvent, Window,
+};
+use glisten::math::Normal;
+use glisten::math::pow::MAX_SHININESS;
+use glisten::setup::{Budget, DirectionalLight, Lighting, Material};
+use glisten::{Mesh, OutputColor, Pose, Shading, ShadingMode, Stats};
+
+use crate::Error;
+use crate::classes::blinn_triangles;
+use crate::cli::RenderArgs;
+use crate::run::{Renderer, compare, diff_image, new_display};
+use crate::scene::SceneConfig;
+
+/// Frames per turn of the turntable.
+const TURN_FRAMES: u32 = 180;
+/// Height of the status panel under the image, pixels.
+const PANEL: u32 = 34;
+/// Most triangles the overlay can tint (it renders a mesh with three
+/// vertices per triangle, and a mesh has at most 65,536 vertices).
+const OVERLAY_MAX_TRIANGLES: usize = glisten::mesh::MAX_VERTICES / 3;
+
+/// What the keys change.
+#[derive(Clone, Debug)]
+struct State {
+    mode: ShadingMode,
+    shininess: u16,
+    lights: Vec<DirectionalLight>,
+    overlay: bool,
+    diff: bool,
+    paused: bool,
+    frame: u32,
+}
+
+/// Opens the window and runs until it is closed.
+pub fn run<C>(mesh: Mesh<'_>, scene: &SceneConfig, args: &RenderArgs) -> Result<(), Error>
+where
+    C: OutputColor + RgbColor + Into<Rgb888>,
+{
+    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+        return Err(Error::input(
+            "--window needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set)",
+        ));
+    }
+    let mut scene = scene.clone();
+    scene.frames = TURN_FRAMES;
+    let mut state = State {
+        mode: args.mode,
+        shininess: scene.material.shininess,
+        lights: scene.lighting.lights().to_vec(),
+        overlay: false,
+        diff: false,
+        paused: false,
+        frame: 0,
+    };
+    let mut renderer = Renderer::<C>::new(mesh, &scene, args.band)?;
+    let mut image = new_display::<C>(&scene);
+    let mut reference = new_display::<C>(&scene);
+    let (w, h) = (
+        u32::from(scene.viewport.width()),
+        u32::from(scene.viewport.height()),
+    );
+    let mut screen = SimulatorDisplay::<Rgb888>::new(Size::new(w, h + PANEL));
+    let scale = if w <= 400 && h <= 300 { 2 } else { 1 };
+    let settings = OutputSettingsBuilder::new().scale(scale).build();
+    let mut window = Window::new("glisten", &settings);
+    loop {
+        let pose = scene.pose(&mesh, state.frame);
+        let start = Instant::now();
+        let stats = renderer.render(&pose, state.mode, &mut image)?;
+        let elapsed = start.elapsed();
+        let mut view = to_rgb888(&image);
+        let mut max_diff = None;
+        if state.diff {
+            renderer.render(&pose, ShadingMode::Blinn, &mut reference)?;
+            max_diff = Some(compare(&image, &reference).0);
+            view = diff_image(&image, &reference);
+        }
+        let mut note = None;
+        if state.overlay {
+            if mesh.triangle_count() > OVERLAY_MAX_TRIANGLES {
+                note = Some(format!(
+                    "overlay: at most {OVERLAY_MAX_TRIANGLES} triangles"
+                ));
+            } else {
+                let classes = blinn_triangles(
+                    &mesh,
+                    renderer.shading(),
+                    &pose,
+                    renderer.vertices(),
+                    state.mode,
+                );
+                tint(&mut view, &class_image(&mesh, &scene, &pose, &classes)?);
+            }
+        }
+        compose(
+            &mut screen,
+            &view,
+            &status(&state, &stats, elapsed.as_secs_f64(), max_diff, note),
+        );
+        window.update(&screen);
+        let mut changed_shading = false;
+        for event in window.events() {
+            match event {
+                SimulatorEvent::Quit => return Ok(()),
+                SimulatorEvent::KeyDown { keycode, .. } => match handle_key(&mut state, keycode) {
+                    Key::Quit => return Ok(()),
+                    Key::Shading => changed_shading = true,
+                    Key::View | Key::None => {}
+                },
+                _ => {}
+            }
+        }
+        if changed_shading {
+            let material = Material {
+                shininess: state.shininess,
+                ..scene.material
+            };
+            let mut lighting = Lighting::new(scene.lighting.ambient);
+            for light in &state.lights {
+                lighting = lighting
+                    .with_light(*light)
+                    .map_err(|e| Error::Internal(e.to_string()))?;
+            }
+            scene.material = material;
+            scene.lighting = lighting;
+            let shading = Shading::<C>::new(&scene.material, &scene.lighting, Budget::default())
+                .map_err(|e| Error::input(e.to_string()))?;
+            renderer.set_shading(shading);
+        }
+        if !state.paused {
+            state.frame = (state.frame + 1) % TURN_FRAMES;
+        }
+    }
+}
+
+/// What a key press changed.
+enum Key {
+    None,
+    Quit,
+    /// The mode, overlay, diff view or pause.
+    View,
+    /// The material or the lights.
+    Shading,
+}
+
+fn handle_key(state: &mut State, key: Keycode) -> Key {
+    let mode = match key {
+        Keycode::Num1 | Keycode::B => Some(ShadingMode::Blinn),
+        Keycode::Num2 | Keycode::L => Some(ShadingMode::Lambert),
+        Keycode::Num3 | Keycode::C => Some(ShadingMode::Cutoff),
+        Keycode::Num4 | Keycode::A => Some(ShadingMode::Adaptive),
+        Keycode::Num5 | Keycode::P => Some(ShadingMode::Paper),
+        _ => None,
+    };
+    if let Some(mode) = mode {
+        state.mode = mode;
+        return Key::View;
+    }
+    match key {
+        Keycode::Q => Key::Quit,
+        Keycode::O => {
+            state.overlay = !state.overlay;
+            Key::View
+        }
+        Keycode::D => {
+            state.diff = !state.diff;
+            Key::View
+        }
+        Keycode::Space => {
+            state.paused = !state.paused;
+            Key::View
+        }
+        Keycode::Equals | Keycode::Plus | Keycode::KpPlus | Keycode::RightBracket => {
+            state.shininess = state.shininess.saturating_mul(2).min(MAX_SHININESS);
+            Key::Shading
+        }
+        Keycode::Minus | Keycode::KpMinus | Keycode::LeftBracket => {
+            state.shininess = (state.shininess / 2).max(1);
+            Key::Shading
+        }
+        Keycode::Left | Keycode::Right | Keycode::Up | Keycode::Down => {
+            let step = 15f32.to_radians();
+            if let Some(light) = state.lights.first_mut() {
+                light.direction = match key {
+                    Keycode::Left => rotate_about_y(light.direction, -step),
+                    Keycode::Right => rotate_about_y(light.direction, step),
+                    Keycode::Up => tilt(light.direction, step),
+                    _ => tilt(light.direction, -step),
+                };
+            }
+            Key::Shading
+        }
+        _ => Key::None,
+    }
+}
+
+/// `d` turned by `angle` about the vertical axis (positive: to the right,
+/// seen from the viewer).
+fn rotate_about_y(d: [f32; 3], angle: f32) -> [f32; 3] {
+    let (s, c) = angle.sin_cos();
+    [d[0] * c + d[2] * s, d[1], -d[0] * s + d[2] * c]
+}
+
+/// `d` tilted by `angle` towards +y (negative: away), stopping short of
+/// straight up or down.
+fn tilt(d: [f32; 3], angle: f32) -> [f32; 3] {
+    let horizontal = (d[0] * d[0] + d[2] * d[2]).sqrt();
+    let elevation = (d[1].atan2(horizontal) + angle).clamp(-1.5, 1.5);
+    let (az_s, az_c) = if horizontal > 0.0 {
+        (d[0] / horizontal, d[2] / horizontal)
+    } else {
+        (0.0, 1.0)
+    };
+    let (s, c) = elevation.sin_cos();
+    [c * az_s, s, c * az_c]
+}
+
+/// The image in Rgb888.
+fn to_rgb888<C: RgbColor + Into<Rgb888>>(image: &SimulatorDisplay<C>) -> SimulatorDisplay<Rgb888> {
+    let size = image.size();
+    let mut out = SimulatorDisplay::with_default_color(size, Rgb888::BLACK);
+    let pixels = (0..size.height as i32)
+        .flat_map(|y| (0..size.width as i32).map(move |x| Point::new(x, y)))
+        .map(|p| embedded_graphics::Pixel(p, image.get_pixel(p).into()));
+    // Inside the display's bounds: cannot fail.
+    let _ = out.draw_iter(pixels);
+    out
+}
+
+/// The mesh's triangles in two shades: white where `classes` says Blinn,
+/// black elsewhere, rendered by the core with the same pose, so each pixel
+/// belongs to the same triangle as in the image. Every triangle gets its own
+/// three vertices, with the normal facing the viewer (lit) for Blinn and
+/// away from it (unlit) for Lambert.
+fn class_image(
+    mesh: &Mesh<'_>,
+    scene: &SceneConfig,
+    pose: &Pose,
+    classes: &[bool],
+) -> Result<SimulatorDisplay<Rgb888>, Error> {
+    let viewer = pose.viewer_in_model().unwrap_or([0, 0, 1 << 15]);
+    let towards = Normal::from_direction(viewer.map(i64::from)).unwrap_or(Normal::PLUS_Z);
+    let away = Normal::from_bits(-towards.x, -towards.y, -towards.z);
+    let mut positions = Vec::with_capacity(3 * classes.len());
+    let mut normals = Vec::with_capacity(3 * classes.len());
+    let mut triangles = Vec::with_capacity(classes.len());
+    for (tri, &blinn) in mesh.triangles().iter().zip(classes) {
+        let base = positions.len() as u16;
+        for &i in tri {
+            positions.push(mesh.positions()[usize::from(i)]);
+            normals.push(if blinn { towards } else { away });
+        }
+        triangles.push([base, base + 1, base + 2]);
+    }
+    let split = Mesh::new(&positions, &normals, &triangles)
+        .map_err(|e| Error::Internal(format!("overlay mesh: {e}")))?;
+    let mut flat = scene.clone();
+    flat.material = Material::new([1.0; 3], 0.0, 1.0, 0.0, 1);
+    flat.lighting = Lighting::new([0.0; 3])
+        .with_light(DirectionalLight::white([0.0, 0.0, 1.0], 1.0))
+        .map_err(|e| Error::Internal(e.to_string()))?;
+    let mut renderer = Renderer::<Rgb888>::new(split, &flat, None)?;
+    let mut out = new_display::<Rgb888>(&flat);
+    renderer.render(pose, ShadingMode::Lambert, &mut out)?;
+    Ok(out)
+}
+
+/// Tints `view` where `classes` is bright.
+fn tint(view: &mut SimulatorDisplay<Rgb888>, classes: &SimulatorDisplay<Rgb888>) {
+    let size = view.size();
+    let mut pixels = Vec::new();
+    for y in 0..size.height as i32 {
+        for x in 0..size.width as i32 {
+            let p = Point::new(x, y);
+            if classes.get_pixel(p).g() > 127 {
+                let c = view.get_pixel(p);
+                let mix = |a: u8, b: u8| ((u16::from(a) + u16::from(b)) / 2) as u8;
+                pixels.push(embedded_graphics::Pixel(
+                    p,
+                    Rgb888::new(mix(c.r(), 40), mix(c.g(), 220), mix(c.b(), 255)),
+                ));
+            }
+        }
+    }
+    let _ = view.draw_iter(pixels);
+}
+
+/// The status lines: mode and settings; specular evaluations; triangles and
+/// frame time.
+fn status(
+    state: &State,
+    stats: &Stats,
+    seconds: f64,
+    max_diff: Option<u32>,
+    note: Option<String>,
+) -> [String; 3] {
+    let pairs = stats.specular_evaluated + stats.specular_skipped;
+    let skipped = if pairs > 0 {
+        100.0 * f64::from(stats.specular_skipped) / f64::from(pairs)
+    } else {
+        0.0
+    };
+    let mut first = format!("{} n={}", state.mode.name(), state.shininess);
+    if let Some(d) = max_diff {
+        first.push_str(&format!(" diff<={d}"));
+    }
+    if let Some(note) = note {
+        first.push_str(&format!(" {note}"));
+    } else if state.overlay {
+        first.push_str(" overlay");
+    }
+    [
+        first,
+        format!(
+            "spec {} done {} skip {skipped:.1}%",
+            stats.specular_evaluated, stats.specular_skipped
+        ),
+        format!(
+            "tri B {} L {}  {:.2} ms",
+            stats.triangles_blinn,
+            stats.triangles_lambert,
+            seconds * 1000.0
+        ),
+    ]
+}
+
+/// The image above the status panel.
+fn compose(
+    screen: &mut SimulatorDisplay<Rgb888>,
+    view: &SimulatorDisplay<Rgb888>,
+    lines: &[String; 3],
+) {
+    let _ = screen.clear(Rgb888::new(24, 24, 32));
+    let size = view.size();
+    let pixels = (0..size.height as i32)
+        .flat_map(|y| (0..size.width as i32).map(move |x| Point::new(x, y)))
+        .map(|p| embedded_graphics::Pixel(p, view.get_pixel(p)));
+    let _ = screen.draw_iter(pixels);
+    let style = MonoTextStyle::new(&FONT_6X10, Rgb888::new(230, 230, 230));
+    for (k, line) in lines.iter().enumerate() {
+        let y = size.height as i32 + 2 + 11 * k as i32;
+        let _ = Text::with_baseline(line, Point::new(2, y), style, Baseline::Top).draw(screen);
+    }
+}
