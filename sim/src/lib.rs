@@ -4,8 +4,6 @@
 //! The binary is a thin shell over this library, so the integration tests
 //! can use the same loaders and renderer the command line uses:
 //!
-//! - [`classes`]: which triangles a frame classes Blinn (for the window's
-//!   overlay);
 //! - [`cli`]: the command line (clap) and its value parsers;
 //! - [`meshes`]: the built-in meshes and the OBJ loader (tobj), fitted to the
 //!   unit sphere and quantised to the core's formats;
@@ -22,7 +20,6 @@
 
 use std::fmt;
 
-pub mod classes;
 pub mod cli;
 pub mod convert;
 pub mod meshes;

@@ -90,13 +90,18 @@ fn run_convert(args: &ConvertArgs) -> Result<(), Error> {
 
 fn run_render<C>(args: &RenderArgs) -> Result<(), Error>
 where
-    C: OutputColor + RgbColor + Into<Rgb888>,
+    C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
 {
     let scene = SceneConfig::from_args(args)?;
     let owned = meshes::load(&args.mesh)?;
     let mesh = owned.mesh()?;
     if args.window {
-        return open_window::<C>(mesh, &scene, args);
+        #[cfg(feature = "window")]
+        return glisten_sim::window::run::<C>(mesh, &scene, args);
+        #[cfg(not(feature = "window"))]
+        return Err(Error::input(
+            "--window needs the `window` feature: cargo run --release -p glisten-sim --features window -- --window (needs libsdl2-dev)",
+        ));
     }
     let settings = RenderSettings {
         mode: args.mode,
@@ -187,23 +192,4 @@ fn progress(done: u32, total: u32) {
         let _ = writeln!(err);
     }
     let _ = err.flush();
-}
-
-#[cfg(feature = "window")]
-fn open_window<C>(
-    mesh: glisten::Mesh<'_>,
-    scene: &SceneConfig,
-    args: &RenderArgs,
-) -> Result<(), Error>
-where
-    C: OutputColor + RgbColor + Into<Rgb888>,
-{
-    glisten_sim::window::run::<C>(mesh, scene, args)
-}
-
-#[cfg(not(feature = "window"))]
-fn open_window<C>(_: glisten::Mesh<'_>, _: &SceneConfig, _: &RenderArgs) -> Result<(), Error> {
-    Err(Error::input(
-        "--window needs the `window` feature: cargo run --release -p glisten-sim --features window -- --window (needs libsdl2-dev)",
-    ))
 }

@@ -143,21 +143,19 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
         &self.shading
     }
 
-    /// The vertex pass of the last frame rendered.
-    pub fn vertices(&self) -> &[ProjectedVertex] {
-        &self.vertices
-    }
-
     /// Replaces the shading (for the live window).
     pub fn set_shading(&mut self, shading: Shading<C>) {
         self.shading = shading;
     }
 
-    /// Renders one frame at `pose` in `mode` into `display`.
+    /// Renders one frame at `pose` in `mode` into `display`; with `tint`,
+    /// the triangles whose specular term is evaluated are blended 50/50 with
+    /// that colour.
     pub fn render(
         &mut self,
         pose: &Pose,
         mode: ShadingMode,
+        tint: Option<C>,
         display: &mut SimulatorDisplay<C>,
     ) -> Result<Stats, Error> {
         let width = self.camera.viewport().width();
@@ -168,7 +166,8 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
             shading: &self.shading,
             camera: &self.camera,
         };
-        let options = RenderOptions::new(background::<C>()).with_mode(mode);
+        let mut options = RenderOptions::new(background::<C>()).with_mode(mode);
+        options.blinn_tint = tint;
         glisten::render(
             &scene,
             pose,
@@ -210,10 +209,10 @@ pub fn render_turntable<C: OutputColor + RgbColor>(
     let mut comparison = settings.compare.then(Comparison::default);
     for frame in 0..scene.frames {
         let pose = scene.pose(&mesh, frame);
-        let stats = renderer.render(&pose, settings.mode, &mut image)?;
+        let stats = renderer.render(&pose, settings.mode, None, &mut image)?;
         totals.add(&stats);
         if let (Some(reference), Some(comparison)) = (reference.as_mut(), comparison.as_mut()) {
-            let blinn = renderer.render(&pose, ShadingMode::Blinn, reference)?;
+            let blinn = renderer.render(&pose, ShadingMode::Blinn, None, reference)?;
             if settings.mode != ShadingMode::Blinn {
                 totals.add_significant(blinn.specular_significant);
             }

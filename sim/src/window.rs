@@ -24,13 +24,11 @@ use embedded_graphics_simulator::sdl2::Keycode;
 use embedded_graphics_simulator::{
     OutputSettingsBuilder, SimulatorDisplay, SimulatorEvent, Window,
 };
-use glisten::math::Normal;
 use glisten::math::pow::MAX_SHININESS;
 use glisten::setup::{Budget, DirectionalLight, Lighting, Material};
-use glisten::{Mesh, OutputColor, Pose, Shading, ShadingMode, Stats};
+use glisten::{Mesh, OutputColor, Shading, ShadingMode, Stats};
 
 use crate::Error;
-use crate::classes::blinn_triangles;
 use crate::cli::RenderArgs;
 use crate::run::{Renderer, compare, diff_image, new_display};
 use crate::scene::SceneConfig;
@@ -39,9 +37,8 @@ use crate::scene::SceneConfig;
 const TURN_FRAMES: u32 = 180;
 /// Height of the status panel under the image, pixels.
 const PANEL: u32 = 34;
-/// Most triangles the overlay can tint (it renders a mesh with three
-/// vertices per triangle, and a mesh has at most 65,536 vertices).
-const OVERLAY_MAX_TRIANGLES: usize = glisten::mesh::MAX_VERTICES / 3;
+/// The colour the overlay blends the triangles classed Blinn with.
+const OVERLAY_TINT: Rgb888 = Rgb888::new(40, 220, 255);
 
 /// What the keys change.
 #[derive(Clone, Debug)]
@@ -58,7 +55,7 @@ struct State {
 /// Opens the window and runs until it is closed.
 pub fn run<C>(mesh: Mesh<'_>, scene: &SceneConfig, args: &RenderArgs) -> Result<(), Error>
 where
-    C: OutputColor + RgbColor + Into<Rgb888>,
+    C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
 {
     if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
         return Err(Error::input(
@@ -90,36 +87,20 @@ where
     loop {
         let pose = scene.pose(&mesh, state.frame);
         let start = Instant::now();
-        let stats = renderer.render(&pose, state.mode, &mut image)?;
+        let tint = state.overlay.then(|| C::from(OVERLAY_TINT));
+        let stats = renderer.render(&pose, state.mode, tint, &mut image)?;
         let elapsed = start.elapsed();
         let mut view = to_rgb888(&image);
         let mut max_diff = None;
         if state.diff {
-            renderer.render(&pose, ShadingMode::Blinn, &mut reference)?;
+            renderer.render(&pose, ShadingMode::Blinn, None, &mut reference)?;
             max_diff = Some(compare(&image, &reference).0);
             view = diff_image(&image, &reference);
-        }
-        let mut note = None;
-        if state.overlay {
-            if mesh.triangle_count() > OVERLAY_MAX_TRIANGLES {
-                note = Some(format!(
-                    "overlay: at most {OVERLAY_MAX_TRIANGLES} triangles"
-                ));
-            } else {
-                let classes = blinn_triangles(
-                    &mesh,
-                    renderer.shading(),
-                    &pose,
-                    renderer.vertices(),
-                    state.mode,
-                );
-                tint(&mut view, &class_image(&mesh, &scene, &pose, &classes)?);
-            }
         }
         compose(
             &mut screen,
             &view,
-            &status(&state, &stats, elapsed.as_secs_f64(), max_diff, note),
+            &status(&state, &stats, elapsed.as_secs_f64(), max_diff),
         );
         window.update(&screen);
         let mut changed_shading = false;
@@ -251,73 +232,9 @@ fn to_rgb888<C: RgbColor + Into<Rgb888>>(image: &SimulatorDisplay<C>) -> Simulat
     out
 }
 
-/// The mesh's triangles in two shades: white where `classes` says Blinn,
-/// black elsewhere, rendered by the core with the same pose, so each pixel
-/// belongs to the same triangle as in the image. Every triangle gets its own
-/// three vertices, with the normal facing the viewer (lit) for Blinn and
-/// away from it (unlit) for Lambert.
-fn class_image(
-    mesh: &Mesh<'_>,
-    scene: &SceneConfig,
-    pose: &Pose,
-    classes: &[bool],
-) -> Result<SimulatorDisplay<Rgb888>, Error> {
-    let viewer = pose.viewer_in_model().unwrap_or([0, 0, 1 << 15]);
-    let towards = Normal::from_direction(viewer.map(i64::from)).unwrap_or(Normal::PLUS_Z);
-    let away = Normal::from_bits(-towards.x, -towards.y, -towards.z);
-    let mut positions = Vec::with_capacity(3 * classes.len());
-    let mut normals = Vec::with_capacity(3 * classes.len());
-    let mut triangles = Vec::with_capacity(classes.len());
-    for (tri, &blinn) in mesh.triangles().iter().zip(classes) {
-        let base = positions.len() as u16;
-        for &i in tri {
-            positions.push(mesh.positions()[usize::from(i)]);
-            normals.push(if blinn { towards } else { away });
-        }
-        triangles.push([base, base + 1, base + 2]);
-    }
-    let split = Mesh::new(&positions, &normals, &triangles)
-        .map_err(|e| Error::Internal(format!("overlay mesh: {e}")))?;
-    let mut flat = scene.clone();
-    flat.material = Material::new([1.0; 3], 0.0, 1.0, 0.0, 1);
-    flat.lighting = Lighting::new([0.0; 3])
-        .with_light(DirectionalLight::white([0.0, 0.0, 1.0], 1.0))
-        .map_err(|e| Error::Internal(e.to_string()))?;
-    let mut renderer = Renderer::<Rgb888>::new(split, &flat, None)?;
-    let mut out = new_display::<Rgb888>(&flat);
-    renderer.render(pose, ShadingMode::Lambert, &mut out)?;
-    Ok(out)
-}
-
-/// Tints `view` where `classes` is bright.
-fn tint(view: &mut SimulatorDisplay<Rgb888>, classes: &SimulatorDisplay<Rgb888>) {
-    let size = view.size();
-    let mut pixels = Vec::new();
-    for y in 0..size.height as i32 {
-        for x in 0..size.width as i32 {
-            let p = Point::new(x, y);
-            if classes.get_pixel(p).g() > 127 {
-                let c = view.get_pixel(p);
-                let mix = |a: u8, b: u8| ((u16::from(a) + u16::from(b)) / 2) as u8;
-                pixels.push(embedded_graphics::Pixel(
-                    p,
-                    Rgb888::new(mix(c.r(), 40), mix(c.g(), 220), mix(c.b(), 255)),
-                ));
-            }
-        }
-    }
-    let _ = view.draw_iter(pixels);
-}
-
 /// The status lines: mode and settings; specular evaluations; triangles and
 /// frame time.
-fn status(
-    state: &State,
-    stats: &Stats,
-    seconds: f64,
-    max_diff: Option<u32>,
-    note: Option<String>,
-) -> [String; 3] {
+fn status(state: &State, stats: &Stats, seconds: f64, max_diff: Option<u32>) -> [String; 3] {
     let pairs = stats.specular_evaluated + stats.specular_skipped;
     let skipped = if pairs > 0 {
         100.0 * f64::from(stats.specular_skipped) / f64::from(pairs)
@@ -328,9 +245,7 @@ fn status(
     if let Some(d) = max_diff {
         first.push_str(&format!(" diff<={d}"));
     }
-    if let Some(note) = note {
-        first.push_str(&format!(" {note}"));
-    } else if state.overlay {
+    if state.overlay {
         first.push_str(" overlay");
     }
     [
