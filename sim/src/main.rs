@@ -135,8 +135,8 @@ where
     }
 
     let lights = scene.lighting.lights().len();
-    println!(
-        "{}: {} vertices, {} triangles; {}x{} {}, {}, {} light{}, n = {}, {} frame{}{}",
+    let mut text = format!(
+        "{}: {} vertices, {} triangles; {}x{} {}, {}, {} light{}, n = {}, {} frame{}{}\n",
         owned.name,
         mesh.vertex_count(),
         mesh.triangle_count(),
@@ -152,17 +152,18 @@ where
         args.band
             .map_or(String::new(), |b| format!(", bands of {b} rows")),
     );
-    print!(
-        "{}",
-        report::table(&outcome.totals, outcome.comparison.as_ref(), lights)
-    );
+    text.push_str(&report::table(
+        &outcome.totals,
+        outcome.comparison.as_ref(),
+        lights,
+    ));
     let frames = if args.compare {
         2 * scene.frames
     } else {
         scene.frames
     };
-    println!(
-        "time: {:.2} ms per frame ({} frames rendered{})",
+    text.push_str(&format!(
+        "time: {:.2} ms per frame ({} frames rendered{})\n",
         elapsed.as_secs_f64() * 1000.0 / f64::from(frames),
         frames,
         if args.compare {
@@ -170,10 +171,12 @@ where
         } else {
             ""
         },
-    );
+    ));
     for path in written {
-        println!("wrote {}", path.display());
+        text.push_str(&format!("wrote {}\n", path.display()));
     }
+    // The files are written: a closed standard output (`| head`) is no error.
+    let _ = std::io::stdout().write_all(text.as_bytes());
     Ok(())
 }
 

@@ -23,12 +23,22 @@ use std::path::Path;
 
 use glisten::Mesh;
 use glisten::math::{Normal, Vec3};
-use glisten::mesh::{MAX_VERTICES, Triangle};
+use glisten::mesh::{MAX_VERTICES, MeshBuilder, MeshError, Triangle};
+use glisten::setup::normals::{NormalWeighting, vertex_normals};
 
 use crate::Error;
 
 /// The names `--mesh` accepts for the built-in meshes.
 pub const BUILT_IN: [&str; 4] = ["teapot", "sphere", "icosphere", "torus"];
+
+/// The built-in meshes' resolutions when none is given: the teapot at the
+/// core's demo resolution, a 32x16 UV sphere, an icosphere of frequency 8
+/// and a 48x24 torus.
+pub const DEFAULT_RESOLUTIONS: [&str; 4] = ["6", "32x16", "8", "48x24"];
+
+/// Tube radius of the built-in torus (the core's torus touches the unit
+/// sphere).
+pub const TORUS_MINOR_RADIUS: f32 = 0.3;
 
 /// A mesh that owns its data, for meshes built or loaded at run time.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -51,9 +61,13 @@ impl OwnedMesh {
     }
 }
 
-/// The mesh `--mesh` names: a built-in one, or else an OBJ file.
+/// The mesh `--mesh` names: a built-in one ([`built_in`]), or else an OBJ
+/// file.
 pub fn load(name_or_path: &str) -> Result<OwnedMesh, Error> {
-    if BUILT_IN.contains(&name_or_path) {
+    let base = name_or_path
+        .split_once(':')
+        .map_or(name_or_path, |(b, _)| b);
+    if BUILT_IN.contains(&base) {
         return built_in(name_or_path);
     }
     let path = Path::new(name_or_path);
@@ -66,11 +80,88 @@ pub fn load(name_or_path: &str) -> Result<OwnedMesh, Error> {
     load_obj(path)
 }
 
-/// A built-in mesh by name (one of [`BUILT_IN`]).
-pub fn built_in(name: &str) -> Result<OwnedMesh, Error> {
-    Err(Error::input(format!(
-        "built-in mesh '{name}' is not yet available in this build: pass an OBJ file"
-    )))
+/// A built-in mesh of the core's `setup` module by name, with an optional
+/// resolution after a colon: `teapot[:CELLS]` (cells per patch side, 2..=45),
+/// `sphere[:SLICESxSTACKS]`, `icosphere[:FREQUENCY]`,
+/// `torus[:MAJORxMINOR]` (segments); defaults in [`DEFAULT_RESOLUTIONS`].
+pub fn built_in(spec: &str) -> Result<OwnedMesh, Error> {
+    let (name, res) = spec.split_once(':').unwrap_or((spec, ""));
+    let kind = BUILT_IN
+        .iter()
+        .position(|&n| n == name)
+        .ok_or_else(|| Error::input(format!("unknown built-in mesh '{name}'")))?;
+    let res = if res.is_empty() {
+        DEFAULT_RESOLUTIONS[kind]
+    } else {
+        res
+    };
+    let bad = |expected: &str| {
+        Error::input(format!(
+            "bad resolution '{res}' for {name}: expected {expected}"
+        ))
+    };
+    let one = |expected: &str| res.parse::<u16>().map_err(|_| bad(expected));
+    let two = |expected: &str| -> Result<(u16, u16), Error> {
+        let (a, b) = res.split_once('x').ok_or_else(|| bad(expected))?;
+        match (a.parse(), b.parse()) {
+            (Ok(a), Ok(b)) => Ok((a, b)),
+            _ => Err(bad(expected)),
+        }
+    };
+    use glisten::setup::{shapes, teapot};
+    let mesh = match kind {
+        0 => {
+            let cells = one("CELLS, e.g. teapot:6")?;
+            let size = teapot::teapot_size(cells);
+            let mut scratch = vec![[0.0f32; 3]; size.0];
+            build(spec, size, |b| teapot::teapot(b, cells, &mut scratch))
+        }
+        1 => {
+            let (slices, stacks) = two("SLICESxSTACKS, e.g. sphere:12x6")?;
+            let size = shapes::uv_sphere_size(slices, stacks);
+            build(spec, size, |b| shapes::uv_sphere(b, slices, stacks))
+        }
+        2 => {
+            let frequency = one("FREQUENCY, e.g. icosphere:4")?;
+            let size = shapes::icosphere_size(frequency);
+            build(spec, size, |b| shapes::icosphere(b, frequency))
+        }
+        _ => {
+            let (major, minor) = two("MAJORxMINOR, e.g. torus:48x24")?;
+            let size = shapes::torus_size(major, minor);
+            build(spec, size, |b| {
+                shapes::torus(b, major, minor, TORUS_MINOR_RADIUS)
+            })
+        }
+    };
+    mesh.map_err(|e| Error::input(format!("{spec}: {e}")))
+}
+
+/// Runs a shape generator into buffers of `(vertices, triangles)` entries.
+fn build(
+    name: &str,
+    (vertices, triangles): (usize, usize),
+    generate: impl FnOnce(&mut MeshBuilder<'_>) -> Result<(), MeshError>,
+) -> Result<OwnedMesh, MeshError> {
+    // Sizes beyond the vertex limit are rejected by the generator before it
+    // writes anything; do not allocate for them.
+    let vertices = vertices.min(MAX_VERTICES + 1);
+    let triangles = triangles.min(8 * MAX_VERTICES);
+    let mut positions = vec![Vec3::ZERO; vertices];
+    let mut normals = vec![Normal::PLUS_Z; vertices];
+    let mut tris = vec![[0u16; 3]; triangles];
+    let mut builder = MeshBuilder::new(&mut positions, &mut normals, &mut tris);
+    generate(&mut builder)?;
+    let (v, t) = (builder.vertex_count(), builder.triangle_count());
+    positions.truncate(v);
+    normals.truncate(v);
+    tris.truncate(t);
+    Ok(OwnedMesh {
+        name: name.to_string(),
+        positions,
+        normals,
+        triangles: tris,
+    })
 }
 
 /// Loads, fits and quantises an OBJ file (see the module documentation).
@@ -223,7 +314,7 @@ impl Soup {
             .map(|c| [c[0] as u16, c[1] as u16, c[2] as u16])
             .collect();
         if self.normals.is_none() {
-            normals = smooth_normals(&positions, &triangles);
+            normals = smooth_normals(&positions, &triangles)?;
         }
         let mesh = OwnedMesh {
             name,
@@ -277,38 +368,18 @@ fn quantise_normal(n: [f64; 3]) -> Option<Normal> {
     Normal::from_direction(n.map(|c| (c / max * (1u64 << 40) as f64).round() as i64))
 }
 
-/// Smooth, angle-weighted vertex normals.
-fn smooth_normals(positions: &[Vec3], triangles: &[Triangle]) -> Vec<Normal> {
-    let p: Vec<[f64; 3]> = positions
-        .iter()
-        .map(|v| v.to_bits().map(|c| f64::from(c) / 65536.0))
-        .collect();
-    let mut sum = vec![[0.0f64; 3]; positions.len()];
-    for t in triangles {
-        let [a, b, c] = t.map(usize::from);
-        let sub = |i: usize, j: usize| -> [f64; 3] { std::array::from_fn(|k| p[j][k] - p[i][k]) };
-        let cross = |u: [f64; 3], v: [f64; 3]| {
-            [
-                u[1] * v[2] - u[2] * v[1],
-                u[2] * v[0] - u[0] * v[2],
-                u[0] * v[1] - u[1] * v[0],
-            ]
-        };
-        let dot = |u: [f64; 3], v: [f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
-        let face = cross(sub(a, b), sub(a, c));
-        let len = dot(face, face).sqrt();
-        if len == 0.0 {
-            continue;
-        }
-        for (i, j, k) in [(a, b, c), (b, c, a), (c, a, b)] {
-            let (e1, e2) = (sub(i, j), sub(i, k));
-            let angle = dot(cross(e1, e2), cross(e1, e2)).sqrt().atan2(dot(e1, e2));
-            for q in 0..3 {
-                sum[i][q] += face[q] / len * angle;
-            }
-        }
-    }
-    sum.into_iter()
-        .map(|s| quantise_normal(s).unwrap_or(Normal::PLUS_Z))
-        .collect()
+/// Smooth vertex normals by the core (`glisten::setup::normals`), each face
+/// weighted by its angle at the vertex.
+fn smooth_normals(positions: &[Vec3], triangles: &[Triangle]) -> Result<Vec<Normal>, String> {
+    let mut accumulator = vec![[0.0f32; 3]; positions.len()];
+    let mut normals = vec![Normal::PLUS_Z; positions.len()];
+    vertex_normals(
+        positions,
+        triangles,
+        NormalWeighting::Angle,
+        &mut accumulator,
+        &mut normals,
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(normals)
 }
