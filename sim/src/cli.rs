@@ -86,24 +86,24 @@ pub struct RenderArgs {
     #[arg(long, value_name = "N")]
     pub shininess: Option<u16>,
     /// Material specular coefficient ks.
-    #[arg(long, value_name = "F", value_parser = parse_finite)]
+    #[arg(long, value_name = "F", value_parser = parse_finite, allow_negative_numbers = true)]
     pub ks: Option<f32>,
     /// Material diffuse coefficient kd.
-    #[arg(long, value_name = "F", value_parser = parse_finite)]
+    #[arg(long, value_name = "F", value_parser = parse_finite, allow_negative_numbers = true)]
     pub kd: Option<f32>,
     /// Material ambient coefficient ka.
-    #[arg(long, value_name = "F", value_parser = parse_finite)]
+    #[arg(long, value_name = "F", value_parser = parse_finite, allow_negative_numbers = true)]
     pub ka: Option<f32>,
     /// Material colour, linear RGB, each channel in 0..=1.
-    #[arg(long, value_name = "R,G,B", value_parser = parse_triple)]
+    #[arg(long, value_name = "R,G,B", value_parser = parse_triple, allow_hyphen_values = true)]
     pub color: Option<[f32; 3]>,
     /// Direction towards a light (x right, y up, z towards the viewer);
     /// repeat for up to 4 lights. Default: the demo light, from the upper
     /// left, in front.
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_triple)]
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)]
     pub light: Vec<[f32; 3]>,
     /// Intensity of every light (1.0 = full scale).
-    #[arg(long, value_name = "F", value_parser = parse_finite)]
+    #[arg(long, value_name = "F", value_parser = parse_finite, allow_negative_numbers = true)]
     pub light_intensity: Option<f32>,
     /// Yaw of the model (degrees, about the vertical axis), or where the
     /// turntable starts.
@@ -114,7 +114,7 @@ pub struct RenderArgs {
     pub pitch: Option<f64>,
     /// Camera distance from the model's centre; the model is fitted to the
     /// unit sphere (default 3.3).
-    #[arg(long, value_name = "D", value_parser = parse_finite)]
+    #[arg(long, value_name = "D", value_parser = parse_finite, allow_negative_numbers = true)]
     pub distance: Option<f32>,
     /// Render a turntable of N frames over 360 degrees of yaw; the counters
     /// are summed over the frames.
