@@ -4,7 +4,9 @@
 //! The output defines `POSITIONS`, `NORMALS` and `TRIANGLES` as `pub static`
 //! arrays, with fully qualified paths (it needs no `use`), and a
 //! `pub const MESH: glisten::Mesh<'static>` built with `Mesh::new` in a
-//! `match`, so a mesh that does not validate fails to compile:
+//! `match`, so a mesh that does not validate fails to compile (the largest,
+//! 65,536 vertices, compiles too: the const allows the lint
+//! `long_running_const_eval`):
 //!
 //! ```text
 //! mod teapot {
@@ -56,7 +58,9 @@ pub fn rust_source(mesh: &OwnedMesh, source: &str) -> String {
     let _ = writeln!(out, "];\n");
     let _ = writeln!(
         out,
-        "/// The mesh, validated when it is compiled.\n\
+        "/// The mesh, validated when it is compiled (a big mesh takes more\n\
+         /// steps of constant evaluation than the compiler's default patience).\n\
+         #[allow(long_running_const_eval)]\n\
          pub const MESH: glisten::Mesh<'static> =\n    \
          match glisten::Mesh::new(&POSITIONS, &NORMALS, &TRIANGLES) {{\n        \
          Ok(mesh) => mesh,\n        \

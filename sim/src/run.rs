@@ -138,11 +138,6 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
         })
     }
 
-    /// The precomputed shading (material and lights).
-    pub fn shading(&self) -> &Shading<C> {
-        &self.shading
-    }
-
     /// Replaces the shading (for the live window).
     pub fn set_shading(&mut self, shading: Shading<C>) {
         self.shading = shading;

@@ -74,7 +74,9 @@ pub static TRIANGLES: [[u16; 3]; 12] = [
     [20, 22, 23],
 ];
 
-/// The mesh, validated when it is compiled.
+/// The mesh, validated when it is compiled (a big mesh takes more
+/// steps of constant evaluation than the compiler's default patience).
+#[allow(long_running_const_eval)]
 pub const MESH: glisten::Mesh<'static> =
     match glisten::Mesh::new(&POSITIONS, &NORMALS, &TRIANGLES) {
         Ok(mesh) => mesh,
