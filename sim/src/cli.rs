@@ -66,8 +66,9 @@ impl Format {
 /// The options of a render (no subcommand).
 #[derive(Clone, Debug, Args)]
 pub struct RenderArgs {
-    /// Built-in mesh (teapot, sphere, icosphere, torus) or a path to an OBJ
-    /// file.
+    /// Built-in mesh (teapot, sphere, icosphere, torus), optionally with a
+    /// resolution (teapot:6, sphere:12x6, icosphere:8, torus:48x24), or a
+    /// path to an OBJ file.
     #[arg(long, value_name = "NAME|FILE", default_value = "teapot")]
     pub mesh: String,
     /// Shading mode: blinn, lambert, cutoff, adaptive or paper.
@@ -133,7 +134,10 @@ pub struct RenderArgs {
     /// difference; with --out, also write FILE.diff.png.
     #[arg(long)]
     pub compare: bool,
-    /// Show a live window instead (needs the `window` cargo feature).
+    /// Show a live window instead (needs the `window` cargo feature). Keys:
+    /// 1-5 mode, +/- shininess, arrows move the light, o overlay of the
+    /// triangles classed Blinn, d difference against blinn, space pause,
+    /// q quit.
     #[arg(long, conflicts_with_all = ["out", "stats_json", "compare", "frames", "scale"])]
     pub window: bool,
 }

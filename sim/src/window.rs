@@ -57,7 +57,12 @@ pub fn run<C>(mesh: Mesh<'_>, scene: &SceneConfig, args: &RenderArgs) -> Result<
 where
     C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
 {
-    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
+    // SDL would panic without a display; on X11 and Wayland systems say so.
+    let desktop = cfg!(all(unix, not(target_os = "macos")));
+    if desktop
+        && std::env::var_os("DISPLAY").is_none()
+        && std::env::var_os("WAYLAND_DISPLAY").is_none()
+    {
         return Err(Error::input(
             "--window needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set)",
         ));
