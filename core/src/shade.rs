@@ -104,7 +104,6 @@ impl ShadingMode {
 /// The cut-off of one material and light: which computed cosines give a
 /// significant specular term. See the module doc.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Cutoff {
     /// Smallest Q30 cosine with a significant term; [`Cutoff::NEVER`] when
     /// even `cos = 1` is below the budget (for example `ks = 0`).
@@ -114,6 +113,19 @@ pub struct Cutoff {
     pub(crate) margin_q30: i32,
     /// `q` of the closed form `cos = 2^(-q/n)`, 16.16.
     pub(crate) q: I16F16,
+}
+
+#[cfg(feature = "defmt")]
+impl defmt::Format for Cutoff {
+    fn format(&self, f: defmt::Formatter<'_>) {
+        defmt::write!(
+            f,
+            "Cutoff {{ cos_q30: {=i32}, margin_q30: {=i32}, q: {=i32} (16.16) }}",
+            self.cos_q30,
+            self.margin_q30,
+            self.q.to_bits()
+        );
+    }
 }
 
 impl Cutoff {

@@ -115,7 +115,6 @@ impl Camera {
 
 /// Where the model is: `v = position + scale * rotation * (p - pivot)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Pose {
     /// Rotation of the model about its pivot.
     pub rotation: Rotation,
@@ -125,6 +124,20 @@ pub struct Pose {
     pub pivot: Vec3,
     /// Where the pivot goes in view space (the camera looks down -z).
     pub position: Vec3,
+}
+
+#[cfg(feature = "defmt")]
+impl defmt::Format for Pose {
+    fn format(&self, f: defmt::Formatter<'_>) {
+        defmt::write!(
+            f,
+            "Pose {{ rotation: {}, scale: {=i32} (16.16), pivot: {}, position: {} }}",
+            self.rotation,
+            self.scale.to_bits(),
+            self.pivot,
+            self.position
+        );
+    }
 }
 
 /// Why a pose was rejected.

@@ -29,7 +29,6 @@ pub const Q30_ONE: u32 = 1 << 30;
 
 /// A point or direction in model or view space, in 16.16 fixed point.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Vec3 {
     /// x component.
     pub x: I16F16,
@@ -61,6 +60,14 @@ impl Vec3 {
     /// The raw 16.16 bits of the three components.
     pub const fn to_bits(self) -> [i32; 3] {
         [self.x.to_bits(), self.y.to_bits(), self.z.to_bits()]
+    }
+}
+
+#[cfg(feature = "defmt")]
+impl defmt::Format for Vec3 {
+    fn format(&self, f: defmt::Formatter<'_>) {
+        let [x, y, z] = self.to_bits();
+        defmt::write!(f, "Vec3({=i32}, {=i32}, {=i32} in 16.16)", x, y, z);
     }
 }
 
