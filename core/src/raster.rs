@@ -74,6 +74,47 @@ pub(crate) struct Setup {
     a_dy: [i64; 4],
 }
 
+/// `2^PLANE_FRACTION / a` for a triangle's doubled area `a` (1 to 2^31),
+/// as a 31-bit mantissa and a shift, built without a 64-bit division: the
+/// area is normalised to `m` in `[2^30, 2^31)`, a 32-bit division gives
+/// `2^61 / m` to 16 bits, and one Newton step `r += r (2^61 - m r) / 2^61`
+/// brings it to within 2^-29.
+#[derive(Clone, Copy, Debug)]
+struct Reciprocal {
+    /// `2^61 / m`, in `(2^30, 2^31]`.
+    r: i64,
+    /// `61 - PLANE_FRACTION - (s - 1)`, with `a = m / 2^(s-1)`.
+    shift: u32,
+}
+
+impl Reciprocal {
+    fn new(area2: i32) -> Self {
+        let s = (area2 as u32).leading_zeros(); // area2 > 0, so s <= 31
+        let m = i64::from((area2 as u32) << (s - 1));
+        // 2^31 / (m >> 15) is 2^46 / m to 16 bits; times 2^15 it is 2^61 / m.
+        let r0 = i64::from((1u32 << 31) / ((m >> 15) as u32)) << 15;
+        let e = (1i64 << 61) - m * r0; // |e| < 2^47
+        let r = r0 + ((r0 * (e >> 16)) >> 45);
+        Self {
+            r,
+            shift: 61 - PLANE_FRACTION - (s - 1),
+        }
+    }
+
+    /// `v * 2^PLANE_FRACTION / a`, floored, for `|v| < 2^47`: `v r` in two
+    /// 64-bit products of its 24-bit halves.
+    fn scale(self, v: i64) -> i64 {
+        let (hi, lo) = (v >> 24, v & 0xFF_FFFF);
+        let shift = self.shift as i64;
+        if shift >= 24 {
+            ((hi * self.r) >> (shift - 24)) + ((lo * self.r) >> shift)
+        } else {
+            // Only for a = 1 (s = 31): the products are small.
+            ((hi * self.r) << (24 - shift)) + ((lo * self.r) >> shift)
+        }
+    }
+}
+
 /// The perspective weights of a triangle, scaled so the largest is in
 /// `[2^15, 2^16)`: the interpolated normal is `sum b_i f_i N_i`, which the
 /// renormalisation turns into the perspective-correct direction.
@@ -129,11 +170,7 @@ impl Setup {
             e_dy[k] = -dx * SUBPIXELS;
         }
 
-        // 1 / area2 = r 2^(s-1) / 2^61, r in (2^30, 2^31].
-        let s = (area2 as u32).leading_zeros();
-        let m = u64::from((area2 as u32) << (s - 1));
-        let r = i128::from(((1u64 << 61) / m) as i64);
-        let shift = 61 - PLANE_FRACTION - (s - 1);
+        let recip = Reciprocal::new(area2);
         let f = perspective_factors([v0.inv_w, v1.inv_w, v2.inv_w]);
         let values = |k: usize| -> [i64; 3] {
             let vk = |vx: &ScreenVertex, fk: i32| -> i64 {
@@ -154,8 +191,8 @@ impl Setup {
             let gx_num = i64::from(dy1) * da2 - i64::from(dy2) * da1;
             let gy_num = i64::from(dx2) * da1 - i64::from(dx1) * da2;
             // Per sub-pixel, with PLANE_FRACTION extra bits.
-            let gx = ((i128::from(gx_num) * r) >> shift) as i64;
-            let gy = ((i128::from(gy_num) * r) >> shift) as i64;
+            let gx = recip.scale(gx_num);
+            let gy = recip.scale(gy_num);
             a[k] = (a0 << PLANE_FRACTION)
                 .wrapping_add(gx.wrapping_mul(i64::from(cx - v0.x)))
                 .wrapping_add(gy.wrapping_mul(i64::from(cy - v0.y)));
@@ -176,10 +213,72 @@ impl Setup {
         })
     }
 
+    /// Walks the covered pixels of frame rows `y_from..=y_to` (clamped to
+    /// the triangle), calling `pixel(x, y, z, n)` with the depth `z` and the
+    /// interpolated normal `n` (Q15) of each. This is the inner loop of the
+    /// renderer. Along a row the covered pixels are one run (the triangle
+    /// is convex), so the walk steps only the edge functions up to the run,
+    /// jumps the attributes there, and stops at its end; per covered pixel it
+    /// costs seven additions and a sign test, plus `pixel`.
+    #[inline(always)]
+    pub fn walk(&self, y_from: i32, y_to: i32, mut pixel: impl FnMut(i32, i32, u16, [i32; 3])) {
+        let y_from = self.y_min.max(y_from);
+        let y_to = self.y_max.min(y_to);
+        if self.x_min > self.x_max || y_from > y_to {
+            return;
+        }
+        let step: [i32; 4] = self
+            .a_dx
+            .map(|g| ((g + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION) as i32);
+        let first = i64::from(y_from - self.y_min);
+        let mut e_row: [i32; 3] =
+            core::array::from_fn(|k| self.e[k] + self.e_dy[k] * (y_from - self.y_min));
+        // The planes advance exactly (integers) from row to row, so the value
+        // at a pixel does not depend on the band the walk starts in.
+        let mut a_row: [i64; 4] =
+            core::array::from_fn(|k| self.a[k].wrapping_add(self.a_dy[k].wrapping_mul(first)));
+        for y in y_from..=y_to {
+            let mut e = e_row;
+            let mut x = self.x_min;
+            while x <= self.x_max && (e[0] | e[1] | e[2]) < 0 {
+                for (ek, dx) in e.iter_mut().zip(self.e_dx) {
+                    *ek += dx;
+                }
+                x += 1;
+            }
+            let skipped = x - self.x_min;
+            let mut a: [i32; 4] = core::array::from_fn(|k| {
+                ((a_row[k] >> PLANE_FRACTION) as i32).wrapping_add(step[k].wrapping_mul(skipped))
+            });
+            while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
+                pixel(
+                    x,
+                    y,
+                    (a[0] >> 14) as u16,
+                    [a[1] >> 15, a[2] >> 15, a[3] >> 15],
+                );
+                for (ek, dx) in e.iter_mut().zip(self.e_dx) {
+                    *ek += dx;
+                }
+                for (ak, sk) in a.iter_mut().zip(step) {
+                    *ak = ak.wrapping_add(sk);
+                }
+                x += 1;
+            }
+            for (ek, dy) in e_row.iter_mut().zip(self.e_dy) {
+                *ek += dy;
+            }
+            for (ak, dy) in a_row.iter_mut().zip(self.a_dy) {
+                *ak = ak.wrapping_add(dy);
+            }
+        }
+    }
+
     /// Rasterizes the rows of the triangle inside `band` (whose first row is
-    /// frame row `band_y0`): for each covered pixel nearer than the depth
-    /// buffer, stores its depth and `shade(n)` with the interpolated normal
-    /// `n` (Q15). Returns the number of pixels shaded.
+    /// frame row `band_y0`, `band_rows` rows): for each covered pixel nearer
+    /// than the depth buffer, stores its depth and `shade(n)`. Returns the
+    /// number of pixels shaded.
+    #[inline(always)]
     pub fn rasterize<C: Copy>(
         &self,
         band: &mut BandBuffer<'_, C>,
@@ -187,44 +286,56 @@ impl Setup {
         band_rows: i32,
         mut shade: impl FnMut([i32; 3]) -> C,
     ) -> u32 {
-        let y_from = self.y_min.max(band_y0);
-        let y_to = self.y_max.min(band_y0 + band_rows - 1);
-        if y_from > y_to || self.x_min > self.x_max {
-            return 0;
-        }
         let width = band.width;
-        let span = (self.x_max - self.x_min) as usize + 1;
-        let step: [i32; 4] = self
-            .a_dx
-            .map(|g| ((g + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION) as i32);
         let mut shaded = 0;
-        for y in y_from..=y_to {
-            let dy = y - self.y_min;
-            let mut e: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * dy);
-            let mut a: [i32; 4] = core::array::from_fn(|k| {
-                (self.a[k].wrapping_add(self.a_dy[k].wrapping_mul(i64::from(dy))) >> PLANE_FRACTION)
-                    as i32
-            });
-            let row = (y - band_y0) as usize * width + self.x_min as usize;
-            let colors = &mut band.color[row..row + span];
-            let depths = &mut band.depth[row..row + span];
-            for (color, depth) in colors.iter_mut().zip(depths.iter_mut()) {
-                if (e[0] | e[1] | e[2]) >= 0 {
-                    let z = (a[0] >> 14).clamp(0, 65535) as u16;
-                    if z < *depth {
-                        *depth = z;
-                        *color = shade([a[1] >> 15, a[2] >> 15, a[3] >> 15]);
-                        shaded += 1;
-                    }
-                }
-                for (ek, dx) in e.iter_mut().zip(self.e_dx) {
-                    *ek += dx;
-                }
-                for (ak, sk) in a.iter_mut().zip(step) {
-                    *ak = ak.wrapping_add(sk);
+        let (colors, depths) = (&mut *band.color, &mut *band.depth);
+        self.walk(band_y0, band_y0 + band_rows - 1, |x, y, z, n| {
+            let i = (y - band_y0) as usize * width + x as usize;
+            if z < depths[i] {
+                depths[i] = z;
+                colors[i] = shade(n);
+                shaded += 1;
+            }
+        });
+        shaded
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::float_arithmetic)] // tests compare against f64 references
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reciprocal_within_2_pow_minus_28() {
+        let mut a = 1i64;
+        while a < 1 << 31 {
+            for area2 in [
+                a,
+                a + 1,
+                a * 3 / 2 + 7,
+                (2 * a - 1).min(i64::from(i32::MAX)),
+            ] {
+                let area2 = area2 as i32;
+                let rc = Reciprocal::new(area2);
+                let s = (area2 as u32).leading_zeros();
+                let got = rc.r as f64 * 2f64.powi(s as i32 - 1) / 2f64.powi(61);
+                let exact = 1.0 / f64::from(area2);
+                assert!(
+                    (got / exact - 1.0).abs() < 2f64.powi(-28),
+                    "{area2}: {got} vs {exact}"
+                );
+                // scale() against exact division, for small and large values.
+                for v in [1i64, -1, 12345, -(1 << 40) + 3, (1 << 46) + 99] {
+                    let want = (v as f64) * 256.0 / f64::from(area2);
+                    let got = rc.scale(v) as f64;
+                    assert!(
+                        (got - want).abs() <= want.abs() * 2f64.powi(-27) + 2.0,
+                        "{area2} {v}"
+                    );
                 }
             }
+            a *= 2;
         }
-        shaded
     }
 }

@@ -12,7 +12,7 @@
 //!
 //! ```text
 //! x = K v.x / w,   y = -K v.y / w          (sub-pixels from the viewport centre, y down)
-//! depth = 65535 * far / (far - near) * (1 - near / w)      (u16: 0 at near, 65535 at far)
+//! depth = 65535 * far / (far - near) * (1 - near / w)      (u16, clamped to 1..=65534)
 //! ```
 //!
 //! `depth` and `1/w` are affine in screen space, so the rasterizer
@@ -115,7 +115,6 @@ impl Camera {
 
 /// Where the model is: `v = position + scale * rotation * (p - pivot)`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct Pose {
     /// Rotation of the model about its pivot.
     pub rotation: Rotation,
@@ -125,6 +124,20 @@ pub struct Pose {
     pub pivot: Vec3,
     /// Where the pivot goes in view space (the camera looks down -z).
     pub position: Vec3,
+}
+
+#[cfg(feature = "defmt")]
+impl defmt::Format for Pose {
+    fn format(&self, f: defmt::Formatter<'_>) {
+        defmt::write!(
+            f,
+            "Pose {{ rotation: {}, scale: {=i32} (16.16), pivot: {}, position: {} }}",
+            self.rotation,
+            self.scale.to_bits(),
+            self.pivot,
+            self.position
+        );
+    }
 }
 
 /// Why a pose was rejected.
@@ -252,7 +265,7 @@ pub struct ProjectedVertex {
     pub x: i16,
     /// Sub-pixels from the viewport centre, +y down.
     pub y: i16,
-    /// Depth, 0 at the near plane, 65535 at the far plane.
+    /// Depth, 1 at the near plane, 65534 at the far plane.
     pub depth: u16,
     /// `near / w` in Q16 (at most 65535): the perspective weight.
     pub inv_w: u16,
@@ -358,7 +371,10 @@ impl Transform {
         let num = (w - cam.near).max(0) * cam.far;
         let den = ((cam.far - cam.near) * w).max(1);
         let shift = (64 - den.leading_zeros()).saturating_sub(46);
-        let depth = div_round(65535 * (num >> shift), (den >> shift).max(1)).clamp(0, 65535) as u16;
+        // Kept within 1..=65534 so interpolation (exact to within a fraction
+        // of a unit between the vertices) never leaves 0..=65535, and 65535
+        // stays free for empty pixels.
+        let depth = div_round(65535 * (num >> shift), (den >> shift).max(1)).clamp(1, 65534) as u16;
         let inv_w = div_round(cam.near * 65535, w).clamp(1, 65535) as u16;
         ProjectedVertex {
             x,
