@@ -26,31 +26,31 @@ pub struct SceneSpec {
     pub background: [u8; 3],
 }
 
-/// Which mesh a scene draws.
+/// Which mesh a scene draws: one of the core's built-in meshes.
 #[derive(Clone, Copy, Debug)]
 pub enum MeshKind {
-    /// A UV sphere of `slices` x `stacks`, generated here (until the
-    /// built-in shapes land in the core).
-    UvSphere {
-        /// Segments around the axis.
-        slices: u16,
-        /// Segments from pole to pole.
-        stacks: u16,
+    /// The Utah teapot (`glisten::setup::teapot`) at `subdivisions` cells
+    /// per patch side.
+    Teapot {
+        /// Cells per patch side.
+        subdivisions: u16,
     },
 }
 
-/// The 240x240 scene of the M4 and the v6-M build on mps2-an385.
+/// The demo scene as the simulator renders it by default (`cargo run -p
+/// glisten-sim`): the teapot at its default resolution, 240x240, facing the
+/// turntable's start, on black. The M4's scene, and the v6-M build's on
+/// mps2-an385.
 pub const MAIN: SceneSpec = SceneSpec {
-    name: "sphere-240",
-    mesh: MeshKind::UvSphere {
-        slices: 48,
-        stacks: 24,
+    name: "teapot-240",
+    mesh: MeshKind::Teapot {
+        subdivisions: glisten::setup::teapot::DEFAULT_SUBDIVISIONS,
     },
     width: 240,
     height: 240,
-    frame: 1,
-    frames: 8,
-    background: [2, 5, 8],
+    frame: 0,
+    frames: 1,
+    background: [0, 0, 0],
 };
 
 /// Every scene, for the host test.
@@ -71,67 +71,43 @@ pub struct MeshData {
 impl MeshData {
     /// The mesh of `kind`.
     pub fn generate(kind: MeshKind) -> Self {
-        match kind {
-            MeshKind::UvSphere { slices, stacks } => uv_sphere(slices, stacks),
-        }
+        use glisten::math::{Normal, Vec3};
+        use glisten::mesh::MeshBuilder;
+        use glisten::setup::teapot;
+        let MeshKind::Teapot { subdivisions } = kind;
+        let (vertices, triangles) = teapot::teapot_size(subdivisions);
+        let mut m = Self {
+            positions: vec![Vec3::ZERO; vertices],
+            normals: vec![Normal::PLUS_Z; vertices],
+            triangles: vec![[0; 3]; triangles],
+        };
+        let mut scratch = vec![[0.0f32; 3]; vertices];
+        let mut builder = MeshBuilder::new(&mut m.positions, &mut m.normals, &mut m.triangles);
+        teapot::teapot(&mut builder, subdivisions, &mut scratch).expect("teapot");
+        let (v, t) = (builder.vertex_count(), builder.triangle_count());
+        m.positions.truncate(v);
+        m.normals.truncate(v);
+        m.triangles.truncate(t);
+        m
     }
 }
-
-/// A unit UV sphere: poles on +-y, rings of `slices` vertices (the seam
-/// vertex duplicated is not needed: indices wrap).
-fn uv_sphere(slices: u16, stacks: u16) -> MeshData {
-    use glisten::math::{Normal, Vec3};
-    let mut m = MeshData::default();
-    let push = |m: &mut MeshData, d: [f64; 3]| {
-        let bits = d.map(|c| (c * 65536.0).round() as i32);
-        m.positions.push(Vec3::from_bits(bits[0], bits[1], bits[2]));
-        let n = Normal::from_direction(d.map(|c| (c * (1u64 << 30) as f64).round() as i64))
-            .expect("sphere normals are non-zero");
-        m.normals.push(n);
-    };
-    push(&mut m, [0.0, 1.0, 0.0]);
-    for j in 1..stacks {
-        let theta = std::f64::consts::PI * f64::from(j) / f64::from(stacks);
-        for i in 0..slices {
-            let phi = 2.0 * std::f64::consts::PI * f64::from(i) / f64::from(slices);
-            push(
-                &mut m,
-                [theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin()],
-            );
-        }
-    }
-    push(&mut m, [0.0, -1.0, 0.0]);
-    let ring = |j: u16, i: u16| 1 + (j - 1) * slices + i % slices;
-    let bottom = m.positions.len() as u16 - 1;
-    for i in 0..slices {
-        m.triangles.push([0, ring(1, i), ring(1, i + 1)]);
-        m.triangles.push([ring(stacks - 1, i), bottom, ring(stacks - 1, i + 1)]);
-    }
-    for j in 1..stacks - 1 {
-        for i in 0..slices {
-            let (a, b, c, d) = (ring(j, i), ring(j, i + 1), ring(j + 1, i), ring(j + 1, i + 1));
-            m.triangles.push([a, c, b]);
-            m.triangles.push([b, c, d]);
-        }
-    }
-    m
-}
-
 /// Band height of the 240x240 scene's default build: 15 KB of band.
 pub const MAIN_BAND_ROWS: usize = 16;
 
-/// The micro:bit's scene: the largest that fits its 16 KB of RAM.
+/// The micro:bit's scene: the largest that fits its 16 KB of RAM. The
+/// renderer keeps 10 bytes of vertex state per mesh vertex and needs about
+/// 4.7 KB of stack, so the default teapot (1,178 vertices: 11.8 KB) does not
+/// fit beside a band; the teapot at 5 cells per patch side (822 vertices,
+/// 1,560 triangles) does, at the same 240x240.
 pub const MICROBIT: SceneSpec = SceneSpec {
-    name: "sphere-mb",
-    mesh: MeshKind::UvSphere {
-        slices: 40,
-        stacks: 20,
-    },
+    name: "teapot5-240",
+    mesh: MeshKind::Teapot { subdivisions: 5 },
     ..MAIN
 };
 
-/// Band height of the micro:bit build.
-pub const MICROBIT_BAND_ROWS: usize = 1;
+/// Band height of the micro:bit build: two rows (1.9 KB), which leaves
+/// about 1.5 KB of RAM unused as a margin for the stack.
+pub const MICROBIT_BAND_ROWS: usize = 2;
 
 /// The CRC of `scene` in `mode` in the text of `expected-crc.txt` (lines of
 /// `scene mode 0xCRC`; `#` starts a comment).
