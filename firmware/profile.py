@@ -24,6 +24,7 @@ and are also listed on their own.
 """
 
 import bisect
+import os
 import re
 import subprocess
 import sys
@@ -31,6 +32,9 @@ from collections import Counter, defaultdict
 
 ELF, TRACE = sys.argv[1], sys.argv[2]
 MODES = ["blinn", "lambert", "cutoff", "adaptive"]
+# PROFILE_LINES=N also lists the N hottest source lines of each frame.
+SHOW_LINES = int(os.environ.get("PROFILE_LINES", "0"))
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + "/"
 
 # Stage of an inline chain (innermost frame first): the first rule, in this
 # order, that matches any frame's function name or file.
@@ -182,6 +186,7 @@ def main():
         mode = MODES[i] if i < len(MODES) else f"frame {i}"
         stages = Counter()
         functions = Counter()
+        lines = Counter()
         libs = Counter()
         for (sid, ptr), n in counts.items():
             context = [fr for site in reversed(stacks[sid]) for fr in chains.get(site, unknown)]
@@ -189,6 +194,7 @@ def main():
                 chain = chains.get(addr, unknown) + context
                 st = stage(chain)
                 stages[st] += n
+                lines[(st, next((loc for _, loc in chain if is_project(loc)), "?"))] += n
                 lib = library_symbol(addr)
                 if lib:
                     # The innermost non-library frame: the caller.
@@ -204,9 +210,13 @@ def main():
         print("  hottest functions (innermost inlined frame in this project's code):")
         for name, n in functions.most_common(15):
             print(f"    {n:>10}  {100 * n / total:5.1f}%  {name[:130]}")
+        if SHOW_LINES:
+            print("  hottest source lines (innermost in this project's code):")
+            for (st, loc), n in lines.most_common(SHOW_LINES):
+                print(f"    {n:>10}  {100 * n / total:5.1f}%  {loc.replace(ROOT, '')} ({st})")
         names = {start: name for start, _, name in syms}
         print("  calls of functions that are not inlined:")
-        for entry, n in calls[i].most_common(8):
+        for entry, n in calls[i].most_common(16):
             print(f"    {n:>10}  {names[entry][:100]}")
         lib_total = sum(libs.values())
         print(f"  runtime library calls: {lib_total} ({100 * lib_total / total:.1f}%), "
