@@ -34,7 +34,7 @@ pub fn load(path: impl AsRef<Path>) -> Result<ObjMesh, tobj::LoadError> {
                 .mesh
                 .positions
                 .chunks_exact(3)
-                .map(|p| [f64::from(p[0]), f64::from(p[1]), f64::from(p[2])]),
+                .map(|p| [p[0], p[1], p[2]]),
         );
         mesh.triangles.extend(
             model
