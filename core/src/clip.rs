@@ -13,7 +13,7 @@
 //!
 //! ```text
 //! near:  w - near        far:  far - w
-//! guard: G w 2^8 -+ x,   G w 2^8 -+ y     (x, y are K v in Q24, G = 16368 sub-pixels)
+//! guard: G w 2^8 -+ K x,   G w 2^8 -+ K y     (K in Q8, G = 16368 sub-pixels)
 //! ```
 //!
 //! and an edge crossing one is cut at `p = p_in + (p_out - p_in) d_in / (d_in - d_out)`,
@@ -51,13 +51,14 @@ const PLANES: [u16; 6] = [
 fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i128 {
     let cam = t.camera();
     let g = i128::from(GUARD) * i128::from(c.w << 8);
+    let focal = i128::from(cam.focal_q8);
     match k {
         0 => i128::from(c.w - cam.near),
         1 => i128::from(cam.far - c.w),
-        2 => g - i128::from(c.x),
-        3 => g + i128::from(c.x),
-        4 => g - i128::from(c.y),
-        _ => g + i128::from(c.y),
+        2 => g - focal * i128::from(c.x),
+        3 => g + focal * i128::from(c.x),
+        4 => g - focal * i128::from(c.y),
+        _ => g + focal * i128::from(c.y),
     }
 }
 

@@ -20,7 +20,7 @@ use embedded_graphics::primitives::Rectangle;
 use heapless::Vec;
 
 use crate::classify::{HighlightCone, Test, TriangleNormals};
-use crate::clip::{MAX_CLIPPED, clip_triangle};
+use crate::clip::clip_triangle;
 use crate::math::{Normal, normalize_q15};
 use crate::mesh::{Mesh, Triangle};
 use crate::raster::{ScreenVertex, Setup};
@@ -186,30 +186,33 @@ impl BandRange {
     }
 }
 
-/// What a triangle needs in one band.
-#[derive(Debug)]
-enum Work {
-    /// Not in this band (and counted elsewhere).
+/// Where a triangle stands with respect to one band, from its three
+/// projected vertices alone.
+#[derive(Clone, Copy, Debug)]
+enum Locate {
+    /// Nothing to do in this band.
     Skip,
-    /// Back-facing, zero area, or outside the view.
-    Culled,
-    /// One triangle to rasterize.
-    Single(Setup, Classes),
-    /// Clipped into a convex polygon, fanned into triangles.
-    Clipped(Vec<ScreenVertex, MAX_CLIPPED>, Classes),
+    /// Wholly beyond one viewport, near or far plane; `home`: counted here.
+    Reject { home: bool },
+    /// Set it up, classify it and rasterize its rows in this band.
+    Visit {
+        /// Counted here (for unclipped triangles; clipped ones find out from
+        /// their polygon).
+        home: bool,
+        /// The planes it must be clipped against, if any.
+        clip_bits: u16,
+    },
 }
 
-#[derive(Debug)]
-struct Prepared {
-    work: Work,
-    /// This band is the triangle's home band (it is counted here).
-    home: bool,
-}
-
-/// The front-facing triangles of a fan over a clipped polygon.
-fn fan(poly: &[ScreenVertex], viewport: Viewport) -> impl Iterator<Item = Setup> + '_ {
-    (1..poly.len().saturating_sub(1))
-        .filter_map(move |i| Setup::new(&[poly[0], poly[i], poly[i + 1]], viewport))
+/// What became of a visited triangle.
+#[derive(Clone, Copy, Debug)]
+struct Outcome {
+    /// Some piece was front-facing with a non-zero area.
+    rasterized: bool,
+    clipped: bool,
+    classes: Option<Classes>,
+    /// For a clipped triangle: whether this band is its home band.
+    home: Option<bool>,
 }
 
 /// How one triangle is shaded, per light.
@@ -326,29 +329,33 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             return Ok(0);
         }
         let range = BandRange::new(y0, rows, height);
+        // The counters live in a local so the closure below can update them
+        // while `self` is borrowed for the visit.
+        let mut stats = self.stats;
         for tri in self.mesh.triangles() {
-            let prepared = self.prepare(tri, &range);
-            let mut rasterized = false;
-            let (clipped, classes) = match &prepared.work {
-                Work::Skip => continue,
-                Work::Culled => (false, None),
-                Work::Single(setup, classes) => {
-                    rasterized = true;
-                    self.rasterize(setup, *classes, band, y0, rows);
-                    (false, Some(*classes))
-                }
-                Work::Clipped(poly, classes) => {
-                    for setup in fan(poly, vp) {
-                        rasterized = true;
-                        self.rasterize(&setup, *classes, band, y0, rows);
+            match self.locate(tri, &range) {
+                Locate::Skip => {}
+                Locate::Reject { home } => stats.triangles_culled += u32::from(home),
+                Locate::Visit { home, clip_bits } => {
+                    let outcome = self.visit(tri, clip_bits, &range, &mut |setup, classes| {
+                        rasterize(
+                            &self.shader,
+                            &self.options,
+                            &mut stats,
+                            setup,
+                            classes,
+                            band,
+                            y0,
+                            rows,
+                        )
+                    });
+                    if outcome.home.unwrap_or(home) {
+                        count_triangle(&mut stats, self.options.mode, outcome);
                     }
-                    (true, Some(*classes))
                 }
-            };
-            if prepared.home {
-                self.count_triangle(rasterized, clipped, classes);
             }
         }
+        self.stats = stats;
         Ok(rows as usize)
     }
 
@@ -364,57 +371,67 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
     ) -> Result<(), D::Error> {
         let vp = self.viewport;
         let height = i32::from(vp.height());
+        let range = BandRange::new(0, height, height);
+        let mut result = Ok(());
         for (index, tri) in self.mesh.triangles().iter().enumerate() {
-            let prepared = self.prepare(tri, &BandRange::new(0, height, height));
-            let mut draw = |setup: &Setup, classes: Classes| {
+            let Locate::Visit { clip_bits, .. } = self.locate(tri, &range) else {
+                continue;
+            };
+            self.visit(tri, clip_bits, &range, &mut |setup, classes| {
                 let c = color(index, classes.mask != 0);
-                let mut result = Ok(());
                 setup.walk(0, height - 1, |x, y, _, _| {
                     if result.is_ok() {
                         result = target.draw_iter(core::iter::once(Pixel(Point::new(x, y), c)));
                     }
                 });
-                result
-            };
-            match &prepared.work {
-                Work::Single(setup, classes) => draw(setup, *classes)?,
-                Work::Clipped(poly, classes) => {
-                    for setup in fan(poly, vp) {
-                        draw(&setup, *classes)?;
-                    }
-                }
-                Work::Skip | Work::Culled => {}
-            }
+            });
         }
-        Ok(())
+        result
     }
 
-    /// What one triangle needs in `band`. The common case (no clipping, not
-    /// in this band) costs three index loads and a handful of compares.
-    fn prepare(&self, tri: &Triangle, band: &BandRange) -> Prepared {
+    /// Where a triangle stands with respect to `band`: three index loads,
+    /// the outcodes and the vertical extent. This runs for every triangle in
+    /// every band, so it is kept small and the rest is out of line.
+    #[inline(always)]
+    fn locate(&self, tri: &Triangle, band: &BandRange) -> Locate {
         let [a, b, c] = tri.map(|i| &self.vertices[usize::from(i)]);
         let and = a.outcode.0 & b.outcode.0 & c.outcode.0;
         let or = a.outcode.0 | b.outcode.0 | c.outcode.0;
         if and & Outcode::REJECT != 0 {
-            return Prepared {
-                work: Work::Culled,
-                home: band.y0 == 0,
-            };
+            return Locate::Reject { home: band.y0 == 0 };
         }
         if or & Outcode::CLIP != 0 {
-            return self.prepare_clipped(tri, or & Outcode::CLIP, band);
+            return Locate::Visit {
+                home: false,
+                clip_bits: or & Outcode::CLIP,
+            };
         }
         let y_lo = i32::from(a.y.min(b.y).min(c.y));
         let y_hi = i32::from(a.y.max(b.y).max(c.y));
         let home = band.is_home(y_lo);
         if !home && (y_hi < band.centre_lo || y_lo > band.centre_hi) {
-            return Prepared {
-                work: Work::Skip,
-                home,
-            };
+            return Locate::Skip;
         }
-        let normals = tri.map(|i| self.mesh.normals()[usize::from(i)]);
-        let pv = [a, b, c];
+        Locate::Visit { home, clip_bits: 0 }
+    }
+
+    /// Sets up a triangle located in `band` (clipping it first if
+    /// `clip_bits` says so), classifies it, and hands each front-facing
+    /// piece to `piece`.
+    #[inline(never)]
+    fn visit(
+        &self,
+        tri: &Triangle,
+        clip_bits: u16,
+        band: &BandRange,
+        piece: &mut dyn FnMut(&Setup, Classes),
+    ) -> Outcome {
+        let idx = tri.map(usize::from);
+        let normals = idx.map(|i| self.mesh.normals()[i]);
+        if clip_bits != 0 {
+            return self.visit_clipped(idx, normals, clip_bits, band, piece);
+        }
+        let pv = idx.map(|i| &self.vertices[i]);
         let sv: [ScreenVertex; 3] = core::array::from_fn(|k| ScreenVertex {
             x: i32::from(pv[k].x),
             y: i32::from(pv[k].y),
@@ -423,27 +440,39 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             normal: normals[k].to_i32(),
         });
         let Some(setup) = Setup::new(&sv, self.viewport) else {
-            return Prepared {
-                work: Work::Culled,
-                home,
+            return Outcome {
+                rasterized: false,
+                clipped: false,
+                classes: None,
+                home: None,
             };
         };
-        // Depth ratio above 2 within the triangle: the classifier's margin
+        // Depth ratio above 5/4 within the triangle: the classifier's margin
         // does not cover the shorter interpolated normals.
         let inv_w = pv.map(|v| u32::from(v.inv_w));
-        let steep = inv_w[0].max(inv_w[1]).max(inv_w[2]) > 2 * inv_w[0].min(inv_w[1]).min(inv_w[2]);
-        Prepared {
-            work: Work::Single(setup, self.classify(normals, steep)),
-            home,
+        let steep =
+            4 * inv_w[0].max(inv_w[1]).max(inv_w[2]) > 5 * inv_w[0].min(inv_w[1]).min(inv_w[2]);
+        let classes = self.classify(normals, steep);
+        piece(&setup, classes);
+        Outcome {
+            rasterized: true,
+            clipped: false,
+            classes: Some(classes),
+            home: None,
         }
     }
 
-    /// The rare path of [`Self::prepare`]: a triangle crossing the near or
-    /// far plane or the guard band.
-    fn prepare_clipped(&self, tri: &Triangle, clip_bits: u16, band: &BandRange) -> Prepared {
-        let idx = tri.map(usize::from);
+    /// The rare path of [`Self::visit`]: a triangle crossing the near or far
+    /// plane or the guard band.
+    fn visit_clipped(
+        &self,
+        idx: [usize; 3],
+        normals: [Normal; 3],
+        clip_bits: u16,
+        band: &BandRange,
+        piece: &mut dyn FnMut(&Setup, Classes),
+    ) -> Outcome {
         let positions = idx.map(|i| self.mesh.positions()[i]);
-        let normals = idx.map(|i| self.mesh.normals()[i]);
         let poly = clip_triangle(
             &self.transform,
             positions,
@@ -454,17 +483,20 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             Some(y) if poly.len() >= 3 => band.is_home(y),
             _ => band.y0 == 0,
         };
-        if poly.len() < 3 {
-            return Prepared {
-                work: Work::Culled,
-                home,
-            };
-        }
         // Clipped: the margin's bound on the normal length may not hold.
         let classes = self.classify(normals, true);
-        Prepared {
-            work: Work::Clipped(poly, classes),
-            home,
+        let mut rasterized = false;
+        for i in 1..poly.len().saturating_sub(1) {
+            if let Some(setup) = Setup::new(&[poly[0], poly[i], poly[i + 1]], self.viewport) {
+                rasterized = true;
+                piece(&setup, classes);
+            }
+        }
+        Outcome {
+            rasterized,
+            clipped: true,
+            classes: rasterized.then_some(classes),
+            home: Some(home),
         }
     }
 
@@ -537,74 +569,73 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             },
         }
     }
+}
 
-    fn rasterize(
-        &mut self,
-        setup: &Setup,
-        classes: Classes,
-        band: &mut BandBuffer<'_, C>,
-        y0: i32,
-        rows: i32,
-    ) {
-        let policy = if self.options.mode == ShadingMode::Blinn {
-            SpecularPolicy::Always
-        } else {
-            SpecularPolicy::EarlyOut
-        };
-        let shader = &self.shader;
-        let mut counts = PixelCounts::default();
-        let tint = self
-            .options
-            .blinn_tint
-            .filter(|_| classes.mask != 0)
-            .map(OutputColor::to_codes);
-        let shaded = if classes.mask == 0 && classes.audit.is_none() {
-            // No specular work at all: the Lambert tier, its own inner loop.
-            setup.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n)))
-        } else {
-            setup.rasterize(band, y0, rows, |n| {
-                let codes = shader.shade(n, classes.mask, policy, classes.audit, &mut counts);
-                C::from_codes(match tint {
-                    None => codes,
-                    Some(t) => core::array::from_fn(|ch| (codes[ch] + t[ch]) / 2),
-                })
+/// Rasterizes one piece of a triangle into `band` and adds what it did to
+/// `stats`. The two tiers get their own inner loops: Lambert pixels do no
+/// specular work at all.
+#[allow(clippy::too_many_arguments)]
+fn rasterize<C: OutputColor>(
+    shader: &PixelShader,
+    options: &RenderOptions<C>,
+    stats: &mut Stats,
+    setup: &Setup,
+    classes: Classes,
+    band: &mut BandBuffer<'_, C>,
+    y0: i32,
+    rows: i32,
+) {
+    let policy = if options.mode == ShadingMode::Blinn {
+        SpecularPolicy::Always
+    } else {
+        SpecularPolicy::EarlyOut
+    };
+    let mut counts = PixelCounts::default();
+    let tint = options
+        .blinn_tint
+        .filter(|_| classes.mask != 0)
+        .map(OutputColor::to_codes);
+    let shaded = if classes.mask == 0 && classes.audit.is_none() {
+        setup.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n)))
+    } else {
+        setup.rasterize(band, y0, rows, |n| {
+            let codes = shader.shade(n, classes.mask, policy, classes.audit, &mut counts);
+            C::from_codes(match tint {
+                None => codes,
+                Some(t) => core::array::from_fn(|ch| (codes[ch] + t[ch]) / 2),
             })
-        };
-        let s = &mut self.stats;
-        let lights = shader.lights.len() as u32;
-        let tested = shaded * classes.mask.count_ones();
-        s.pixels_shaded += shaded;
-        s.specular_tested += tested;
-        s.specular_evaluated += counts.evaluated;
-        s.specular_skipped += shaded * lights - counts.evaluated;
-        if let Some(sig) = s.specular_significant.as_mut() {
-            *sig += counts.significant;
-        }
-        if let Some(missed) = s.specular_missed.as_mut() {
-            *missed += counts.significant_unclassed;
-        }
+        })
+    };
+    let lights = shader.lights.len() as u32;
+    stats.pixels_shaded += shaded;
+    stats.specular_tested += shaded * classes.mask.count_ones();
+    stats.specular_evaluated += counts.evaluated;
+    stats.specular_skipped += shaded * lights - counts.evaluated;
+    if let Some(sig) = stats.specular_significant.as_mut() {
+        *sig += counts.significant;
     }
+    if let Some(missed) = stats.specular_missed.as_mut() {
+        *missed += counts.significant_unclassed;
+    }
+}
 
-    fn count_triangle(&mut self, rasterized: bool, clipped: bool, classes: Option<Classes>) {
-        let s = &mut self.stats;
-        if !rasterized {
-            s.triangles_culled += 1;
-            return;
-        }
-        s.triangles_rasterized += 1;
-        if clipped {
-            s.triangles_clipped += 1;
-        }
-        let blinn = match self.options.mode {
-            ShadingMode::Blinn | ShadingMode::Cutoff => true,
-            ShadingMode::Lambert => false,
-            ShadingMode::Adaptive | ShadingMode::Paper => classes.is_some_and(|c| c.mask != 0),
-        };
-        if blinn {
-            s.triangles_blinn += 1;
-        } else {
-            s.triangles_lambert += 1;
-        }
+/// Counts a triangle in its home band.
+fn count_triangle(stats: &mut Stats, mode: ShadingMode, outcome: Outcome) {
+    if !outcome.rasterized {
+        stats.triangles_culled += 1;
+        return;
+    }
+    stats.triangles_rasterized += 1;
+    stats.triangles_clipped += u32::from(outcome.clipped);
+    let blinn = match mode {
+        ShadingMode::Blinn | ShadingMode::Cutoff => true,
+        ShadingMode::Lambert => false,
+        ShadingMode::Adaptive | ShadingMode::Paper => outcome.classes.is_some_and(|c| c.mask != 0),
+    };
+    if blinn {
+        stats.triangles_blinn += 1;
+    } else {
+        stats.triangles_lambert += 1;
     }
 }
 

@@ -18,18 +18,37 @@
 //! writes. All coordinates are within the guard band (`|x|, |y| <= 16368`),
 //! so each product in `E` is below 2^30 and `E` fits an `i32` exactly.
 //!
-//! Attributes (depth, and the three components of the perspective-weighted
-//! normal) are planes in screen space: `A(p) = A0 + gx (p.x - x0) + gy (p.y - y0)`
-//! with `gx = (dy1 dA2 - dy2 dA1) / 2area` and `gy = (dx2 dA1 - dx1 dA2) / 2area`,
-//! computed with one reciprocal of `2area` per triangle (30 significant
-//! bits). Each row starts from the plane evaluated directly at that row, so
-//! the value at a pixel does not depend on where a band starts, and steps
-//! along the row with a per-pixel increment rounded to the value's unit:
-//! after `k` pixels the drift is at most `k/2` units (below 2^-20 of a unit
-//! normal across the widest viewport). The wrapping arithmetic is
-//! deliberate: outside the triangle the planes extrapolate freely, and at
-//! covered pixels the result is exact modulo 2^32 of an in-range value.
+//! The normal is interpolated with barycentric weights taken straight from
+//! the edge functions, which the walk steps anyway: at a covered pixel the
+//! (unbiased) edge values `E_k >= 0` are the weights of the vertex opposite
+//! each edge, times `2 area`. Each vertex normal is premultiplied by its
+//! perspective weight `f_k` (proportional to `1 / w_k`), so
+//!
+//! ```text
+//! n = sum_k E_k f_k N_k          (up to a positive factor)
+//! ```
+//!
+//! is the perspective-correct interpolated direction; the positive factor
+//! is irrelevant because the shader renormalises. The `E_k` are first
+//! scaled by a power of two so their sum (`2 area`) is in `[2^15, 2^16)`,
+//! which keeps the three products per component in 32 bits (nine single-cycle
+//! multiplies a pixel on a Cortex-M0) and `|n|` within `[2^14, 2^15] |m|` of
+//! Q15, where `m` is the weighted mean of the unit normals. The weights are
+//! exact for triangles of up to 2^16 sub-pixels^2 (256 pixels^2); larger
+//! ones lose at most 2^-15 of each weight, which moves the direction by at
+//! most 2^-15 of the angle between the vertex normals.
+//!
+//! Depth is a plane in screen space, `z(p) = z0 + gx (p.x - x0) + gy (p.y - y0)`
+//! with `gx = (dy1 dz2 - dy2 dz1) / 2area` and `gy = (dx2 dz1 - dx1 dz2) / 2area`,
+//! from one reciprocal of `2area` per triangle (30 significant bits). Each
+//! band's first row is evaluated from the plane and later rows advance it
+//! exactly (integers), so a pixel's depth does not depend on where a band
+//! starts; along a row it steps by an increment rounded to 2^-14 of a depth
+//! unit. The wrapping arithmetic is deliberate: outside the triangle the
+//! plane extrapolates freely, and at covered pixels the result is exact
+//! modulo 2^32 of an in-range value.
 
+use crate::math::recip::Reciprocal;
 use crate::target::BandBuffer;
 use crate::transform::{SUBPIXELS, Viewport};
 
@@ -48,11 +67,11 @@ pub(crate) struct ScreenVertex {
     pub normal: [i32; 3],
 }
 
-/// Fraction bits the attribute planes carry beyond the attribute's unit.
+/// Fraction bits the depth plane carries beyond its Q14 fraction.
 const PLANE_FRACTION: u32 = 8;
 
-/// A front-facing triangle ready to rasterize: its pixel bounding box and
-/// its edge and attribute planes.
+/// A front-facing triangle ready to rasterize: its pixel bounding box, its
+/// edge functions, the weighted vertex normals and the depth plane.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Setup {
     /// Inclusive pixel bounds, clamped to the viewport (may be empty:
@@ -66,50 +85,50 @@ pub(crate) struct Setup {
     e: [i32; 3],
     e_dx: [i32; 3],
     e_dy: [i32; 3],
-    /// Attribute planes (depth in Q14 fraction, normal in Q30) at the centre
-    /// of `(x_min, y_min)` with [`PLANE_FRACTION`] extra bits, and their
-    /// per-pixel gradients in the same units.
-    a: [i64; 4],
-    a_dx: [i64; 4],
-    a_dy: [i64; 4],
+    /// What the fill-rule bias took off each edge function (0 or 1), added
+    /// back for the barycentric weights.
+    unbias: [i32; 3],
+    /// Shifts that bring `2 area` into `[2^15, 2^16)` (one of them is 0).
+    weight_shl: u32,
+    weight_shr: u32,
+    /// Vertex normals times their perspective weight, below 2^14.
+    normals: [[i32; 3]; 3],
+    /// 14 or 15: brings `sum_k w_k N_k` to Q15 with `|n| <= 2^15`.
+    normal_shift: u32,
+    /// Depth plane (Q14 fraction plus [`PLANE_FRACTION`] bits) at the centre
+    /// of `(x_min, y_min)`, and its gradients per pixel.
+    z: i64,
+    z_dx: i64,
+    z_dy: i64,
 }
 
-/// `2^PLANE_FRACTION / a` for a triangle's doubled area `a` (1 to 2^31),
-/// as a 31-bit mantissa and a shift, built without a 64-bit division: the
-/// area is normalised to `m` in `[2^30, 2^31)`, a 32-bit division gives
-/// `2^61 / m` to 16 bits, and one Newton step `r += r (2^61 - m r) / 2^61`
-/// brings it to within 2^-29.
+/// `v 2^PLANE_FRACTION / a` for a triangle's doubled area `a`, through one
+/// [`Reciprocal`] per triangle.
 #[derive(Clone, Copy, Debug)]
-struct Reciprocal {
-    /// `2^61 / m`, in `(2^30, 2^31]`.
+struct AreaScale {
     r: i64,
-    /// `61 - PLANE_FRACTION - (s - 1)`, with `a = m / 2^(s-1)`.
+    /// `exponent - PLANE_FRACTION`.
     shift: u32,
 }
 
-impl Reciprocal {
+impl AreaScale {
     fn new(area2: i32) -> Self {
-        let s = (area2 as u32).leading_zeros(); // area2 > 0, so s <= 31
-        let m = i64::from((area2 as u32) << (s - 1));
-        // 2^31 / (m >> 15) is 2^46 / m to 16 bits; times 2^15 it is 2^61 / m.
-        let r0 = i64::from((1u32 << 31) / ((m >> 15) as u32)) << 15;
-        let e = (1i64 << 61) - m * r0; // |e| < 2^47
-        let r = r0 + ((r0 * (e >> 16)) >> 45);
+        let rc = Reciprocal::new(area2 as u32);
         Self {
-            r,
-            shift: 61 - PLANE_FRACTION - (s - 1),
+            r: rc.mantissa(),
+            shift: rc.exponent() - PLANE_FRACTION,
         }
     }
 
-    /// `v * 2^PLANE_FRACTION / a`, floored, for `|v| < 2^47`: `v r` in two
-    /// 64-bit products of its 24-bit halves.
+    /// `v 2^PLANE_FRACTION / a`, floored, for `|v| < 2^47`: `v r` in two
+    /// 64-bit products of its 24-bit halves (each below 2^55).
     fn scale(self, v: i64) -> i64 {
         let (hi, lo) = (v >> 24, v & 0xFF_FFFF);
         let shift = self.shift as i64;
         if shift >= 24 {
             ((hi * self.r) >> (shift - 24)) + ((lo * self.r) >> shift)
         } else {
-            // Only for a = 1 (s = 31): the products are small.
+            // Only for a = 1: the products are small.
             ((hi * self.r) << (24 - shift)) + ((lo * self.r) >> shift)
         }
     }
@@ -161,44 +180,47 @@ impl Setup {
         let mut e = [0; 3];
         let mut e_dx = [0; 3];
         let mut e_dy = [0; 3];
+        let mut unbias = [0; 3];
         for (k, (a, b)) in [(v1, v2), (v2, v0), (v0, v1)].into_iter().enumerate() {
             let (dx, dy) = (b.x - a.x, b.y - a.y);
             let top_left = (dy == 0 && dx < 0) || dy > 0;
-            let bias = if top_left { 0 } else { -1 };
-            e[k] = dy * (cx - a.x) - dx * (cy - a.y) + bias;
+            unbias[k] = if top_left { 0 } else { 1 };
+            e[k] = dy * (cx - a.x) - dx * (cy - a.y) - unbias[k];
             e_dx[k] = dy * SUBPIXELS;
             e_dy[k] = -dx * SUBPIXELS;
         }
 
-        let recip = Reciprocal::new(area2);
-        let f = perspective_factors([v0.inv_w, v1.inv_w, v2.inv_w]);
-        let values = |k: usize| -> [i64; 3] {
-            let vk = |vx: &ScreenVertex, fk: i32| -> i64 {
-                if k == 0 {
-                    i64::from(vx.depth) << 14
-                } else {
-                    i64::from(vx.normal[k - 1]) * i64::from(fk)
-                }
-            };
-            [vk(v0, f[0]), vk(v1, f[1]), vk(v2, f[2])]
+        // The depth plane, in Q14 depth units plus PLANE_FRACTION bits per
+        // sub-pixel. Depths are below 2^16 and |dx|, |dy| < 32768, so each
+        // product fits an i32, and their difference shifted by 14 is below
+        // 2^47 as `scale` needs.
+        let scale = AreaScale::new(area2);
+        let (dz1, dz2) = (v1.depth - v0.depth, v2.depth - v0.depth);
+        let gx = scale.scale((i64::from(dy1 * dz2) - i64::from(dy2 * dz1)) << 14);
+        let gy = scale.scale((i64::from(dx2 * dz1) - i64::from(dx1 * dz2)) << 14);
+        let z = (i64::from(v0.depth) << (14 + PLANE_FRACTION))
+            .wrapping_add(gx.wrapping_mul(i64::from(cx - v0.x)))
+            .wrapping_add(gy.wrapping_mul(i64::from(cy - v0.y)));
+
+        // Barycentric weights: 2 area scaled into [2^15, 2^16).
+        let bits = 32 - (area2 as u32).leading_zeros();
+        let (weight_shl, weight_shr) = if bits > 16 {
+            (0, bits - 16)
+        } else {
+            (16 - bits, 0)
         };
-        let mut a = [0i64; 4];
-        let mut a_dx = [0i64; 4];
-        let mut a_dy = [0i64; 4];
-        for k in 0..4 {
-            let [a0, a1, a2] = values(k);
-            let (da1, da2) = (a1 - a0, a2 - a0);
-            let gx_num = i64::from(dy1) * da2 - i64::from(dy2) * da1;
-            let gy_num = i64::from(dx2) * da1 - i64::from(dx1) * da2;
-            // Per sub-pixel, with PLANE_FRACTION extra bits.
-            let gx = recip.scale(gx_num);
-            let gy = recip.scale(gy_num);
-            a[k] = (a0 << PLANE_FRACTION)
-                .wrapping_add(gx.wrapping_mul(i64::from(cx - v0.x)))
-                .wrapping_add(gy.wrapping_mul(i64::from(cy - v0.y)));
-            a_dx[k] = gx.wrapping_mul(i64::from(SUBPIXELS));
-            a_dy[k] = gy.wrapping_mul(i64::from(SUBPIXELS));
-        }
+        let f = perspective_factors([v0.inv_w, v1.inv_w, v2.inv_w]);
+        let f_max = f[0].max(f[1]).max(f[2]) as u32;
+        let normals =
+            [(v0, f[0]), (v1, f[1]), (v2, f[2])].map(|(v, fk)| v.normal.map(|c| (c * fk) >> 16));
+        // sum_k w_k |N_k| <= (2 area)' 2^14 f_max / 2^16: shift by 14 when
+        // that is below 2^29, else by 15, so |n| <= 2^15 and >= 2^14 |m|.
+        let scaled_area = (area2 as u32) << weight_shl >> weight_shr;
+        let normal_shift = if scaled_area * f_max < 1 << 31 {
+            14
+        } else {
+            15
+        };
         Some(Self {
             x_min,
             x_max,
@@ -207,10 +229,26 @@ impl Setup {
             e,
             e_dx,
             e_dy,
-            a,
-            a_dx,
-            a_dy,
+            unbias,
+            weight_shl,
+            weight_shr,
+            normals,
+            normal_shift,
+            z,
+            z_dx: gx.wrapping_mul(i64::from(SUBPIXELS)),
+            z_dy: gy.wrapping_mul(i64::from(SUBPIXELS)),
         })
+    }
+
+    /// The interpolated normal (Q15) at a covered pixel with (biased) edge
+    /// values `e`: nine 32-bit multiplies.
+    #[inline(always)]
+    fn normal_at(&self, e: &[i32; 3]) -> [i32; 3] {
+        let w: [i32; 3] = core::array::from_fn(|k| {
+            ((e[k] + self.unbias[k]) << self.weight_shl) >> self.weight_shr
+        });
+        let [n0, n1, n2] = &self.normals;
+        core::array::from_fn(|c| (w[0] * n0[c] + w[1] * n1[c] + w[2] * n2[c]) >> self.normal_shift)
     }
 
     /// Walks the covered pixels of frame rows `y_from..=y_to` (clamped to
@@ -218,8 +256,9 @@ impl Setup {
     /// interpolated normal `n` (Q15) of each. This is the inner loop of the
     /// renderer. Along a row the covered pixels are one run (the triangle
     /// is convex), so the walk steps only the edge functions up to the run,
-    /// jumps the attributes there, and stops at its end; per covered pixel it
-    /// costs seven additions and a sign test, plus `pixel`.
+    /// jumps the depth there, and stops at its end; per covered pixel it
+    /// costs four additions, a sign test and the normal's nine multiplies,
+    /// plus `pixel`.
     #[inline(always)]
     pub fn walk(&self, y_from: i32, y_to: i32, mut pixel: impl FnMut(i32, i32, u16, [i32; 3])) {
         let y_from = self.y_min.max(y_from);
@@ -227,16 +266,14 @@ impl Setup {
         if self.x_min > self.x_max || y_from > y_to {
             return;
         }
-        let step: [i32; 4] = self
-            .a_dx
-            .map(|g| ((g + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION) as i32);
-        let first = i64::from(y_from - self.y_min);
-        let mut e_row: [i32; 3] =
-            core::array::from_fn(|k| self.e[k] + self.e_dy[k] * (y_from - self.y_min));
-        // The planes advance exactly (integers) from row to row, so the value
+        let z_step = ((self.z_dx + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION) as i32;
+        let first = y_from - self.y_min;
+        let mut e_row: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * first);
+        // The plane advances exactly (integers) from row to row, so the depth
         // at a pixel does not depend on the band the walk starts in.
-        let mut a_row: [i64; 4] =
-            core::array::from_fn(|k| self.a[k].wrapping_add(self.a_dy[k].wrapping_mul(first)));
+        let mut z_row = self
+            .z
+            .wrapping_add(self.z_dy.wrapping_mul(i64::from(first)));
         for y in y_from..=y_to {
             let mut e = e_row;
             let mut x = self.x_min;
@@ -246,31 +283,20 @@ impl Setup {
                 }
                 x += 1;
             }
-            let skipped = x - self.x_min;
-            let mut a: [i32; 4] = core::array::from_fn(|k| {
-                ((a_row[k] >> PLANE_FRACTION) as i32).wrapping_add(step[k].wrapping_mul(skipped))
-            });
+            let mut z = ((z_row >> PLANE_FRACTION) as i32)
+                .wrapping_add(z_step.wrapping_mul(x - self.x_min));
             while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
-                pixel(
-                    x,
-                    y,
-                    (a[0] >> 14) as u16,
-                    [a[1] >> 15, a[2] >> 15, a[3] >> 15],
-                );
+                pixel(x, y, (z >> 14) as u16, self.normal_at(&e));
                 for (ek, dx) in e.iter_mut().zip(self.e_dx) {
                     *ek += dx;
                 }
-                for (ak, sk) in a.iter_mut().zip(step) {
-                    *ak = ak.wrapping_add(sk);
-                }
+                z = z.wrapping_add(z_step);
                 x += 1;
             }
             for (ek, dy) in e_row.iter_mut().zip(self.e_dy) {
                 *ek += dy;
             }
-            for (ak, dy) in a_row.iter_mut().zip(self.a_dy) {
-                *ak = ak.wrapping_add(dy);
-            }
+            z_row = z_row.wrapping_add(self.z_dy);
         }
     }
 
@@ -307,7 +333,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn reciprocal_within_2_pow_minus_28() {
+    fn area_scale_against_exact_division() {
         let mut a = 1i64;
         while a < 1 << 31 {
             for area2 in [
@@ -316,19 +342,10 @@ mod tests {
                 a * 3 / 2 + 7,
                 (2 * a - 1).min(i64::from(i32::MAX)),
             ] {
-                let area2 = area2 as i32;
-                let rc = Reciprocal::new(area2);
-                let s = (area2 as u32).leading_zeros();
-                let got = rc.r as f64 * 2f64.powi(s as i32 - 1) / 2f64.powi(61);
-                let exact = 1.0 / f64::from(area2);
-                assert!(
-                    (got / exact - 1.0).abs() < 2f64.powi(-28),
-                    "{area2}: {got} vs {exact}"
-                );
-                // scale() against exact division, for small and large values.
+                let sc = AreaScale::new(area2 as i32);
                 for v in [1i64, -1, 12345, -(1 << 40) + 3, (1 << 46) + 99] {
-                    let want = (v as f64) * 256.0 / f64::from(area2);
-                    let got = rc.scale(v) as f64;
+                    let want = (v as f64) * 256.0 / area2 as f64;
+                    let got = sc.scale(v) as f64;
                     assert!(
                         (got - want).abs() <= want.abs() * 2f64.powi(-27) + 2.0,
                         "{area2} {v}"

@@ -31,6 +31,7 @@
 
 use core::fmt;
 
+use crate::math::recip::Reciprocal;
 use crate::math::{I16F16, Q15_ONE, Rotation, Vec3, normalize_q15, trig::Angle};
 use crate::mesh::{MAX_COORDINATE, Mesh};
 
@@ -94,6 +95,8 @@ pub struct Camera {
     /// Near and far distances, 16.16 bits.
     pub(crate) near: i64,
     pub(crate) far: i64,
+    /// `65535 far / (far - near)` in Q8.
+    pub(crate) depth_scale_q8: i64,
 }
 
 impl Camera {
@@ -273,10 +276,11 @@ pub struct ProjectedVertex {
     pub outcode: Outcode,
 }
 
-/// A vertex in clip space: the input of clipping and projection.
+/// A vertex in view space, oriented for the screen: the input of clipping
+/// and projection.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct ClipVertex {
-    /// `K v.x` and `-K v.y` in Q24 (16.16 view bits times `K` in Q8).
+    /// `v.x` and `-v.y` (screen y points down), 16.16 bits.
     pub x: i64,
     pub y: i64,
     /// `w = -v.z`, 16.16 bits.
@@ -291,6 +295,9 @@ pub(crate) struct Transform {
     pivot: [i64; 3],
     position: [i64; 3],
     camera: Camera,
+    /// Largest `|v.x / w|` in Q30 whose sub-pixel coordinate is computed:
+    /// `2 GUARD 2^38 / K`; beyond it the vertex is outside the guard band.
+    q_limit: i64,
 }
 
 impl Transform {
@@ -304,10 +311,11 @@ impl Transform {
             pivot: pose.pivot.to_bits().map(i64::from),
             position: pose.position.to_bits().map(i64::from),
             camera: *camera,
+            q_limit: ((2 * i64::from(GUARD)) << 38) / camera.focal_q8.max(1),
         }
     }
 
-    /// Model space to clip space. With coordinates and the pivot below 2^28
+    /// Model space to view space. With coordinates and the pivot below 2^28
     /// bits and the scale below 256, each product is below 2^61 and the sums
     /// fit an `i64`; view coordinates saturate at +-32768 units.
     pub(crate) fn clip_coords(&self, p: Vec3) -> ClipVertex {
@@ -322,95 +330,116 @@ impl Transform {
             let v = ((r[0] * d[0] + r[1] * d[1] + r[2] * d[2]) >> 24) + self.position[i];
             v.clamp(i64::from(i32::MIN), i64::from(i32::MAX))
         });
-        let k = self.camera.focal_q8;
         ClipVertex {
-            x: view[0] * k,
-            y: -view[1] * k,
+            x: view[0],
+            y: -view[1],
             w: -view[2],
         }
     }
 
-    /// The outcode of a clip-space vertex.
-    pub(crate) fn outcode(&self, c: &ClipVertex) -> Outcode {
+    /// Screen coordinates (sub-pixels from the centre) of a vertex with
+    /// `w >= near`, through `rc = 1 / w`: `x = K v.x / w`, rounded, and the
+    /// outcode bits of the viewport sides and the guard band. The ratio
+    /// `v.x / w` is formed first (Q30, one 64-bit product) and clamped, so
+    /// the second product stays below 2^53.
+    fn screen(&self, c: &ClipVertex, rc: Reciprocal) -> (i64, i64, u16) {
         let vp = self.camera.viewport;
-        // Compare x against (half-extent in sub-pixels) * w * 2^8, all < 2^62.
-        let w24 = c.w << 8;
-        let half_w = i64::from(vp.width) * 8;
-        let half_h = i64::from(vp.height) * 8;
+        let k = self.camera.focal_q8;
         let guard = i64::from(GUARD);
         let mut code = 0;
-        let mut set = |cond: bool, bit: u16| {
-            if cond {
-                code |= bit;
+        let mut axis = |v: i64, half: i64, low: u16, high: u16, out: u16| -> i64 {
+            let q = rc.ratio(v, 30);
+            if q.abs() > self.q_limit {
+                code |= out | if q < 0 { low } else { high };
+                return 0;
             }
+            let s = (q * k + (1 << 37)) >> 38;
+            if s < -half {
+                code |= low;
+            } else if s > half {
+                code |= high;
+            }
+            if s.abs() > guard {
+                code |= out;
+            }
+            s
         };
-        set(c.x < -half_w * w24, Outcode::LEFT);
-        set(c.x > half_w * w24, Outcode::RIGHT);
-        set(c.y < -half_h * w24, Outcode::TOP);
-        set(c.y > half_h * w24, Outcode::BOTTOM);
-        set(c.w < self.camera.near, Outcode::NEAR);
-        set(c.w > self.camera.far, Outcode::FAR);
-        set(c.x.abs() > guard * w24, Outcode::GUARD_X);
-        set(c.y.abs() > guard * w24, Outcode::GUARD_Y);
-        Outcode(code)
+        let x = axis(
+            c.x,
+            i64::from(vp.width) * 8,
+            Outcode::LEFT,
+            Outcode::RIGHT,
+            Outcode::GUARD_X,
+        );
+        let y = axis(
+            c.y,
+            i64::from(vp.height) * 8,
+            Outcode::TOP,
+            Outcode::BOTTOM,
+            Outcode::GUARD_Y,
+        );
+        (x, y, code)
     }
 
-    /// Screen position, depth and perspective weight of a clip-space vertex
-    /// inside the near, far and guard planes (`near <= w <= far`,
-    /// `|x|, |y| <= GUARD * w`), each rounded to nearest.
+    /// Screen position, depth and perspective weight of a vertex inside the
+    /// near, far and guard planes (after clipping), each rounded to nearest,
+    /// from one reciprocal of `w` (no 64-bit division):
+    ///
+    /// ```text
+    /// near / w = r near / 2^e                          (Q30)
+    /// inv_w    = 65535 near / w
+    /// depth    = 65535 far / (far - near) * (1 - near / w)
+    /// ```
     pub(crate) fn project(&self, c: &ClipVertex, outcode: Outcode) -> ProjectedVertex {
-        let w = c.w.max(self.camera.near).max(1);
-        let w24 = w << 8;
-        let guard = i64::from(GUARD);
-        let x = div_round(c.x, w24).clamp(-guard, guard) as i16;
-        let y = div_round(c.y, w24).clamp(-guard, guard) as i16;
         let cam = &self.camera;
-        // depth = 65535 * far (w - near) / ((far - near) w): both products are
-        // below 2^62; shifting them alike to below 2^46 keeps 45 bits of the
-        // ratio (which is at most 1) and room for the factor 65535.
-        let num = (w - cam.near).max(0) * cam.far;
-        let den = ((cam.far - cam.near) * w).max(1);
-        let shift = (64 - den.leading_zeros()).saturating_sub(46);
-        // Kept within 1..=65534 so interpolation (exact to within a fraction
-        // of a unit between the vertices) never leaves 0..=65535, and 65535
-        // stays free for empty pixels.
-        let depth = div_round(65535 * (num >> shift), (den >> shift).max(1)).clamp(1, 65534) as u16;
-        let inv_w = div_round(cam.near * 65535, w).clamp(1, 65535) as u16;
+        let w = c.w.clamp(cam.near.max(1), i64::from(i32::MAX));
+        let rc = Reciprocal::new(w as u32);
+        let guard = i64::from(GUARD);
+        let (x, y, _) = self.screen(c, rc);
+        let near_w = rc.ratio(cam.near, 30); // Q30, at most 2^30
+        let inv_w = ((near_w * 65535 + (1 << 29)) >> 30).clamp(1, 65535) as u16;
+        // Below 2^54 for w <= far. Kept within 1..=65534 so interpolation
+        // (exact to within a fraction of a unit between the vertices) never
+        // leaves 0..=65535, and 65535 stays free for empty pixels.
+        let depth =
+            ((cam.depth_scale_q8 * ((1 << 30) - near_w) + (1 << 37)) >> 38).clamp(1, 65534) as u16;
         ProjectedVertex {
-            x,
-            y,
+            x: x.clamp(-guard, guard) as i16,
+            y: y.clamp(-guard, guard) as i16,
             depth,
             inv_w,
             outcode,
         }
     }
 
-    /// The vertex pass for one vertex.
+    /// The vertex pass for one vertex: a vertex behind the near plane is
+    /// only flagged `NEAR` (its side bits are not needed: a triangle with
+    /// such a vertex is rejected only if all three are behind it, and
+    /// otherwise clipped); others get their side, far and guard bits.
     pub(crate) fn project_vertex(&self, p: Vec3) -> ProjectedVertex {
         let c = self.clip_coords(p);
-        let outcode = self.outcode(&c);
-        if outcode.0 & Outcode::CLIP != 0 {
+        let cam = &self.camera;
+        let flagged = |code: u16| ProjectedVertex {
+            outcode: Outcode(code),
+            ..ProjectedVertex::default()
+        };
+        if c.w < cam.near {
+            return flagged(Outcode::NEAR);
+        }
+        let far = if c.w > cam.far { Outcode::FAR } else { 0 };
+        let rc = Reciprocal::new(c.w.min(i64::from(i32::MAX)) as u32);
+        let (_, _, sides) = self.screen(&c, rc);
+        let code = sides | far;
+        if code & Outcode::CLIP != 0 {
             // Not projectable here: the clipper recomputes it from the model.
-            ProjectedVertex {
-                outcode,
-                ..ProjectedVertex::default()
-            }
+            flagged(code)
         } else {
-            self.project(&c, outcode)
+            self.project(&c, Outcode(code))
         }
     }
 
     pub(crate) fn camera(&self) -> &Camera {
         &self.camera
-    }
-}
-
-/// `a / b` rounded to nearest (ties away from zero), for `b > 0`.
-pub(crate) fn div_round(a: i64, b: i64) -> i64 {
-    if a >= 0 {
-        (a + b / 2) / b
-    } else {
-        -((-a + b / 2) / b)
     }
 }
 
@@ -425,6 +454,7 @@ mod tests {
             focal_q8: 3840 << 8,
             near: 1 << 16,
             far: 5 << 16,
+            depth_scale_q8: ((65535 * 5) << 8) / 4,
         }
     }
 

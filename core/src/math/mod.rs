@@ -15,6 +15,7 @@
 //! `i64` where they are needed.
 
 pub mod pow;
+pub mod recip;
 pub mod rsqrt;
 pub mod trig;
 

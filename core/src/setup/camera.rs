@@ -39,11 +39,14 @@ impl Camera {
             return Err(SetupError::FieldOfView);
         }
         let to_bits = |v: f32| round(v * 65536.0);
+        let (near, far) = (to_bits(near), to_bits(far));
         Ok(Self {
             viewport,
             focal_q8: round(k * 256.0),
-            near: to_bits(near),
-            far: to_bits(far),
+            near,
+            far,
+            // 65535 far / (far - near) in Q8: at most 65535 * 2^8 * 2^23.
+            depth_scale_q8: ((65535 * far) << 8) / (far - near).max(1),
         })
     }
 }

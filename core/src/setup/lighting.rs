@@ -132,25 +132,32 @@ impl Default for Budget {
 }
 
 /// Bound on how far the renderer's per-pixel direction can be from the
-/// exact interpolated direction, as a chord: `2^-10`.
+/// exact interpolated direction, as a chord: `2^-9`.
 ///
-/// Each component of the interpolated normal (Q15) is off by at most about
-/// 1.1 LSB (the final shift and the attribute plane's drift), so the vector
-/// is off by `|eps| <= 2^-14`. In the triangles the classifier decides (vertex
-/// normals at most 90 degrees apart, depth ratio at most 2; the frame sends
-/// the others to Blinn), the interpolated normal has length at least
-/// `1/2 * 1/2 * 1/sqrt(3) = 0.144`: the largest perspective weight is at least
-/// 1/2 after scaling, the smallest at least half of that, and a convex
-/// combination of unit vectors at most 90 degrees apart has length at least
-/// `1/sqrt(3)`. The direction is then off by a chord of at most
-/// `2 |eps| / |n| = 8.5e-4 < 2^-10`.
-pub const DIRECTION_ERROR: f32 = 1.0 / 1024.0;
+/// The interpolated normal `n` (Q15, see `raster`) is a sum of the vertex
+/// normals weighted by the scaled edge functions and perspective weights.
+/// Its components are off by at most 1 LSB from the final shift, plus, for
+/// triangles above 256 pixels^2, up to 1.5 LSB times the angle between the
+/// vertex normals from the weights' truncation (at most 1.6 LSB for angles
+/// up to 60 degrees); the vertex normals' premultiplication by their
+/// perspective weights rounds each by at most 1 LSB of Q14, which moves its
+/// direction by at most `2^-13.3`. So `|eps| <= sqrt(3) * 2.6 * 2^-15`. In the
+/// triangles the classifier decides (vertex normals at most 60 degrees
+/// apart, depth ratio at most 5/4; the frame sends the others to Blinn),
+/// `|n| >= 2^-1 * 4/5 * sqrt(2/3) = 0.33` of full scale: the weights are
+/// scaled so `|n| >= 2^14 |m'|`, the perspective weights differ by at most
+/// 5/4, and a convex combination `m` of unit vectors at most 60 degrees
+/// apart has `|m|^2 >= (1 + 2 cos 60) / 3`. The direction is then off by a
+/// chord of at most `2 |eps| / |n| + 2^-13.3 = 1.0e-3 < 2^-9`; the tests
+/// (`specular_missed` in blinn mode, over every test scene) confirm that no
+/// significant term falls in a triangle classed Lambert.
+pub const DIRECTION_ERROR: f32 = 1.0 / 512.0;
 
 /// The classifier's margin for cut-off `c`: a direction off by a chord `e`
 /// changes `n.H` by at most `e sin(gamma) + e^2/2`, and at the pixels that
 /// matter (cosine between `c - 2e` and `c`) `sin(gamma) <= sqrt(1 - (c - 2e)^2)`;
 /// plus the refined reciprocal square root's `2^-26` and 2 units of rounding.
-/// About `e sin(gamma_n)`: the cone widens by `e` = 0.056 degrees at most.
+/// About `e sin(gamma_n)`: the cone widens by `e` = 0.11 degrees at most.
 fn margin_q30(c: f32) -> i32 {
     let e = DIRECTION_ERROR;
     let lo = (c - 2.0 * e).max(0.0);

@@ -1,0 +1,75 @@
+//! Reciprocals without a 64-bit division, which a Cortex-M0 does in
+//! software at several hundred instructions: one 32-bit division and one
+//! Newton step.
+
+/// `1 / d` for `d` in `1..2^31`, as `r / 2^(62 - s)` with `r` in
+/// `(2^30, 2^31]` and `s` the leading zeros of `d`.
+///
+/// `d` is normalised to `m = d 2^(s-1)` in `[2^30, 2^31)`; `2^31 / (m >> 15)`
+/// (a 32-bit division) is `2^46 / m` to 16 bits, and one Newton step
+/// `r += r (2^61 - m r) / 2^61` brings `r = 2^61 / m` to within 2^-28
+/// (asserted by the test below over every octave).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Reciprocal {
+    r: i64,
+    s: u32,
+}
+
+impl Reciprocal {
+    /// The reciprocal of `d` (`1 <= d < 2^31`; 0 is treated as 1).
+    #[inline]
+    pub fn new(d: u32) -> Self {
+        let d = d.clamp(1, (1 << 31) - 1);
+        let s = d.leading_zeros(); // 1..=31
+        let m = i64::from(d << (s - 1));
+        let r0 = i64::from((1u32 << 31) / ((m >> 15) as u32)) << 15;
+        let e = (1i64 << 61) - m * r0; // |e| < 2^47
+        Self {
+            r: r0 + ((r0 * (e >> 16)) >> 45),
+            s,
+        }
+    }
+
+    /// The mantissa `r`, in `(2^30, 2^31]`.
+    pub const fn mantissa(self) -> i64 {
+        self.r
+    }
+
+    /// `62 - s`: `1 / d = mantissa / 2^exponent`.
+    pub const fn exponent(self) -> u32 {
+        62 - self.s
+    }
+
+    /// `v 2^k / d`, floored, for `|v| < 2^32` and `k <= exponent - 1`: one
+    /// 64-bit product.
+    #[inline]
+    pub fn ratio(self, v: i64, k: u32) -> i64 {
+        (v * self.r) >> (self.exponent() - k)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::float_arithmetic)] // tests compare against f64 references
+mod tests {
+    use super::*;
+
+    #[test]
+    fn within_2_pow_minus_28_over_every_octave() {
+        let mut a = 1u64;
+        while a < 1 << 31 {
+            for d in [a, a + 1, a * 3 / 2 + 7, (2 * a - 1).min((1 << 31) - 1)] {
+                let rc = Reciprocal::new(d as u32);
+                let got = rc.mantissa() as f64 / 2f64.powi(rc.exponent() as i32);
+                let exact = 1.0 / d as f64;
+                assert!(
+                    (got / exact - 1.0).abs() < 2f64.powi(-28),
+                    "{d}: {got} vs {exact}"
+                );
+                let q = rc.ratio(-12_345_678, 10) as f64;
+                let want = -12_345_678.0 * 1024.0 / d as f64;
+                assert!((q - want).abs() <= want.abs() * 2f64.powi(-27) + 1.0, "{d}");
+            }
+            a *= 2;
+        }
+    }
+}
