@@ -11,11 +11,13 @@ use glisten_tests::meshes::OwnedMesh;
 use glisten_tests::reference::render_reference;
 use glisten_tests::scene::{Setup, render};
 
-/// Largest per-channel error against the reference, and a histogram of
-/// errors 0, 1, 2, 3+ over covered pixels.
-fn errors<C: OutputColor + RgbColor>(mesh: &OwnedMesh, n: u16, poses: u32) -> (i32, [u64; 4]) {
+/// Largest per-channel error against the reference, a histogram of errors
+/// 0, 1, 2, 3+ over covered pixels, and the number of pixels left out
+/// because their visible surface is a depth tie.
+fn errors<C: OutputColor + RgbColor>(mesh: &OwnedMesh, n: u16, poses: u32) -> (i32, [u64; 4], u64) {
     let mut worst = 0;
     let mut hist = [0u64; 4];
+    let mut ties = 0;
     for i in 0..poses {
         let setup = Setup::demo(160, Material::PLASTIC.with_shininess(n));
         let shading = setup.shading::<C>();
@@ -33,17 +35,25 @@ fn errors<C: OutputColor + RgbColor>(mesh: &OwnedMesh, n: u16, poses: u32) -> (i
         );
         for (k, r) in reference.codes.iter().enumerate() {
             let Some(r) = r else { continue };
+            if reference.ambiguous[k] {
+                ties += 1;
+                continue;
+            }
             let f = channels(fixed.image.pixels[k]);
             let e = (0..3).map(|c| (f[c] - r[c]).abs()).max().unwrap();
             worst = worst.max(e);
             hist[e.min(3) as usize] += 1;
         }
     }
-    (worst, hist)
+    (worst, hist, ties)
 }
 
 /// Stated bound: at most 1 LSB per channel from the exact result, for
-/// every n, on at most 5% of the pixels (the rest are exact). The 1 LSB is
+/// every n, on at most 5% of the pixels (the rest are exact). Ties are left
+/// out, at most 0.5% of the pixels: depth ties (another triangle within 4
+/// depth units: where the teapot's spout and handle pass through its body)
+/// and terminator ties (`|N.L| < 0.002` where the specular term shows; see
+/// `tests/support/reference.rs`). The 1 LSB is
 /// rounding: the fixed-point intensity is within about 2^-12 of exact
 /// (the Q15 normal and light vectors, the Q12 factors, the reciprocal
 /// square root within 2^-14 for diffuse and 2^-26 for specular, `pow`
@@ -58,13 +68,18 @@ fn within_one_lsb_of_the_f64_reference() {
     ];
     for mesh in &meshes {
         for n in [1u16, 8, 64, 512, 2048] {
-            for (format, (worst, hist)) in [
+            for (format, (worst, hist, ties)) in [
                 ("rgb888", errors::<Rgb888>(mesh, n, 3)),
                 ("rgb565", errors::<Rgb565>(mesh, n, 3)),
             ] {
                 let total: u64 = hist.iter().sum();
                 eprintln!(
-                    "{} n={n} {format}: max {worst} LSB, histogram {hist:?}",
+                    "{} n={n} {format}: max {worst} LSB, histogram {hist:?}, {ties} ties left out",
+                    mesh.name
+                );
+                assert!(
+                    ties * 200 <= total,
+                    "{} n={n} {format}: {ties} ties",
                     mesh.name
                 );
                 assert!(worst <= 1, "{} n={n} {format}: {worst} LSB", mesh.name);

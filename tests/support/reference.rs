@@ -13,13 +13,28 @@ use glisten::setup::{Lighting, Material};
 use glisten::transform::Outcode;
 use glisten::{Camera, Mesh, OutputColor, Pose, ProjectedVertex};
 
-/// Linear intensity per pixel (`None`: background) and the output codes.
+/// The output codes per pixel (`None`: background).
 #[derive(Debug)]
 pub struct ReferenceImage {
     pub width: usize,
     pub height: usize,
     pub codes: Vec<Option<[i32; 3]>>,
+    /// Pixels whose result is a tie rather than a shading question: another
+    /// triangle is within [`AMBIGUOUS_DEPTH`] of the nearest one (which
+    /// surface a 16-bit depth buffer shows is then arbitrary: the teapot's
+    /// spout and handle pass through its body), or the pixel is within
+    /// [`AMBIGUOUS_COSINE`] of a light's terminator while that light's
+    /// specular term is visible (Blinn's `S = 0 where N.L <= 0` makes the
+    /// term jump there, so any rounding of the normal flips it).
+    pub ambiguous: Vec<bool>,
 }
+
+/// `|N.L|` below which a pixel is on a light's terminator.
+pub const AMBIGUOUS_COSINE: f64 = 2e-3;
+
+/// Depth gap (in the renderer's depth units, 1/65535 of near-to-far) below
+/// which the visible surface at a pixel is ambiguous.
+pub const AMBIGUOUS_DEPTH: f64 = 4.0 / 65535.0;
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
@@ -91,7 +106,9 @@ pub fn render_reference<C: OutputColor>(
         .collect();
 
     let mut depth = vec![f64::INFINITY; w * h];
+    let mut second = vec![f64::INFINITY; w * h];
     let mut codes = vec![None; w * h];
+    let mut terminator = vec![false; w * h];
     for tri in mesh.triangles() {
         let idx = tri.map(usize::from);
         let pv = idx.map(|i| vertices[i]);
@@ -139,16 +156,21 @@ pub fn render_reference<C: OutputColor>(
                 let z = far * (wp - near) / ((far - near) * wp);
                 let i = py * w + px;
                 if z >= depth[i] {
+                    second[i] = second[i].min(z);
                     continue;
                 }
+                second[i] = depth[i];
                 depth[i] = z;
                 let n = normalize(core::array::from_fn(|c| {
                     (0..3).map(|k| mu[k] * normals[idx[k]][c]).sum::<f64>()
                 }));
                 let mut intensity = ambient;
+                terminator[i] = false;
                 for &(l, hv, il) in &lights {
                     let cl = dot(n, l);
                     let ch = dot(n, hv);
+                    let visible = ch > 0.0 && ks * ch.powi(n_exp) * 255.0 >= 0.5;
+                    terminator[i] |= cl.abs() < AMBIGUOUS_COSINE && visible;
                     for c in 0..3 {
                         if cl > 0.0 {
                             intensity[c] += il[c] * kd * color[c] * cl;
@@ -165,9 +187,13 @@ pub fn render_reference<C: OutputColor>(
             }
         }
     }
+    let ambiguous = (0..w * h)
+        .map(|i| second[i] - depth[i] < AMBIGUOUS_DEPTH || terminator[i])
+        .collect();
     ReferenceImage {
         width: w,
         height: h,
         codes,
+        ambiguous,
     }
 }
