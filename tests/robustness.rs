@@ -36,7 +36,7 @@ proptest! {
         tris in prop::collection::vec(prop::array::uniform3(0u16..24), 1..24),
         yaw in any::<u16>(),
         pitch in any::<u16>(),
-        scale in prop_oneof![1i32..1000, 1000i32..(1 << 17), (1i32 << 17)..(200 << 16)],
+        scale in prop_oneof![1i32..1000, 1000i32..(1 << 17), (1i32 << 17)..(127 << 16)],
         z in -(8i32 << 16)..(40 << 16),
         shininess in prop_oneof![Just(1u16), Just(8), Just(64), Just(512), Just(2048), 1u16..2049],
         light in prop::array::uniform3(-1.0f32..1.0),

@@ -57,6 +57,7 @@
 //!   triangles; coarse ones (an icosahedron) do.
 
 use crate::math::Normal;
+use crate::math::wide::mul_i32;
 
 /// Which test to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -183,9 +184,7 @@ impl TriangleNormals {
         let t = g.map(|gi| dot_h_wide(gi, cone.h)); // Q43
         if test == Test::Exact {
             // D = NA . (NB x NC), Q42.
-            let d: i64 = (0..3)
-                .map(|k| i64::from(self.n[0][k]) * i64::from(g[1][k]))
-                .sum();
+            let d = dot_h_wide(g[1], self.n[0]);
             let inside =
                 (d > 0 && t.iter().all(|&x| x >= 0)) || (d < 0 && t.iter().all(|&x| x <= 0));
             if inside {
@@ -194,16 +193,15 @@ impl TriangleNormals {
             }
         }
         for (e, &(i, j)) in EDGES.iter().enumerate() {
-            let (ai, aj) = (i64::from(a[i]), i64::from(a[j]));
-            let p = i64::from(self.p[e]);
+            let (ai, aj, p) = (a[i], a[j], self.p[e]);
             // Foot of H on the great circle inside the arc: Q57.
-            let u = i64::from(self.nn[j]) * ai - p * aj;
-            let v = i64::from(self.nn[i]) * aj - p * ai;
+            let u = mul_i32(self.nn[j], ai) - mul_i32(p, aj);
+            let v = mul_i32(self.nn[i], aj) - mul_i32(p, ai);
             if u <= 0 || v <= 0 {
                 continue;
             }
             // Its cosine >= c:  t^2 <= (|H|^2 - c^2) g2.
-            let g2: i64 = g[e].iter().map(|&x| i64::from(x) * i64::from(x)).sum(); // Q56
+            let g2 = dot_h_wide(g[e], g[e]); // Q56
             let lhs = (i128::from(t[e]) * i128::from(t[e])) << 28; // Q114
             let rhs = i128::from(cone.s2) * i128::from(g2); // Q114
             if lhs <= rhs {
@@ -232,7 +230,7 @@ fn dot_h(n: [i32; 3], h: [i32; 3]) -> i32 {
 
 /// Dot product of a Q28 vector and a Q15 half vector: Q43, exact.
 fn dot_h_wide(g: [i32; 3], h: [i32; 3]) -> i64 {
-    (0..3).map(|k| i64::from(g[k]) * i64::from(h[k])).sum()
+    mul_i32(g[0], h[0]) + mul_i32(g[1], h[1]) + mul_i32(g[2], h[2])
 }
 
 /// Cross product of two Q14 vectors: Q28, exact.

@@ -138,6 +138,9 @@ pub struct Mesh<'a> {
     positions: &'a [Vec3],
     normals: &'a [Normal],
     triangles: &'a [Triangle],
+    /// Bounding sphere, computed once by [`Mesh::new`].
+    centre: Vec3,
+    radius: I16F16,
 }
 
 impl<'a> Mesh<'a> {
@@ -181,10 +184,13 @@ impl<'a> Mesh<'a> {
             }
             t += 1;
         }
+        let (centre, radius) = bounding_sphere(positions);
         Ok(Self {
             positions,
             normals,
             triangles,
+            centre,
+            radius,
         })
     }
 
@@ -215,51 +221,82 @@ impl<'a> Mesh<'a> {
 
     /// The axis-aligned bounds `(min, max)` of the positions; both zero for a
     /// mesh with no vertices.
-    pub fn bounds(&self) -> (Vec3, Vec3) {
-        let mut lo = [i32::MAX; 3];
-        let mut hi = [i32::MIN; 3];
-        for p in self.positions {
-            for (k, c) in p.to_bits().into_iter().enumerate() {
-                lo[k] = lo[k].min(c);
-                hi[k] = hi[k].max(c);
-            }
-        }
-        if self.positions.is_empty() {
-            return (Vec3::ZERO, Vec3::ZERO);
-        }
-        (
-            Vec3::from_bits(lo[0], lo[1], lo[2]),
-            Vec3::from_bits(hi[0], hi[1], hi[2]),
-        )
+    pub const fn bounds(&self) -> (Vec3, Vec3) {
+        bounds(self.positions)
     }
 
     /// A sphere around every vertex: the centre of the bounds and the largest
     /// distance from it (rounded up), for fitting a mesh to the view.
-    pub fn bounding_sphere(&self) -> (Vec3, I16F16) {
-        let (lo, hi) = self.bounds();
-        let (lo, hi) = (lo.to_bits(), hi.to_bits());
-        // Coordinates are below 2^28 in magnitude, so the sums fit an i32.
-        let c: [i32; 3] = core::array::from_fn(|k| lo[k] + (hi[k] - lo[k]) / 2);
-        let mut r2: u64 = 0;
-        for p in self.positions {
-            let d = p.to_bits();
-            let s: u64 = (0..3)
-                .map(|k| {
-                    let e = i64::from(d[k] - c[k]);
-                    (e * e) as u64
-                })
-                .sum();
-            r2 = r2.max(s);
-        }
-        let mut r = r2.isqrt();
-        if r * r < r2 {
-            r += 1;
-        }
-        (
-            Vec3::from_bits(c[0], c[1], c[2]),
-            I16F16::from_bits(r.min(i32::MAX as u64) as i32),
-        )
+    /// Computed once, when the mesh is made.
+    pub const fn bounding_sphere(&self) -> (Vec3, I16F16) {
+        (self.centre, self.radius)
     }
+}
+
+/// See [`Mesh::bounds`].
+const fn bounds(positions: &[Vec3]) -> (Vec3, Vec3) {
+    if positions.is_empty() {
+        return (Vec3::ZERO, Vec3::ZERO);
+    }
+    let mut lo = [i32::MAX; 3];
+    let mut hi = [i32::MIN; 3];
+    let mut v = 0;
+    while v < positions.len() {
+        let c = positions[v].to_bits();
+        let mut k = 0;
+        while k < 3 {
+            if c[k] < lo[k] {
+                lo[k] = c[k];
+            }
+            if c[k] > hi[k] {
+                hi[k] = c[k];
+            }
+            k += 1;
+        }
+        v += 1;
+    }
+    (
+        Vec3::from_bits(lo[0], lo[1], lo[2]),
+        Vec3::from_bits(hi[0], hi[1], hi[2]),
+    )
+}
+
+/// See [`Mesh::bounding_sphere`]. Coordinates are below 2^28 in magnitude,
+/// so the centre's sums fit an `i32` and the squared distances a `u64`.
+const fn bounding_sphere(positions: &[Vec3]) -> (Vec3, I16F16) {
+    let (lo, hi) = bounds(positions);
+    let (lo, hi) = (lo.to_bits(), hi.to_bits());
+    let c = [
+        lo[0] + (hi[0] - lo[0]) / 2,
+        lo[1] + (hi[1] - lo[1]) / 2,
+        lo[2] + (hi[2] - lo[2]) / 2,
+    ];
+    let mut r2: u64 = 0;
+    let mut v = 0;
+    while v < positions.len() {
+        let d = positions[v].to_bits();
+        let mut s = 0u64;
+        let mut k = 0;
+        while k < 3 {
+            let e = (d[k] - c[k]) as i64;
+            s += (e * e) as u64;
+            k += 1;
+        }
+        if s > r2 {
+            r2 = s;
+        }
+        v += 1;
+    }
+    let mut r = r2.isqrt();
+    if r * r < r2 {
+        r += 1;
+    }
+    let r = if r > i32::MAX as u64 {
+        i32::MAX
+    } else {
+        r as i32
+    };
+    (Vec3::from_bits(c[0], c[1], c[2]), I16F16::from_bits(r))
 }
 
 const fn coordinate_ok(bits: i32) -> bool {

@@ -49,6 +49,7 @@
 //! modulo 2^32 of an in-range value.
 
 use crate::math::recip::Reciprocal;
+use crate::math::wide::mul_i32;
 use crate::target::BandBuffer;
 use crate::transform::{SUBPIXELS, Viewport};
 
@@ -106,7 +107,7 @@ pub(crate) struct Setup {
 /// [`Reciprocal`] per triangle.
 #[derive(Clone, Copy, Debug)]
 struct AreaScale {
-    r: i64,
+    r: i32,
     /// `exponent - PLANE_FRACTION`.
     shift: u32,
 }
@@ -121,15 +122,15 @@ impl AreaScale {
     }
 
     /// `v 2^PLANE_FRACTION / a`, floored, for `|v| < 2^47`: `v r` in two
-    /// 64-bit products of its 24-bit halves (each below 2^55).
+    /// 32 x 32 products of its 24-bit halves (each below 2^55).
     fn scale(self, v: i64) -> i64 {
-        let (hi, lo) = (v >> 24, v & 0xFF_FFFF);
+        let (hi, lo) = ((v >> 24) as i32, (v & 0xFF_FFFF) as i32);
         let shift = self.shift as i64;
         if shift >= 24 {
-            ((hi * self.r) >> (shift - 24)) + ((lo * self.r) >> shift)
+            (mul_i32(hi, self.r) >> (shift - 24)) + (mul_i32(lo, self.r) >> shift)
         } else {
             // Only for a = 1: the products are small.
-            ((hi * self.r) << (24 - shift)) + ((lo * self.r) >> shift)
+            (mul_i32(hi, self.r) << (24 - shift)) + (mul_i32(lo, self.r) >> shift)
         }
     }
 }

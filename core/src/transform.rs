@@ -32,6 +32,7 @@
 use core::fmt;
 
 use crate::math::recip::Reciprocal;
+use crate::math::wide::mul_i32;
 use crate::math::{I16F16, Q15_ONE, Rotation, Vec3, normalize_q15, trig::Angle};
 use crate::mesh::{MAX_COORDINATE, Mesh};
 
@@ -95,8 +96,10 @@ pub struct Camera {
     /// Near and far distances, 16.16 bits.
     pub(crate) near: i64,
     pub(crate) far: i64,
-    /// `65535 far / (far - near)` in Q8.
-    pub(crate) depth_scale_q8: i64,
+    /// `65535 far / (far - near) = depth_scale / 2^(depth_shift - 30)`, with
+    /// `depth_scale` in `[2^30, 2^31)` so the depth is one 32 x 32 multiply.
+    pub(crate) depth_scale: i32,
+    pub(crate) depth_shift: u32,
 }
 
 impl Camera {
@@ -121,7 +124,7 @@ impl Camera {
 pub struct Pose {
     /// Rotation of the model about its pivot.
     pub rotation: Rotation,
-    /// Uniform scale, in `(0, 256)`.
+    /// Uniform scale, in `(0, 128)`.
     pub scale: I16F16,
     /// The model-space point the pose rotates about and places.
     pub pivot: Vec3,
@@ -148,7 +151,7 @@ impl defmt::Format for Pose {
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[non_exhaustive]
 pub enum PoseError {
-    /// The scale is not in `(0, 256)`.
+    /// The scale is not in `(0, 128)`.
     ScaleOutOfRange,
     /// The pivot has a coordinate beyond +-4096 units.
     PivotOutOfRange,
@@ -157,7 +160,7 @@ pub enum PoseError {
 impl fmt::Display for PoseError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
-            Self::ScaleOutOfRange => "pose scale must be in (0, 256)",
+            Self::ScaleOutOfRange => "pose scale must be in (0, 128)",
             Self::PivotOutOfRange => "pose pivot must be within +-4096 units",
         })
     }
@@ -192,14 +195,14 @@ impl Pose {
         let (centre, radius) = mesh.bounding_sphere();
         let r = i64::from(radius.to_bits().max(1));
         let scale = ((1i64 << 32) + r / 2) / r;
-        let scale = I16F16::from_bits(scale.clamp(1, (256 << 16) - 1) as i32);
+        let scale = I16F16::from_bits(scale.clamp(1, (128 << 16) - 1) as i32);
         Self::turntable(centre, scale, yaw, pitch, distance)
     }
 
     /// Checks the ranges the vertex pass relies on.
     pub fn validate(&self) -> Result<(), PoseError> {
         let s = self.scale.to_bits();
-        if s <= 0 || s >= 256 << 16 {
+        if s <= 0 || s >= 128 << 16 {
             return Err(PoseError::ScaleOutOfRange);
         }
         if self
@@ -295,9 +298,9 @@ pub(crate) struct Transform {
     pivot: [i64; 3],
     position: [i64; 3],
     camera: Camera,
-    /// Largest `|v.x / w|` in Q30 whose sub-pixel coordinate is computed:
-    /// `2 GUARD 2^38 / K`; beyond it the vertex is outside the guard band.
-    q_limit: i64,
+    /// Bits of `K` in Q8: `(K r) >> k_shift` is in `[2^29, 2^31)` for a
+    /// reciprocal mantissa `r` in `[2^30, 2^31)`.
+    k_shift: u32,
 }
 
 impl Transform {
@@ -311,13 +314,14 @@ impl Transform {
             pivot: pose.pivot.to_bits().map(i64::from),
             position: pose.position.to_bits().map(i64::from),
             camera: *camera,
-            q_limit: ((2 * i64::from(GUARD)) << 38) / camera.focal_q8.max(1),
+            k_shift: 64 - camera.focal_q8.max(1).leading_zeros(),
         }
     }
 
     /// Model space to view space. With coordinates and the pivot below 2^28
-    /// bits and the scale below 256, each product is below 2^61 and the sums
-    /// fit an `i64`; view coordinates saturate at +-32768 units.
+    /// bits (so their differences below 2^29) and the scale below 128 (so
+    /// `scale R` in Q24 below 2^31), each product is a 32 x 32 multiply and the
+    /// sums fit an `i64`; view coordinates saturate at +-32768 units.
     pub(crate) fn clip_coords(&self, p: Vec3) -> ClipVertex {
         let d = p.to_bits().map(i64::from);
         let d = [
@@ -325,10 +329,12 @@ impl Transform {
             d[1] - self.pivot[1],
             d[2] - self.pivot[2],
         ];
+        // |m| < 2^31 (scale below 128) and |d| < 2^29: 32 x 32 products.
+        let d = d.map(|c| c as i32);
         let view: [i64; 3] = core::array::from_fn(|i| {
-            let r = self.m[i];
-            let v = ((r[0] * d[0] + r[1] * d[1] + r[2] * d[2]) >> 24) + self.position[i];
-            v.clamp(i64::from(i32::MIN), i64::from(i32::MAX))
+            let r = self.m[i].map(|c| c as i32);
+            let sum = mul_i32(r[0], d[0]) + mul_i32(r[1], d[1]) + mul_i32(r[2], d[2]);
+            ((sum >> 24) + self.position[i]).clamp(i64::from(i32::MIN), i64::from(i32::MAX))
         });
         ClipVertex {
             x: view[0],
@@ -338,22 +344,18 @@ impl Transform {
     }
 
     /// Screen coordinates (sub-pixels from the centre) of a vertex with
-    /// `w >= near`, through `rc = 1 / w`: `x = K v.x / w`, rounded, and the
-    /// outcode bits of the viewport sides and the guard band. The ratio
-    /// `v.x / w` is formed first (Q30, one 64-bit product) and clamped, so
-    /// the second product stays below 2^53.
+    /// `w >= near`, through `rc = 1 / w = r / 2^e`: `x = K v.x / w`, rounded,
+    /// and the outcode bits of the viewport sides and the guard band. With
+    /// `kr = (K r) >> k_shift` (in `[2^29, 2^31)`, once per vertex) each
+    /// coordinate is one 32 x 32 multiply: `x = v.x kr / 2^(e + 8 - k_shift)`.
     fn screen(&self, c: &ClipVertex, rc: Reciprocal) -> (i64, i64, u16) {
         let vp = self.camera.viewport;
-        let k = self.camera.focal_q8;
+        let kr = (mul_i32(self.camera.focal_q8 as i32, rc.mantissa()) >> self.k_shift) as i32;
+        let shift = rc.exponent() + 8 - self.k_shift;
         let guard = i64::from(GUARD);
         let mut code = 0;
         let mut axis = |v: i64, half: i64, low: u16, high: u16, out: u16| -> i64 {
-            let q = rc.ratio(v, 30);
-            if q.abs() > self.q_limit {
-                code |= out | if q < 0 { low } else { high };
-                return 0;
-            }
-            let s = (q * k + (1 << 37)) >> 38;
+            let s = (mul_i32(v as i32, kr) + (1 << (shift - 1))) >> shift;
             if s < -half {
                 code |= low;
             } else if s > half {
@@ -391,18 +393,23 @@ impl Transform {
     /// depth    = 65535 far / (far - near) * (1 - near / w)
     /// ```
     pub(crate) fn project(&self, c: &ClipVertex, outcode: Outcode) -> ProjectedVertex {
+        let w = c.w.clamp(self.camera.near.max(1), i64::from(i32::MAX));
+        self.project_with(c, Reciprocal::new(w as u32), outcode)
+    }
+
+    /// [`Self::project`] with the reciprocal of `w` already at hand.
+    fn project_with(&self, c: &ClipVertex, rc: Reciprocal, outcode: Outcode) -> ProjectedVertex {
         let cam = &self.camera;
-        let w = c.w.clamp(cam.near.max(1), i64::from(i32::MAX));
-        let rc = Reciprocal::new(w as u32);
         let guard = i64::from(GUARD);
         let (x, y, _) = self.screen(c, rc);
-        let near_w = rc.ratio(cam.near, 30); // Q30, at most 2^30
-        let inv_w = ((near_w * 65535 + (1 << 29)) >> 30).clamp(1, 65535) as u16;
-        // Below 2^54 for w <= far. Kept within 1..=65534 so interpolation
-        // (exact to within a fraction of a unit between the vertices) never
-        // leaves 0..=65535, and 65535 stays free for empty pixels.
-        let depth =
-            ((cam.depth_scale_q8 * ((1 << 30) - near_w) + (1 << 37)) >> 38).clamp(1, 65534) as u16;
+        let near_w = rc.ratio(cam.near as i32, 30).min(1 << 30) as i32; // Q30
+        let inv_w = ((mul_i32(near_w, 65535) + (1 << 29)) >> 30).clamp(1, 65535) as u16;
+        // Kept within 1..=65534 so interpolation (exact to within a fraction
+        // of a unit between the vertices) never leaves 0..=65535, and 65535
+        // stays free for empty pixels.
+        let shift = cam.depth_shift;
+        let depth = ((mul_i32(cam.depth_scale, (1 << 30) - near_w) + (1 << (shift - 1))) >> shift)
+            .clamp(1, 65534) as u16;
         ProjectedVertex {
             x: x.clamp(-guard, guard) as i16,
             y: y.clamp(-guard, guard) as i16,
@@ -434,7 +441,7 @@ impl Transform {
             // Not projectable here: the clipper recomputes it from the model.
             flagged(code)
         } else {
-            self.project(&c, Outcode(code))
+            self.project_with(&c, rc, Outcode(code))
         }
     }
 
@@ -454,7 +461,9 @@ mod tests {
             focal_q8: 3840 << 8,
             near: 1 << 16,
             far: 5 << 16,
-            depth_scale_q8: ((65535 * 5) << 8) / 4,
+            // 65535 * 5 / 4 = 81918.75 = 1342156800 / 2^14.
+            depth_scale: 1_342_156_800,
+            depth_shift: 44,
         }
     }
 

@@ -18,6 +18,7 @@ pub mod pow;
 pub mod recip;
 pub mod rsqrt;
 pub mod trig;
+pub mod wide;
 
 pub use fixed::types::I16F16;
 

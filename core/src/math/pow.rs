@@ -9,7 +9,7 @@
 //! (1 - a)(1 - b)   = 1 - (a + b - ab)
 //! ```
 //!
-//! with every product floored from a `u64`. Both steps are monotone in their
+//! with every product floored exactly (`mul_q30`). Both steps are monotone in their
 //! inputs (`2d - floor(d^2)` never decreases as `d` grows by one, for
 //! `d <= 1`), so [`pow_q30`] is monotone non-decreasing in `c`: this is what
 //! lets the cut-off be found by bisection and makes "`c` below the cut-off"
@@ -51,15 +51,25 @@ pub fn pow_q30(c: u32, n: u16) -> u32 {
 /// Complement of `(1 - d)^2`: `2d - d^2`, in `[0, 2^30]` for `d` in `[0, 2^30]`.
 #[inline(always)]
 fn square(d: u32) -> u32 {
-    let d2 = ((u64::from(d) * u64::from(d)) >> 30) as u32;
-    2 * d - d2
+    2 * d - mul_q30(d, d)
 }
 
 /// Complement of `(1 - a)(1 - b)`: `a + b - ab`.
 #[inline(always)]
 fn combine(a: u32, b: u32) -> u32 {
-    let ab = ((u64::from(a) * u64::from(b)) >> 30) as u32;
-    a + b - ab
+    a + b - mul_q30(a, b)
+}
+
+/// `floor(a b / 2^30)` for `a, b <= 2^30`, exactly, in 32-bit multiplies
+/// (a Cortex-M0 has no 32x32 -> 64 multiply). With `a = ah 2^15 + al` and
+/// likewise `b`, `ab / 2^30 = ah bh + (ah bl + al bh + al bl / 2^15) / 2^15`,
+/// and flooring the inner quotient first does not change the outer floor.
+/// Every product and the sum stay below 2^32.
+#[inline(always)]
+fn mul_q30(a: u32, b: u32) -> u32 {
+    let (ah, al) = (a >> 15, a & 0x7FFF);
+    let (bh, bl) = (b >> 15, b & 0x7FFF);
+    ah * bh + ((ah * bl + al * bh + ((al * bl) >> 15)) >> 15)
 }
 
 #[cfg(test)]
@@ -99,6 +109,31 @@ mod tests {
                 assert!(p >= prev, "n={n} c={c}: {p} < {prev}");
                 prev = p;
             }
+        }
+    }
+
+    #[test]
+    fn mul_q30_is_the_exact_floor() {
+        let mut x = 0x1234_5678u32;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 17;
+            x ^= x << 5;
+            x % (Q30_ONE + 1)
+        };
+        for _ in 0..200_000 {
+            let (a, b) = (next(), next());
+            let exact = ((u64::from(a) * u64::from(b)) >> 30) as u32;
+            assert_eq!(mul_q30(a, b), exact, "{a} {b}");
+        }
+        for (a, b) in [
+            (Q30_ONE, Q30_ONE),
+            (0, Q30_ONE),
+            (Q30_ONE, 1),
+            (0x7FFF, 0x7FFF),
+            (Q30_ONE - 1, Q30_ONE - 1),
+        ] {
+            assert_eq!(mul_q30(a, b), ((u64::from(a) * u64::from(b)) >> 30) as u32);
         }
     }
 

@@ -2,16 +2,20 @@
 //! software at several hundred instructions: one 32-bit division and one
 //! Newton step.
 
+use super::wide::{mul_i32, mul_u32};
+
 /// `1 / d` for `d` in `1..2^31`, as `r / 2^(62 - s)` with `r` in
-/// `(2^30, 2^31]` and `s` the leading zeros of `d`.
+/// `(2^30, 2^31)` and `s` the leading zeros of `d`.
 ///
 /// `d` is normalised to `m = d 2^(s-1)` in `[2^30, 2^31)`; `2^31 / (m >> 15)`
 /// (a 32-bit division) is `2^46 / m` to 16 bits, and one Newton step
 /// `r += r (2^61 - m r) / 2^61` brings `r = 2^61 / m` to within 2^-28
-/// (asserted by the test below over every octave).
+/// (asserted by the test below over every octave). `r` is kept below 2^31
+/// (it would reach it only for `m = 2^30`, at a cost of 2^-31) so that it
+/// fits an `i32` for [`mul_i32`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Reciprocal {
-    r: i64,
+    r: i32,
     s: u32,
 }
 
@@ -21,17 +25,21 @@ impl Reciprocal {
     pub fn new(d: u32) -> Self {
         let d = d.clamp(1, (1 << 31) - 1);
         let s = d.leading_zeros(); // 1..=31
-        let m = i64::from(d << (s - 1));
-        let r0 = i64::from((1u32 << 31) / ((m >> 15) as u32)) << 15;
-        let e = (1i64 << 61) - m * r0; // |e| < 2^47
+        let m = d << (s - 1);
+        let q = (1u32 << 31) / (m >> 15); // in (2^15, 2^16]
+        // e = 2^61 - m r0 with r0 = q 2^15: |e| < 2^47.
+        let e = (1i64 << 61) - (mul_u32(m, q) << 15) as i64;
+        // r0 (e >> 16) / 2^45 = q (e >> 16) / 2^30, with |e >> 16| < 2^31.
+        let r0 = i64::from(q) << 15;
+        let r = r0 + (mul_i32(q as i32, (e >> 16) as i32) >> 30);
         Self {
-            r: r0 + ((r0 * (e >> 16)) >> 45),
+            r: r.clamp(1 << 30, i64::from(i32::MAX)) as i32,
             s,
         }
     }
 
-    /// The mantissa `r`, in `(2^30, 2^31]`.
-    pub const fn mantissa(self) -> i64 {
+    /// The mantissa `r`, in `[2^30, 2^31)`.
+    pub const fn mantissa(self) -> i32 {
         self.r
     }
 
@@ -40,11 +48,11 @@ impl Reciprocal {
         62 - self.s
     }
 
-    /// `v 2^k / d`, floored, for `|v| < 2^32` and `k <= exponent - 1`: one
-    /// 64-bit product.
+    /// `v 2^k / d`, floored, for `k <= exponent - 1`: one 32 x 32 -> 64
+    /// multiply.
     #[inline]
-    pub fn ratio(self, v: i64, k: u32) -> i64 {
-        (v * self.r) >> (self.exponent() - k)
+    pub fn ratio(self, v: i32, k: u32) -> i64 {
+        mul_i32(v, self.r) >> (self.exponent() - k)
     }
 }
 
@@ -59,7 +67,7 @@ mod tests {
         while a < 1 << 31 {
             for d in [a, a + 1, a * 3 / 2 + 7, (2 * a - 1).min((1 << 31) - 1)] {
                 let rc = Reciprocal::new(d as u32);
-                let got = rc.mantissa() as f64 / 2f64.powi(rc.exponent() as i32);
+                let got = f64::from(rc.mantissa()) / 2f64.powi(rc.exponent() as i32);
                 let exact = 1.0 / d as f64;
                 assert!(
                     (got / exact - 1.0).abs() < 2f64.powi(-28),

@@ -19,6 +19,8 @@
 //! Both bounds are asserted by the tests below against f64 over every
 //! table bucket.
 
+use super::wide::{mul_i32, mul_u32};
+
 /// `Y_k = 1 / sqrt(k / 256)` in Q30 for `k` in `64..=256`:
 /// `floor(sqrt(2^68 / k))`, within 1 LSB of exact, and exact at both ends.
 /// Indexed directly by `m >> 24` (entries below 64 are unused), so the
@@ -80,13 +82,19 @@ impl InvLength {
 
     /// One Newton step on the coarse value: relative error below 2^-26, for
     /// the specular term (a cosine error `e` moves `cos^n` by about `n e`).
-    #[inline]
+    ///
+    /// Out of line on purpose: it is loop-invariant in the shader's light
+    /// loop, and inlined, the compiler hoists its three 64-bit multiplies
+    /// (library calls on a Cortex-M0) above the early-out that should skip
+    /// them.
+    #[inline(never)]
     pub fn refined(self) -> Self {
-        let y = u64::from(self.y);
-        let y2 = (y * y) >> 30; // Q30, about 1/u, at most 2^32
-        let uy2 = y2 * u64::from(self.m); // Q62, about 2^62
+        // Q30, about 1/u; at most 2^32 (for y = 2^31), clamped to a u32.
+        let y2 = (mul_u32(self.y, self.y) >> 30).min(u64::from(u32::MAX)) as u32;
+        let uy2 = mul_u32(y2, self.m); // Q62, about 2^62
         let e = (1i64 << 62) - uy2 as i64; // Q62, |e| < 2^49
-        let y1 = y as i64 + ((y as i64 * (e >> 31)) >> 32);
+        // y e / 2 in Q30: (y / 2) (e >> 31) / 2^31, both halves in an i32.
+        let y1 = i64::from(self.y) + (mul_i32((self.y >> 1) as i32, (e >> 31) as i32) >> 31);
         Self {
             y: y1 as u32,
             ..self
@@ -98,8 +106,10 @@ impl InvLength {
     /// one `i64` multiply.
     #[inline]
     pub fn cosine(self, dot: i32) -> i32 {
-        let shift = 31 - self.j;
-        let p = i64::from(dot) * i64::from(self.y);
+        // dot y / 2^(31 - j), with y halved to fit an i32 (y is even to
+        // within 2^-31, far below the refined error).
+        let shift = 30 - self.j;
+        let p = mul_i32(dot, (self.y >> 1) as i32);
         ((p + (1 << (shift - 1))) >> shift) as i32
     }
 

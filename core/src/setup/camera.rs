@@ -40,13 +40,23 @@ impl Camera {
         }
         let to_bits = |v: f32| round(v * 65536.0);
         let (near, far) = (to_bits(near), to_bits(far));
+        // 65535 far / (far - near) in Q8 (below 2^55), then as a mantissa in
+        // [2^30, 2^31) and a shift: depth = mantissa (2^30 - near/w) >> shift.
+        let q8 = ((65535 * far) << 8) / (far - near).max(1);
+        let bits = 64 - q8.leading_zeros(); // 24..=55
+        let depth_scale = if bits > 31 {
+            q8 >> (bits - 31)
+        } else {
+            q8 << (31 - bits)
+        } as i32;
+        let depth_shift = 69 - bits;
         Ok(Self {
             viewport,
             focal_q8: round(k * 256.0),
             near,
             far,
-            // 65535 far / (far - near) in Q8: at most 65535 * 2^8 * 2^23.
-            depth_scale_q8: ((65535 * far) << 8) / (far - near).max(1),
+            depth_scale,
+            depth_shift,
         })
     }
 }

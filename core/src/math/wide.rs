@@ -1,0 +1,103 @@
+//! 32 x 32 -> 64-bit multiplies.
+//!
+//! A Cortex-M0 (ARMv6-M) has only a 32 x 32 -> 32 multiply, and the
+//! compiler's 64-bit multiply is a library call of about 40 instructions.
+//! There these functions build the product from four 16 x 16 partial
+//! products inline (about 16 instructions); everywhere else (Cortex-M3 and
+//! up with `UMULL`, x86, RISC-V with M) they are the plain widening multiply.
+//! ARMv6-M is recognised as the ARM profile without 32-bit atomics. Both
+//! forms give the exact product, so results are the same on every target.
+
+/// `a * b`, exactly.
+#[inline(always)]
+pub fn mul_i32(a: i32, b: i32) -> i64 {
+    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+    {
+        mul_i32_split(a, b)
+    }
+    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+    {
+        i64::from(a) * i64::from(b)
+    }
+}
+
+/// `a * b`, exactly.
+#[inline(always)]
+pub fn mul_u32(a: u32, b: u32) -> u64 {
+    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+    {
+        mul_u32_split(a, b)
+    }
+    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+    {
+        u64::from(a) * u64::from(b)
+    }
+}
+
+/// `a * b` from 16-bit halves: with `a = ah 2^16 + al` (`ah` signed, `al`
+/// in `0..2^16`) and likewise `b`, `ab = ah bh 2^32 + (ah bl + al bh) 2^16 +
+/// al bl`, where `|ah bh| <= 2^30`, `|ah bl|, |al bh| < 2^31` and
+/// `al bl < 2^32`.
+#[inline(always)]
+pub fn mul_i32_split(a: i32, b: i32) -> i64 {
+    let (ah, al) = (a >> 16, a & 0xFFFF);
+    let (bh, bl) = (b >> 16, b & 0xFFFF);
+    let low = (al as u32) * (bl as u32);
+    let mid = i64::from(ah * bl) + i64::from(al * bh);
+    (i64::from(ah * bh) << 32) + (mid << 16) + i64::from(low)
+}
+
+/// `a * b` from 16-bit halves, unsigned: as [`mul_i32_split`] with every
+/// partial product below 2^32 and their sum in a `u64`.
+#[inline(always)]
+pub fn mul_u32_split(a: u32, b: u32) -> u64 {
+    let (ah, al) = (a >> 16, a & 0xFFFF);
+    let (bh, bl) = (b >> 16, b & 0xFFFF);
+    let mid = u64::from(ah * bl) + u64::from(al * bh);
+    (u64::from(ah * bh) << 32) + (mid << 16) + u64::from(al * bl)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn split_products_are_exact() {
+        let mut x = 0x9E37_79B9_7F4A_7C15u64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let edges = [
+            0i32,
+            1,
+            -1,
+            0xFFFF,
+            0x1_0000,
+            -0x1_0000,
+            i32::MAX,
+            i32::MIN,
+            i32::MIN + 1,
+        ];
+        for &a in &edges {
+            for &b in &edges {
+                assert_eq!(mul_i32_split(a, b), i64::from(a) * i64::from(b), "{a} {b}");
+                let (ua, ub) = (a as u32, b as u32);
+                assert_eq!(mul_u32_split(ua, ub), u64::from(ua) * u64::from(ub));
+            }
+        }
+        for _ in 0..1_000_000 {
+            let v = next();
+            let (a, b) = (v as i32, (v >> 32) as i32);
+            assert_eq!(mul_i32_split(a, b), i64::from(a) * i64::from(b), "{a} {b}");
+            let (ua, ub) = (a as u32, b as u32);
+            assert_eq!(
+                mul_u32_split(ua, ub),
+                u64::from(ua) * u64::from(ub),
+                "{ua} {ub}"
+            );
+        }
+    }
+}
