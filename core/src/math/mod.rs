@@ -15,8 +15,10 @@
 //! `i64` where they are needed.
 
 pub mod pow;
+pub mod recip;
 pub mod rsqrt;
 pub mod trig;
+pub mod wide;
 
 pub use fixed::types::I16F16;
 
