@@ -10,7 +10,6 @@ use std::fmt::Write as _;
 use std::fs;
 use std::path::PathBuf;
 
-#[allow(dead_code)] // shared with the host test, which uses all of it
 mod scenes {
     include!("scenes.rs");
 }
@@ -21,12 +20,11 @@ use scenes::{MeshData, SceneSpec};
 /// `expected-crc.txt`.
 const MODES: [&str; 4] = ["blinn", "lambert", "cutoff", "adaptive"];
 
-/// A machine: its memory map, its scene and its default band height.
+/// A machine: its feature, its memory map and its scene.
 struct Machine {
     feature: &'static str,
     memory: &'static str,
     scene: SceneSpec,
-    band_rows: usize,
 }
 
 const MACHINES: [Machine; 3] = [
@@ -34,19 +32,16 @@ const MACHINES: [Machine; 3] = [
         feature: "MICROBIT",
         memory: "memory/microbit.x",
         scene: scenes::MICROBIT,
-        band_rows: scenes::MICROBIT_BAND_ROWS,
     },
     Machine {
         feature: "AN385",
         memory: "memory/mps2.x",
         scene: scenes::MAIN,
-        band_rows: scenes::MAIN_BAND_ROWS,
     },
     Machine {
         feature: "AN386",
         memory: "memory/mps2.x",
         scene: scenes::MAIN,
-        band_rows: scenes::MAIN_BAND_ROWS,
     },
 ];
 
@@ -73,9 +68,14 @@ fn main() {
         Ok(v) => v
             .parse()
             .expect("GLISTEN_BAND_ROWS must be a number of rows"),
-        Err(_) => machine.band_rows,
+        Err(_) => machine.scene.band_rows,
     };
     let scene = machine.scene;
+    assert!(
+        scenes::SCENES.iter().any(|s| s.name == scene.name),
+        "scene {} is not in SCENES, so the host test would not check it",
+        scene.name
+    );
     assert!(
         (1..=usize::from(scene.height)).contains(&band_rows),
         "band height must be 1..={} rows",

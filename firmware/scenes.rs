@@ -24,6 +24,9 @@ pub struct SceneSpec {
     pub frames: u32,
     /// Background colour, Rgb565 channel codes.
     pub background: [u8; 3],
+    /// Rows per band of the firmware's default build (the pixels do not
+    /// depend on it; the host test renders with it too).
+    pub band_rows: usize,
 }
 
 /// Which mesh a scene draws: one of the core's built-in meshes.
@@ -51,6 +54,8 @@ pub const MAIN: SceneSpec = SceneSpec {
     frame: 0,
     frames: 1,
     background: [0, 0, 0],
+    // 15 KB of band: with the vertex state and the stack, under 32 KB.
+    band_rows: 16,
 };
 
 /// Every scene, for the host test.
@@ -91,23 +96,19 @@ impl MeshData {
         m
     }
 }
-/// Band height of the 240x240 scene's default build: 15 KB of band.
-pub const MAIN_BAND_ROWS: usize = 16;
-
 /// The micro:bit's scene: the largest that fits its 16 KB of RAM. The
 /// renderer keeps 10 bytes of vertex state per mesh vertex and needs about
-/// 4.7 KB of stack, so the default teapot (1,178 vertices: 11.8 KB) does not
+/// 5.5 KB of stack, so the default teapot (1,178 vertices: 11.8 KB) does not
 /// fit beside a band; the teapot at 5 cells per patch side (822 vertices,
 /// 1,560 triangles) does, at the same 240x240.
 pub const MICROBIT: SceneSpec = SceneSpec {
     name: "teapot5-240",
     mesh: MeshKind::Teapot { subdivisions: 5 },
+    // Two rows (1.9 KB) leave some of the 16 KB free as a margin for the
+    // stack.
+    band_rows: 2,
     ..MAIN
 };
-
-/// Band height of the micro:bit build: two rows (1.9 KB), which leaves
-/// about 1.5 KB of RAM unused as a margin for the stack.
-pub const MICROBIT_BAND_ROWS: usize = 2;
 
 /// The CRC of `scene` in `mode` in the text of `expected-crc.txt` (lines of
 /// `scene mode 0xCRC`; `#` starts a comment).

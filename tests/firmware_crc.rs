@@ -20,10 +20,8 @@ use glisten::{
 };
 
 #[path = "../firmware/src/crc.rs"]
-#[allow(dead_code)]
 mod crc;
 
-#[allow(dead_code)]
 mod scenes {
     include!("../firmware/scenes.rs");
 }
@@ -81,7 +79,7 @@ fn firmware_crcs_match_the_host() {
     for spec in scenes::SCENES {
         let data = MeshData::generate(spec.mesh);
         for mode in MODES {
-            let (crc, pixels) = render(&spec, &data, mode, scenes::MAIN_BAND_ROWS);
+            let (crc, pixels) = render(&spec, &data, mode, spec.band_rows);
             println!(
                 "{} {} {crc:#010x} ({pixels} pixels shaded)",
                 spec.name,
