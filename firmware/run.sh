@@ -162,7 +162,11 @@ for spec in "mps2-an386 thumbv7em-none-eabihf an386" \
     cat "$log"
     memory "$elf" "$log"
     if [ "$status" -ne 0 ]; then
-        echo "  FAILED: QEMU exited with status $status (124: timed out after ${QEMU_TIMEOUT}s)"
+        if [ "$status" -eq 124 ]; then
+            echo "  FAILED: timed out after ${QEMU_TIMEOUT}s"
+        else
+            echo "  FAILED: the firmware exited with status $status"
+        fi
         failed=$((failed + 1))
     elif ! check "$log"; then
         echo "  FAILED: CRCs differ from expected-crc.txt"
