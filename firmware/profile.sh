@@ -23,7 +23,7 @@ export LD_LIBRARY_PATH="$cache/root/usr/lib/x86_64-linux-gnu:$cache/root/lib/x86
 elf="$here/target/$target/release/glisten-firmware"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-python3 -m py_compile "$here/profile.py"
+python3 -B -c "import ast, sys; ast.parse(open(sys.argv[1]).read())" "$here/profile.py"
 mkfifo "$tmp/trace"
 python3 "$here/profile.py" "$elf" "$tmp/trace" &
 profiler=$!
