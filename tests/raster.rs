@@ -13,7 +13,7 @@ use glisten::{
     Viewport,
 };
 use glisten_tests::image::{Image, max_difference};
-use glisten_tests::scene::{check_stats, render};
+use glisten_tests::scene::{check_stats, render, render_with};
 
 fn bits(v: f64) -> i32 {
     (v * 65536.0).round() as i32
@@ -403,22 +403,30 @@ fn band_height_does_not_change_the_image_or_the_counters() {
         rotation: Rotation::about_y(glisten::math::trig::Angle::from_degrees(25)),
         ..facing(3.0)
     };
-    let full = render(g.mesh(), &shading, &camera, &pose, ShadingMode::Adaptive, 0);
-    for rows in [1, 2, 7, 16, 63] {
-        let banded = render(
-            g.mesh(),
-            &shading,
-            &camera,
-            &pose,
-            ShadingMode::Adaptive,
-            rows,
-        );
-        assert_eq!(
-            max_difference(&full.image, &banded.image),
-            (0, 0),
-            "band of {rows}"
-        );
-        assert_eq!(full.stats, banded.stats, "band of {rows}");
+    let full = render_with(
+        g.mesh(),
+        &shading,
+        &camera,
+        &pose,
+        ShadingMode::Adaptive,
+        0,
+        false,
+    );
+    for rows in [1, 2, 7, 16, 63, 64] {
+        for binned in [false, true] {
+            let banded = render_with(
+                g.mesh(),
+                &shading,
+                &camera,
+                &pose,
+                ShadingMode::Adaptive,
+                rows,
+                binned,
+            );
+            let what = format!("band of {rows}, binned: {binned}");
+            assert_eq!(max_difference(&full.image, &banded.image), (0, 0), "{what}");
+            assert_eq!(full.stats, banded.stats, "{what}");
+        }
     }
     let _: Image<Rgb888> = full.image;
 }

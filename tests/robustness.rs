@@ -11,7 +11,7 @@ use glisten::mesh::MAX_COORDINATE;
 use glisten::setup::{Budget, DirectionalLight, Lighting, Material};
 use glisten::{Camera, Mesh, Pose, Shading, ShadingMode, Viewport};
 use glisten_tests::image::max_difference;
-use glisten_tests::scene::{check_stats, render};
+use glisten_tests::scene::{check_stats, render, render_with};
 use proptest::prelude::*;
 
 fn coordinate() -> impl Strategy<Value = i32> {
@@ -64,6 +64,9 @@ proptest! {
         let shading: Shading<Rgb565> = Shading::new(&material, &lighting, Budget::default()).unwrap();
         let camera = Camera::perspective(Viewport::new(32, 24).unwrap(), 50.0, 0.25, 100.0).unwrap();
         let blinn = render(mesh, &shading, &camera, &pose, ShadingMode::Blinn, band);
+        let unbinned = render_with(mesh, &shading, &camera, &pose, ShadingMode::Blinn, band, false);
+        prop_assert_eq!(&blinn.image, &unbinned.image);
+        prop_assert_eq!(blinn.stats, unbinned.stats);
         check_stats(&blinn.stats, lights);
         prop_assert_eq!(blinn.stats.specular_missed, Some(0));
         for mode in [ShadingMode::Lambert, ShadingMode::Cutoff, ShadingMode::Adaptive, ShadingMode::Paper] {

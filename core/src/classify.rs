@@ -172,17 +172,25 @@ impl TriangleNormals {
             upper = upper.max(ai + slack);
         }
         // Bounding cone: max n.H <= max a_i/|Ni| + chord |H|, |H| <= 1 + 2^-15.
-        let gap = cone.c - upper; // Q29
-        if gap > 0 && self.chord2 + (self.chord2 >> 13) < gap * gap {
+        let gap = cone.c - upper; // Q29, at most 2^30
+        if gap > 0 && self.chord2 + (self.chord2 >> 13) < mul_i32(gap as i32, gap as i32) {
             return false;
         }
         self.exact_boundary_and_inside(&a, cone, test)
     }
 
     fn exact_boundary_and_inside(&self, a: &[i32; 3], cone: &HighlightCone, test: Test) -> bool {
-        let g = EDGES.map(|(i, j)| cross(self.n[i], self.n[j])); // Q28
-        let t = g.map(|gi| dot_h_wide(gi, cone.h)); // Q43
-        if test == Test::Exact {
+        // H can be inside only if it is within the triangle's diameter of
+        // every vertex: a_k >= |Nk| |H| cos(diameter), where cos(diameter) >=
+        // p_min / (|Ni| |Nj|) >= p_min (1 - 2^-11) / 2^28. In Q29, with |Nk| and
+        // |H| at least 1 - 2^-12 and 1 - 2^-15: a_k >= 2 p_min (1 - 2^-10). For
+        // the small triangles of a smooth mesh this rules the inside test out
+        // whenever some vertex is not already within the cut-off.
+        let p_min = self.p.iter().copied().min().unwrap_or(0);
+        let inside_floor = 2 * p_min - (p_min >> 9) - 1;
+        if test == Test::Exact && a.iter().all(|&ak| ak >= inside_floor) {
+            let g = EDGES.map(|(i, j)| cross(self.n[i], self.n[j])); // Q28
+            let t = g.map(|gi| dot_h_wide(gi, cone.h)); // Q43
             // D = NA . (NB x NC), Q42.
             let d = dot_h_wide(g[1], self.n[0]);
             let inside =
@@ -194,21 +202,40 @@ impl TriangleNormals {
         }
         for (e, &(i, j)) in EDGES.iter().enumerate() {
             let (ai, aj, p) = (a[i], a[j], self.p[e]);
-            // Foot of H on the great circle inside the arc: Q57.
-            let u = mul_i32(self.nn[j], ai) - mul_i32(p, aj);
-            let v = mul_i32(self.nn[i], aj) - mul_i32(p, ai);
-            if u <= 0 || v <= 0 {
+            // Foot of H on the great circle inside the arc: u > 0 and v > 0.
+            if !foot_in_arc(self.nn[j], ai, p, aj) || !foot_in_arc(self.nn[i], aj, p, ai) {
                 continue;
             }
             // Its cosine >= c:  t^2 <= (|H|^2 - c^2) g2.
-            let g2 = dot_h_wide(g[e], g[e]); // Q56
-            let lhs = (i128::from(t[e]) * i128::from(t[e])) << 28; // Q114
+            let g = cross(self.n[i], self.n[j]); // Q28
+            let t = dot_h_wide(g, cone.h); // Q43
+            let g2 = dot_h_wide(g, g); // Q56
+            let lhs = (i128::from(t) * i128::from(t)) << 28; // Q114
             let rhs = i128::from(cone.s2) * i128::from(g2); // Q114
             if lhs <= rhs {
                 return true;
             }
         }
         false
+    }
+}
+
+/// Whether `nn a - p b > 0` (Q28 times Q29), exactly, for `nn, p` in
+/// `[0, 2^28 (1 + 2^-11)]` and `|a|, |b| <= 2^29 (1 + 2^-12)`. The products of
+/// the top bits of each factor (`>> 14`, 32-bit, a Cortex-M0's single-cycle
+/// multiply) are each off by less than `2^15 + 2^14 + 1` from the exact
+/// product over 2^28, so their difference is off by less than 2^17 and
+/// decides the sign unless it is within `2^18` of zero, where the exact
+/// 64-bit products do.
+#[inline(always)]
+fn foot_in_arc(nn: i32, a: i32, p: i32, b: i32) -> bool {
+    let quick = (nn >> 14) * (a >> 14) - (p >> 14) * (b >> 14);
+    if quick > 1 << 18 {
+        true
+    } else if quick < -(1 << 18) {
+        false
+    } else {
+        mul_i32(nn, a) - mul_i32(p, b) > 0
     }
 }
 

@@ -21,9 +21,10 @@ use heapless::Vec;
 
 use crate::classify::{HighlightCone, Test, TriangleNormals};
 use crate::clip::clip_triangle;
+use crate::math::wide::mul_u32;
 use crate::math::{Normal, normalize_q15};
 use crate::mesh::{Mesh, Triangle};
-use crate::raster::{ScreenVertex, Setup};
+use crate::raster::{ScreenVertex, Setup, pixel_rows};
 use crate::shade::{
     Cutoff, FrameLight, MAX_LIGHTS, PixelCounts, PixelShader, Shading, ShadingMode, SpecularPolicy,
 };
@@ -148,6 +149,8 @@ pub struct Frame<'m, 'v, C> {
 #[derive(Clone, Copy, Debug)]
 struct BandRange {
     y0: i32,
+    /// Rows of the band inside the frame (0 past the bottom).
+    rows: i32,
     /// Sub-pixel `y` of the centres of the band's first and last rows.
     centre_lo: i32,
     centre_hi: i32,
@@ -164,6 +167,7 @@ impl BandRange {
         let (centre_lo, centre_hi) = (centre(y0), centre(y0 + rows - 1));
         Self {
             y0,
+            rows,
             centre_lo,
             centre_hi,
             home_lo: if y0 == 0 {
@@ -179,12 +183,24 @@ impl BandRange {
         }
     }
 
+    /// The same range with `rows` rows recorded (the tests above still use
+    /// at least one row).
+    fn with_rows(mut self, rows: i32) -> Self {
+        self.rows = rows;
+        self
+    }
+
     /// Whether a triangle whose smallest sub-pixel `y` is `y` (or the frame's
     /// top, for one outside the view) is counted in this band.
     fn is_home(&self, y: i32) -> bool {
         y > self.home_lo && y <= self.home_hi
     }
 }
+
+/// Bin of a triangle [`Frame::draw_binned`] has settled: nothing to do.
+const SKIP: u8 = u8::MAX;
+/// Bin of a triangle to visit in every band (it needs clipping).
+const VISIT: u8 = u8::MAX - 1;
 
 /// Where a triangle stands with respect to one band, from its three
 /// projected vertices alone.
@@ -314,21 +330,11 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         band: &mut BandBuffer<'_, C>,
         first_row: u16,
     ) -> Result<usize, RenderError<Infallible>> {
-        let vp = self.viewport;
-        if band.width != usize::from(vp.width()) {
-            return Err(RenderError::BandWidth {
-                viewport: vp.width(),
-                band: band.width,
-            });
-        }
-        let height = i32::from(vp.height());
-        let y0 = i32::from(first_row);
-        let rows = (band.rows as i32).min(height - y0).max(0);
-        band.clear(rows as usize, self.options.background);
+        let range = self.begin_band(band, first_row)?;
+        let (y0, rows) = (range.y0, range.rows);
         if rows == 0 {
             return Ok(0);
         }
-        let range = BandRange::new(y0, rows, height);
         // The counters live in a local so the closure below can update them
         // while `self` is borrowed for the visit.
         let mut stats = self.stats;
@@ -357,6 +363,27 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         }
         self.stats = stats;
         Ok(rows as usize)
+    }
+
+    /// Checks `band` against the viewport, clears its rows from
+    /// `first_row` down to the frame's bottom, and returns their range.
+    fn begin_band(
+        &self,
+        band: &mut BandBuffer<'_, C>,
+        first_row: u16,
+    ) -> Result<BandRange, RenderError<Infallible>> {
+        let vp = self.viewport;
+        if band.width != usize::from(vp.width()) {
+            return Err(RenderError::BandWidth {
+                viewport: vp.width(),
+                band: band.width,
+            });
+        }
+        let height = i32::from(vp.height());
+        let y0 = i32::from(first_row);
+        let rows = (band.rows as i32).min(height - y0).max(0);
+        band.clear(rows as usize, self.options.background);
+        Ok(BandRange::new(y0, rows.max(1), height).with_rows(rows))
     }
 
     /// Draws the pixels each triangle covers, with no depth test, as
@@ -522,6 +549,123 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             row += rows as u16;
         }
         Ok(self.stats)
+    }
+
+    /// [`Self::draw`] with a per-triangle byte of `bins` (at least one per
+    /// triangle) so that each band visits only its own triangles: a pass
+    /// over the triangles first settles the rejected and back-facing ones
+    /// and records the band of each one's first pixel row; a band then
+    /// skips a triangle with one compare unless its first band is within
+    /// the frame's largest band span before it. Without it every band tests
+    /// every triangle's vertices, which with many bands is the larger part
+    /// of the per-triangle cost on a small core. Same image and counters as
+    /// [`Self::draw`]; falls back to it with more than 250 bands.
+    pub fn draw_binned<D: DrawTarget<Color = C>>(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        bins: &mut [u8],
+        target: &mut D,
+    ) -> Result<Stats, RenderError<D::Error>> {
+        let triangles = self.mesh.triangles();
+        if bins.len() < triangles.len() {
+            return Err(RenderError::Buffer(BufferError::BinsTooSmall {
+                needed: triangles.len(),
+                available: bins.len(),
+            }));
+        }
+        let height = u32::from(self.viewport.height());
+        let rows = (band.rows as u32).clamp(1, height);
+        if height.div_ceil(rows) > 250 {
+            return self.draw(band, target);
+        }
+        let max_span = self.bin(bins, rows);
+        let width = u32::from(self.viewport.width());
+        let mut row = 0u32;
+        let mut index = 0u8;
+        while row < height {
+            let range = self
+                .begin_band(band, row as u16)
+                .map_err(RenderError::widen)?;
+            let rows_here = (band.rows as u32).min(height - row);
+            let mut stats = self.stats;
+            for (tri, &first) in triangles.iter().zip(bins.iter()) {
+                let candidate = match first {
+                    SKIP => false,
+                    VISIT => true,
+                    first => first <= index && index - first <= max_span,
+                };
+                if !candidate {
+                    continue;
+                }
+                if let Locate::Visit { home, clip_bits } = self.locate(tri, &range) {
+                    let outcome = self.visit(tri, clip_bits, &range, &mut |setup, classes| {
+                        rasterize(
+                            &self.shader,
+                            &self.options,
+                            &mut stats,
+                            setup,
+                            classes,
+                            band,
+                            range.y0,
+                            rows_here as i32,
+                        )
+                    });
+                    if outcome.home.unwrap_or(home) {
+                        count_triangle(&mut stats, self.options.mode, outcome);
+                    }
+                }
+            }
+            self.stats = stats;
+            let area = Rectangle::new(Point::new(0, row as i32), Size::new(width, rows_here));
+            target
+                .fill_contiguous(&area, band.colors(rows_here as usize).iter().copied())
+                .map_err(RenderError::Draw)?;
+            row += rows_here;
+            index += 1;
+        }
+        Ok(self.stats)
+    }
+
+    /// The pass of [`Self::draw_binned`] before the bands: counts the
+    /// rejected and back-facing triangles (their bin is [`SKIP`]), marks the
+    /// clipped ones [`VISIT`], gives the others the band of their first
+    /// pixel row, and returns the largest number of bands a triangle spans
+    /// beyond its first.
+    fn bin(&mut self, bins: &mut [u8], rows: u32) -> u8 {
+        let height = i32::from(self.viewport.height());
+        // floor(row / rows) = (row M) >> 24 with M = 2^24 / rows + 1, exact
+        // for row * rows < 2^24 (rows and row are below 2047).
+        let m = (1u32 << 24) / rows + 1;
+        let band_of = |row: i32| (mul_u32(row.clamp(0, height - 1) as u32, m) >> 24) as u8;
+        let mut max_span = 0;
+        for (tri, bin) in self.mesh.triangles().iter().zip(bins.iter_mut()) {
+            let [a, b, c] = tri.map(|i| &self.vertices[usize::from(i)]);
+            let and = a.outcode.0 & b.outcode.0 & c.outcode.0;
+            let or = a.outcode.0 | b.outcode.0 | c.outcode.0;
+            *bin = if and & Outcode::REJECT != 0 {
+                self.stats.triangles_culled += 1;
+                SKIP
+            } else if or & Outcode::CLIP != 0 {
+                VISIT
+            } else {
+                let (ax, ay) = (i32::from(a.x), i32::from(a.y));
+                let (dx1, dy1) = (i32::from(b.x) - ax, i32::from(b.y) - ay);
+                let (dx2, dy2) = (i32::from(c.x) - ax, i32::from(c.y) - ay);
+                // The rasterizer's area test: back-facing or zero area.
+                if dy1 * dx2 - dx1 * dy2 <= 0 {
+                    self.stats.triangles_culled += 1;
+                    SKIP
+                } else {
+                    let lo = i32::from(a.y.min(b.y).min(c.y));
+                    let hi = i32::from(a.y.max(b.y).max(c.y));
+                    let (top, bottom) = pixel_rows(lo, hi, height);
+                    let first = band_of(top);
+                    max_span = max_span.max(band_of(bottom.max(top)) - first);
+                    first
+                }
+            };
+        }
+        max_span
     }
 
     /// Which lights each pixel of a triangle with these normals evaluates.

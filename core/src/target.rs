@@ -72,6 +72,14 @@ pub enum BufferError {
         /// Pixels in the smaller of the two slices.
         available: usize,
     },
+    /// The triangle bins of `Frame::draw_binned` are fewer than the
+    /// mesh's triangles.
+    BinsTooSmall {
+        /// Triangles in the mesh.
+        needed: usize,
+        /// Entries in the buffer.
+        available: usize,
+    },
     /// The vertex buffer has fewer entries than the mesh has vertices.
     VertexBufferTooSmall {
         /// Vertices in the mesh.
@@ -87,6 +95,10 @@ impl core::fmt::Display for BufferError {
             Self::BandTooSmall { width, available } => write!(
                 f,
                 "band buffer holds {available} pixels, less than one row of {width}"
+            ),
+            Self::BinsTooSmall { needed, available } => write!(
+                f,
+                "triangle bins hold {available} entries, the mesh has {needed} triangles"
             ),
             Self::VertexBufferTooSmall { needed, available } => write!(
                 f,

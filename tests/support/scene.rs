@@ -66,7 +66,8 @@ impl Setup {
 }
 
 /// Renders `mesh` at `pose` in `mode`, in bands of `band_rows` rows
-/// (`0`: the whole frame), auditing the classifier in blinn mode.
+/// (`0`: the whole frame) with per-triangle bins, auditing the classifier
+/// in blinn mode.
 pub fn render<C: OutputColor + RgbColor>(
     mesh: Mesh<'_>,
     shading: &Shading<C>,
@@ -74,6 +75,19 @@ pub fn render<C: OutputColor + RgbColor>(
     pose: &Pose,
     mode: ShadingMode,
     band_rows: usize,
+) -> Rendered<C> {
+    render_with(mesh, shading, camera, pose, mode, band_rows, true)
+}
+
+/// [`render`], choosing `Frame::draw_binned` or `Frame::draw`.
+pub fn render_with<C: OutputColor + RgbColor>(
+    mesh: Mesh<'_>,
+    shading: &Shading<C>,
+    camera: &Camera,
+    pose: &Pose,
+    mode: ShadingMode,
+    band_rows: usize,
+    binned: bool,
 ) -> Rendered<C> {
     let vp = camera.viewport();
     let (w, h) = (usize::from(vp.width()), usize::from(vp.height()));
@@ -92,7 +106,14 @@ pub fn render<C: OutputColor + RgbColor>(
     options.audit = true;
     let stats = {
         let mut frame = Frame::new(&scene, pose, options, &mut vertices).expect("frame");
-        frame.draw(&mut band, &mut image).expect("draw")
+        if binned {
+            let mut bins = vec![0u8; mesh.triangle_count()];
+            frame
+                .draw_binned(&mut band, &mut bins, &mut image)
+                .expect("draw")
+        } else {
+            frame.draw(&mut band, &mut image).expect("draw")
+        }
     };
     assert_eq!(image.writes, w * h, "every pixel is written exactly once");
     Rendered {
