@@ -7,7 +7,7 @@ use embedded_graphics::prelude::{OriginDimensions, Point, Size};
 use embedded_graphics_simulator::SimulatorDisplay;
 use glisten::setup::Budget;
 use glisten::{
-    BandBuffer, Mesh, OutputColor, Pose, ProjectedVertex, RenderOptions, Scene, Shading,
+    BandBuffer, Frame, Mesh, OutputColor, Pose, ProjectedVertex, RenderOptions, Scene, Shading,
     ShadingMode, Stats,
 };
 
@@ -115,6 +115,8 @@ pub struct Renderer<'m, C: OutputColor> {
     shading: Shading<C>,
     camera: glisten::Camera,
     vertices: Vec<ProjectedVertex>,
+    /// One byte per triangle for `Frame::draw_binned`.
+    bins: Vec<u8>,
     colors: Vec<C>,
     depths: Vec<u16>,
 }
@@ -133,6 +135,7 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
             shading,
             camera: scene.camera()?,
             vertices: vec![ProjectedVertex::default(); mesh.vertex_count()],
+            bins: vec![0; mesh.triangle_count()],
             colors: vec![background::<C>(); pixels],
             depths: vec![0; pixels],
         })
@@ -163,18 +166,13 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
         };
         let mut options = RenderOptions::new(background::<C>()).with_mode(mode);
         options.blinn_tint = tint;
-        glisten::render(
-            &scene,
-            pose,
-            options,
-            &mut self.vertices,
-            &mut band,
-            display,
-        )
-        .map_err(|e| match e {
-            glisten::RenderError::Pose(e) => Error::input(format!("pose: {e}")),
-            e => Error::Internal(e.to_string()),
-        })
+        Frame::new(&scene, pose, options, &mut self.vertices)
+            .map_err(glisten::RenderError::widen)
+            .and_then(|mut frame| frame.draw_binned(&mut band, &mut self.bins, display))
+            .map_err(|e| match e {
+                glisten::RenderError::Pose(e) => Error::input(format!("pose: {e}")),
+                e => Error::Internal(e.to_string()),
+            })
     }
 }
 
