@@ -164,8 +164,8 @@ impl Rng {
 /// Tightness: over many random cases near the decision boundary, how often
 /// the exact test says Blinn while nothing reaches the cut-off. The only
 /// sources are the conservative fast paths (the `|N|` slack on the vertex
-/// test, and normals more than 60 degrees apart, which are always Blinn),
-/// so for triangles within 60 degrees it must be rare. Also shows what the
+/// test, and normals more than 90 degrees apart, which are always Blinn),
+/// so for triangles within 90 degrees it must be rare. Also shows what the
 /// paper's edges-only test gets wrong.
 #[test]
 fn tightness_and_the_paper_test() {
@@ -180,8 +180,8 @@ fn tightness_and_the_paper_test() {
             continue;
         };
         let tri = TriangleNormals::new(q);
-        // Skip normals more than 60 degrees apart: always Blinn by design.
-        if (0..3).any(|i| dot(f[i], f[(i + 1) % 3]) < 0.5 + 1e-3) {
+        // Skip normals more than 90 degrees apart: always Blinn by design.
+        if (0..3).any(|i| dot(f[i], f[(i + 1) % 3]) < 1e-3) {
             continue;
         }
         let towards = rng.vec();

@@ -50,11 +50,10 @@
 //! - Two equal normals: `G = 0`, so `u = v = 0` and that edge defers to its
 //!   vertices; `D = 0` skips the inside test.
 //! - All normals equal (a flat triangle): vertices only.
-//! - Normals more than 60 degrees apart (`p_ij < |Ni||Nj| / 2`): the
-//!   interpolated normal gets shorter than the renderer's error bound
-//!   assumes (`|m| >= sqrt(2/3)`, see `setup::lighting::DIRECTION_ERROR`),
-//!   so the triangle is classed Blinn. Smooth meshes have no such
-//!   triangles; coarse ones (an icosahedron) do.
+//! - Normals more than 90 degrees apart (`p_ij < 0`): the interpolated
+//!   normal can get arbitrarily short, and the renderer's error bound
+//!   assumes `|m| >= 1/sqrt(3)` (see `setup::lighting::DIRECTION_ERROR`), so
+//!   the triangle is classed Blinn.
 
 use crate::math::Normal;
 use crate::math::wide::mul_i32;
@@ -123,7 +122,7 @@ pub struct TriangleNormals {
     /// Upper bound of the largest squared chord between two vertex
     /// directions, Q58.
     chord2: i64,
-    /// Some pair of normals is more than 60 degrees apart.
+    /// Some pair of normals is more than 90 degrees apart.
     wide: bool,
 }
 
@@ -146,8 +145,7 @@ impl TriangleNormals {
             nn,
             p,
             chord2,
-            // cos 60 = 1/2, with |Ni||Nj| at most 2^28 (1 + 2^-11).
-            wide: 2 * i64::from(p_min) < (1i64 << 28) + (1 << 17),
+            wide: p_min < 0,
         }
     }
 

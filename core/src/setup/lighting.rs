@@ -138,17 +138,17 @@ impl Default for Budget {
 /// normals weighted by the scaled edge functions and perspective weights.
 /// Its components are off by at most 1 LSB from the final shift, plus, for
 /// triangles above 256 pixels^2, up to 1.5 LSB times the angle between the
-/// vertex normals from the weights' truncation (at most 1.6 LSB for angles
-/// up to 60 degrees); the vertex normals' premultiplication by their
+/// vertex normals from the weights' truncation (at most 2.4 LSB for angles
+/// up to 90 degrees); the vertex normals' premultiplication by their
 /// perspective weights rounds each by at most 1 LSB of Q14, which moves its
-/// direction by at most `2^-13.3`. So `|eps| <= sqrt(3) * 2.6 * 2^-15`. In the
-/// triangles the classifier decides (vertex normals at most 60 degrees
+/// direction by at most `2^-13.3`. So `|eps| <= sqrt(3) * 3.4 * 2^-15`. In the
+/// triangles the classifier decides (vertex normals at most 90 degrees
 /// apart, depth ratio at most 5/4; the frame sends the others to Blinn),
-/// `|n| >= 2^-1 * 4/5 * sqrt(2/3) = 0.33` of full scale: the weights are
+/// `|n| >= 2^-1 * 4/5 * 1/sqrt(3) = 0.23` of full scale: the weights are
 /// scaled so `|n| >= 2^14 |m'|`, the perspective weights differ by at most
-/// 5/4, and a convex combination `m` of unit vectors at most 60 degrees
-/// apart has `|m|^2 >= (1 + 2 cos 60) / 3`. The direction is then off by a
-/// chord of at most `2 |eps| / |n| + 2^-13.3 = 1.0e-3 < 2^-9`; the tests
+/// 5/4, and a convex combination `m` of unit vectors at most 90 degrees
+/// apart has `|m|^2 >= 1/3`. The direction is then off by a chord of at
+/// most `2 |eps| / |n| + 2^-13.3 = 1.65e-3 < 2^-9`; the tests
 /// (`specular_missed` in blinn mode, over every test scene) confirm that no
 /// significant term falls in a triangle classed Lambert.
 pub const DIRECTION_ERROR: f32 = 1.0 / 512.0;
