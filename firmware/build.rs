@@ -51,6 +51,7 @@ fn main() {
     println!("cargo:rerun-if-changed=expected-crc.txt");
     println!("cargo:rerun-if-changed=memory");
     println!("cargo:rerun-if-env-changed=GLISTEN_BAND_ROWS");
+    println!("cargo:rerun-if-env-changed=GLISTEN_BINNED");
 
     let chosen: Vec<&Machine> = MACHINES
         .iter()
@@ -69,6 +70,12 @@ fn main() {
             .parse()
             .expect("GLISTEN_BAND_ROWS must be a number of rows"),
         Err(_) => machine.scene.band_rows,
+    };
+    let binned = match env::var("GLISTEN_BINNED").as_deref() {
+        Ok("1") => true,
+        Ok("0") => false,
+        Ok(_) => panic!("GLISTEN_BINNED must be 0 or 1"),
+        Err(_) => machine.scene.binned,
     };
     let scene = machine.scene;
     assert!(
@@ -99,14 +106,20 @@ fn main() {
     let mesh = MeshData::generate(scene.mesh);
     fs::write(
         out.join("scene.rs"),
-        scene_source(&scene, &mesh, band_rows, &crcs),
+        scene_source(&scene, &mesh, band_rows, binned, &crcs),
     )
     .expect("write scene.rs");
 }
 
 /// The generated module: scene constants, the mesh as `static` arrays and
 /// the expected CRCs.
-fn scene_source(scene: &SceneSpec, mesh: &MeshData, band_rows: usize, crcs: &[u32]) -> String {
+fn scene_source(
+    scene: &SceneSpec,
+    mesh: &MeshData,
+    band_rows: usize,
+    binned: bool,
+    crcs: &[u32],
+) -> String {
     let mut s = String::new();
     let w = &mut s;
     let _ = writeln!(
@@ -127,6 +140,14 @@ fn scene_source(scene: &SceneSpec, mesh: &MeshData, band_rows: usize, crcs: &[u3
     let _ = writeln!(w, "pub const BACKGROUND: [u8; 3] = {:?};", scene.background);
     let _ = writeln!(w, "/// Rows per band.");
     let _ = writeln!(w, "pub const BAND_ROWS: usize = {band_rows};");
+    let _ = writeln!(w, "/// Render with `Frame::draw_binned`.");
+    let _ = writeln!(w, "pub const BINNED: bool = {binned};");
+    let _ = writeln!(
+        w,
+        "/// Bytes of `draw_binned`'s per-triangle bins (0 unless binned)."
+    );
+    let bins = if binned { mesh.triangles.len() } else { 0 };
+    let _ = writeln!(w, "pub const BIN_BYTES: usize = {bins};");
     let _ = writeln!(w, "/// Mesh vertices.");
     let _ = writeln!(w, "pub const VERTICES: usize = {};", mesh.positions.len());
     let _ = writeln!(w, "/// Expected CRC of each mode, in the order of `MODES`.");

@@ -27,6 +27,10 @@ pub struct SceneSpec {
     /// Rows per band of the firmware's default build (the pixels do not
     /// depend on it; the host test renders with it too).
     pub band_rows: usize,
+    /// Render with `Frame::draw_binned` (one byte of RAM per triangle, so
+    /// that each band visits only its own triangles) instead of
+    /// `Frame::draw`. Same pixels either way.
+    pub binned: bool,
 }
 
 /// Which mesh a scene draws: one of the core's built-in meshes.
@@ -54,8 +58,10 @@ pub const MAIN: SceneSpec = SceneSpec {
     frame: 0,
     frames: 1,
     background: [0, 0, 0],
-    // 15 KB of band: with the vertex state and the stack, under 32 KB.
-    band_rows: 16,
+    // 11.5 KB of band: with the vertex state, the bins (2.2 KB) and the
+    // stack, under 32 KB.
+    band_rows: 12,
+    binned: true,
 };
 
 /// Every scene, for the host test.
@@ -105,8 +111,9 @@ pub const MICROBIT: SceneSpec = SceneSpec {
     name: "teapot5-240",
     mesh: MeshKind::Teapot { subdivisions: 5 },
     // Two rows (1.9 KB) leave some of the 16 KB free as a margin for the
-    // stack.
+    // stack; the bins (1.5 KB) do not fit.
     band_rows: 2,
+    binned: false,
     ..MAIN
 };
 

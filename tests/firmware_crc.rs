@@ -39,9 +39,15 @@ const MODES: [ShadingMode; 4] = [
     ShadingMode::Adaptive,
 ];
 
-/// CRC of `spec` rendered in `mode` in bands of `band_rows` rows, and the
-/// number of shaded pixels.
-fn render(spec: &SceneSpec, data: &MeshData, mode: ShadingMode, band_rows: usize) -> (u32, u32) {
+/// CRC of `spec` rendered in `mode` in bands of `band_rows` rows (with
+/// `Frame::draw_binned` if `binned`), and the number of shaded pixels.
+fn render(
+    spec: &SceneSpec,
+    data: &MeshData,
+    mode: ShadingMode,
+    band_rows: usize,
+    binned: bool,
+) -> (u32, u32) {
     let mesh = Mesh::new(&data.positions, &data.normals, &data.triangles).expect("valid mesh");
     let viewport = glisten::Viewport::new(spec.width, spec.height).expect("viewport");
     let camera = demo::camera(viewport, demo::DISTANCE).expect("camera");
@@ -63,7 +69,13 @@ fn render(spec: &SceneSpec, data: &MeshData, mode: ShadingMode, band_rows: usize
     let mut band = BandBuffer::new(&mut colors, &mut depths, spec.width).expect("band");
     let mut display = CrcDisplay::new(Size::new(spec.width.into(), spec.height.into()));
     let mut frame = Frame::new(&scene, &pose, options, &mut vertices).expect("frame");
-    let stats = frame.draw(&mut band, &mut display).expect("draw");
+    let stats = if binned {
+        let mut bins = vec![0u8; mesh.triangle_count()];
+        frame.draw_binned(&mut band, &mut bins, &mut display)
+    } else {
+        frame.draw(&mut band, &mut display)
+    }
+    .expect("draw");
     (
         display.frame_crc().expect("whole frame written"),
         stats.pixels_shaded,
@@ -79,7 +91,7 @@ fn firmware_crcs_match_the_host() {
     for spec in scenes::SCENES {
         let data = MeshData::generate(spec.mesh);
         for mode in MODES {
-            let (crc, pixels) = render(&spec, &data, mode, spec.band_rows);
+            let (crc, pixels) = render(&spec, &data, mode, spec.band_rows, spec.binned);
             println!(
                 "{} {} {crc:#010x} ({pixels} pixels shaded)",
                 spec.name,
@@ -113,21 +125,19 @@ fn firmware_crcs_match_the_host() {
 }
 
 #[test]
-fn band_height_does_not_change_the_pixels() {
+fn band_height_and_binning_do_not_change_the_pixels() {
     let spec = scenes::MAIN;
     let data = MeshData::generate(spec.mesh);
-    let whole = render(
-        &spec,
-        &data,
-        ShadingMode::Adaptive,
-        usize::from(spec.height),
-    );
-    for rows in [1, 7, 8, 16] {
-        assert_eq!(
-            render(&spec, &data, ShadingMode::Adaptive, rows),
-            whole,
-            "{rows} rows"
-        );
+    let rows = usize::from(spec.height);
+    let whole = render(&spec, &data, ShadingMode::Adaptive, rows, false);
+    for rows in [1, 7, 8, 12, 16] {
+        for binned in [false, true] {
+            assert_eq!(
+                render(&spec, &data, ShadingMode::Adaptive, rows, binned),
+                whole,
+                "{rows} rows, binned {binned}"
+            );
+        }
     }
 }
 

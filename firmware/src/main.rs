@@ -101,8 +101,9 @@ fn main() -> ! {
         color: [Rgb565::new(0, 0, 0); BAND_PIXELS],
         depth: [0; BAND_PIXELS],
     };
+    static mut BINS: [u8; scene::BIN_BYTES] = [0; scene::BIN_BYTES];
     let ok = match cortex_m::Peripherals::take() {
-        Some(p) => run(&start_clock(p), VERTICES, BAND),
+        Some(p) => run(&start_clock(p), VERTICES, BAND, BINS),
         None => fail("peripherals already taken"),
     };
     debug::exit(if ok { EXIT_SUCCESS } else { EXIT_FAILURE });
@@ -136,18 +137,20 @@ fn run(
     clock: &Clock,
     vertices: &mut [ProjectedVertex],
     band: &mut BandStorage<Rgb565, BAND_PIXELS>,
+    bins: &mut [u8],
 ) -> bool {
     let (executed, measured) = clock::calibrate(clock, CALIBRATION_LOOPS);
     let (num, den) = clock::INSTRUCTIONS_PER_TICK;
     hprintln!(
-        "glisten firmware on {}: scene {} {}x{}, {} triangles, {} vertices, bands of {} rows",
+        "glisten firmware on {}: scene {} {}x{}, {} triangles, {} vertices, bands of {} rows{}",
         MACHINE,
         scene::NAME,
         scene::WIDTH,
         scene::HEIGHT,
         MESH.triangle_count(),
         MESH.vertex_count(),
-        scene::BAND_ROWS
+        scene::BAND_ROWS,
+        if scene::BINNED { ", binned" } else { "" }
     );
     hprintln!(
         "clock: 1 timer tick = {}/{} instructions; calibration loop of {} instructions measured {}",
@@ -192,7 +195,8 @@ fn run(
     };
 
     for (mode, expected) in MODES.into_iter().zip(scene::EXPECTED_CRC) {
-        let (crc, stats, cost) = match render(clock, &scene, &pose, mode, vertices, &mut band) {
+        let (crc, stats, cost) = match render(clock, &scene, &pose, mode, vertices, &mut band, bins)
+        {
             Ok(r) => r,
             Err(()) => return false,
         };
@@ -205,11 +209,12 @@ fn run(
     // (cortex-m-rt's `paint-stack`) still at its bottom was never touched.
     let untouched = cortex_m_stack::stack_painted();
     hprintln!(
-        "memory: vertex buffer {} B, band {} B ({} rows x {} px x 4 B), stack used {} B, {} B never touched",
+        "memory: vertex buffer {} B, band {} B ({} rows x {} px x 4 B), bins {} B, stack used {} B, {} B never touched",
         core::mem::size_of_val(vertices),
         BAND_PIXELS * 4,
         scene::BAND_ROWS,
         scene::WIDTH,
+        scene::BIN_BYTES,
         cortex_m_stack::stack_size() - untouched,
         untouched
     );
@@ -239,6 +244,7 @@ fn render(
     mode: ShadingMode,
     vertices: &mut [ProjectedVertex],
     band: &mut BandBuffer<'_, Rgb565>,
+    bins: &mut [u8],
 ) -> Result<(u32, Stats, Cost), ()> {
     let options = RenderOptions::new(BACKGROUND).with_mode(mode);
     let mut display = TimedDisplay {
@@ -251,7 +257,12 @@ fn render(
         fail(e);
     })?;
     let vertex_pass = clock.now();
-    let stats = frame.draw(band, &mut display).map_err(|e| {
+    let drawn = if scene::BINNED {
+        frame.draw_binned(band, bins, &mut display)
+    } else {
+        frame.draw(band, &mut display)
+    };
+    let stats = drawn.map_err(|e| {
         fail(e);
     })?;
     let end = clock.now();
