@@ -144,9 +144,9 @@ fn scene_source(
     let _ = writeln!(w, "pub const BINNED: bool = {binned};");
     let _ = writeln!(
         w,
-        "/// Bytes of `draw_binned`'s per-triangle bins (0 unless binned)."
+        "/// Bytes of `draw_binned`'s bins (0 unless binned)."
     );
-    let bins = if binned { mesh.triangles.len() } else { 0 };
+    let bins = if binned { scene.bin_bytes } else { 0 };
     let _ = writeln!(w, "pub const BIN_BYTES: usize = {bins};");
     let _ = writeln!(w, "/// Mesh vertices.");
     let _ = writeln!(w, "pub const VERTICES: usize = {};", mesh.positions.len());

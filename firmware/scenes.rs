@@ -27,10 +27,12 @@ pub struct SceneSpec {
     /// Rows per band of the firmware's default build (the pixels do not
     /// depend on it; the host test renders with it too).
     pub band_rows: usize,
-    /// Render with `Frame::draw_binned` (one byte of RAM per triangle, so
-    /// that each band visits only its own triangles) instead of
-    /// `Frame::draw`. Same pixels either way.
+    /// Render with `Frame::draw_binned`, with `bin_bytes` bytes of bins (a
+    /// pair of bytes per chunk of consecutive triangles: fewer bytes, coarser
+    /// chunks).
     pub binned: bool,
+    /// Bytes of bins when `binned`.
+    pub bin_bytes: usize,
 }
 
 /// Which mesh a scene draws: one of the core's built-in meshes.
@@ -58,10 +60,13 @@ pub const MAIN: SceneSpec = SceneSpec {
     frame: 0,
     frames: 1,
     background: [0, 0, 0],
-    // 11.5 KB of band: with the vertex state, the bins (2.2 KB) and the
-    // stack, under 32 KB.
+    // 11.5 KB of band: with the vertex state, the bins and the stack, under
+    // 32 KB. 512 bytes of bins (chunks of nine triangles) are the fastest
+    // measured on both cores: v6-M adaptive 10.05M instructions per frame,
+    // against 10.07M with 256, 10.09M with 1,024 and 10.30M with 2,256.
     band_rows: 12,
     binned: true,
+    bin_bytes: 512,
 };
 
 /// Every scene, for the host test.
@@ -110,10 +115,14 @@ impl MeshData {
 pub const MICROBIT: SceneSpec = SceneSpec {
     name: "teapot5-240",
     mesh: MeshKind::Teapot { subdivisions: 5 },
-    // Two rows (1.9 KB) leave some of the 16 KB free as a margin for the
-    // stack; the bins (1.5 KB) do not fit.
+    // Two rows (1.9 KB) and 256 bytes of bins (chunks of 13 triangles)
+    // leave about 400 B of the 16 KB free as a margin for the stack. (256
+    // bytes beat 512: with 120 bands, checking half as many chunks per band
+    // saves more than the finer chunks skip; 12.29M against 12.42M
+    // instructions per adaptive frame.)
     band_rows: 2,
-    binned: false,
+    binned: true,
+    bin_bytes: 256,
     ..MAIN
 };
 

@@ -40,13 +40,14 @@ const MODES: [ShadingMode; 4] = [
 ];
 
 /// CRC of `spec` rendered in `mode` in bands of `band_rows` rows (with
-/// `Frame::draw_binned` if `binned`), and the number of shaded pixels.
+/// `Frame::draw_binned` and that many bytes of bins if `bins` is given), and
+/// the number of shaded pixels.
 fn render(
     spec: &SceneSpec,
     data: &MeshData,
     mode: ShadingMode,
     band_rows: usize,
-    binned: bool,
+    bins: Option<usize>,
 ) -> (u32, u32) {
     let mesh = Mesh::new(&data.positions, &data.normals, &data.triangles).expect("valid mesh");
     let viewport = glisten::Viewport::new(spec.width, spec.height).expect("viewport");
@@ -69,11 +70,9 @@ fn render(
     let mut band = BandBuffer::new(&mut colors, &mut depths, spec.width).expect("band");
     let mut display = CrcDisplay::new(Size::new(spec.width.into(), spec.height.into()));
     let mut frame = Frame::new(&scene, &pose, options, &mut vertices).expect("frame");
-    let stats = if binned {
-        let mut bins = vec![0u8; mesh.triangle_count()];
-        frame.draw_binned(&mut band, &mut bins, &mut display)
-    } else {
-        frame.draw(&mut band, &mut display)
+    let stats = match bins {
+        Some(bytes) => frame.draw_binned(&mut band, &mut vec![0u8; bytes], &mut display),
+        None => frame.draw(&mut band, &mut display),
     }
     .expect("draw");
     (
@@ -91,7 +90,8 @@ fn firmware_crcs_match_the_host() {
     for spec in scenes::SCENES {
         let data = MeshData::generate(spec.mesh);
         for mode in MODES {
-            let (crc, pixels) = render(&spec, &data, mode, spec.band_rows, spec.binned);
+            let bins = spec.binned.then_some(spec.bin_bytes);
+            let (crc, pixels) = render(&spec, &data, mode, spec.band_rows, bins);
             println!(
                 "{} {} {crc:#010x} ({pixels} pixels shaded)",
                 spec.name,
@@ -129,13 +129,14 @@ fn band_height_and_binning_do_not_change_the_pixels() {
     let spec = scenes::MAIN;
     let data = MeshData::generate(spec.mesh);
     let rows = usize::from(spec.height);
-    let whole = render(&spec, &data, ShadingMode::Adaptive, rows, false);
+    let whole = render(&spec, &data, ShadingMode::Adaptive, rows, None);
+    // No bins, the firmware's bins, and bins that cover several triangles.
     for rows in [1, 7, 8, 12, 16] {
-        for binned in [false, true] {
+        for bins in [None, Some(spec.bin_bytes), Some(64)] {
             assert_eq!(
-                render(&spec, &data, ShadingMode::Adaptive, rows, binned),
+                render(&spec, &data, ShadingMode::Adaptive, rows, bins),
                 whole,
-                "{rows} rows, binned {binned}"
+                "{rows} rows, bins {bins:?}"
             );
         }
     }

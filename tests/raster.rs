@@ -410,10 +410,12 @@ fn band_height_does_not_change_the_image_or_the_counters() {
         &pose,
         ShadingMode::Adaptive,
         0,
-        false,
+        None,
     );
     for rows in [1, 2, 7, 16, 63, 64] {
-        for binned in [false, true] {
+        // No bins, a pair per triangle, and coarse chunks of consecutive
+        // triangles (two bytes for the whole mesh, then eight chunks).
+        for binned in [None, Some(2 * g.triangles.len()), Some(2), Some(16)] {
             let banded = render_with(
                 g.mesh(),
                 &shading,
@@ -423,7 +425,7 @@ fn band_height_does_not_change_the_image_or_the_counters() {
                 rows,
                 binned,
             );
-            let what = format!("band of {rows}, binned: {binned}");
+            let what = format!("band of {rows}, bins: {binned:?}");
             assert_eq!(max_difference(&full.image, &banded.image), (0, 0), "{what}");
             assert_eq!(full.stats, banded.stats, "{what}");
         }

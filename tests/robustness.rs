@@ -64,9 +64,11 @@ proptest! {
         let shading: Shading<Rgb565> = Shading::new(&material, &lighting, Budget::default()).unwrap();
         let camera = Camera::perspective(Viewport::new(32, 24).unwrap(), 50.0, 0.25, 100.0).unwrap();
         let blinn = render(mesh, &shading, &camera, &pose, ShadingMode::Blinn, band);
-        let unbinned = render_with(mesh, &shading, &camera, &pose, ShadingMode::Blinn, band, false);
-        prop_assert_eq!(&blinn.image, &unbinned.image);
-        prop_assert_eq!(blinn.stats, unbinned.stats);
+        for bins in [None, Some(4)] {
+            let other = render_with(mesh, &shading, &camera, &pose, ShadingMode::Blinn, band, bins);
+            prop_assert_eq!(&blinn.image, &other.image);
+            prop_assert_eq!(blinn.stats, other.stats);
+        }
         check_stats(&blinn.stats, lights);
         prop_assert_eq!(blinn.stats.specular_missed, Some(0));
         for mode in [ShadingMode::Lambert, ShadingMode::Cutoff, ShadingMode::Adaptive, ShadingMode::Paper] {

@@ -197,11 +197,6 @@ impl BandRange {
     }
 }
 
-/// Bin of a triangle [`Frame::draw_binned`] has settled: nothing to do.
-const SKIP: u8 = u8::MAX;
-/// Bin of a triangle to visit in every band (it needs clipping).
-const VISIT: u8 = u8::MAX - 1;
-
 /// Where a triangle stands with respect to one band, from its three
 /// projected vertices alone.
 #[derive(Clone, Copy, Debug)]
@@ -551,14 +546,17 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         Ok(self.stats)
     }
 
-    /// [`Self::draw`] with a per-triangle byte of `bins` (at least one per
-    /// triangle) so that each band visits only its own triangles: a pass
-    /// over the triangles first settles the rejected and back-facing ones
-    /// and records the band of each one's first pixel row; a band then
-    /// skips a triangle with one compare unless its first band is within
-    /// the frame's largest band span before it. Without it every band tests
-    /// every triangle's vertices, which with many bands is the larger part
-    /// of the per-triangle cost on a small core. Same image and counters as
+    /// [`Self::draw`], with `bins` so that each band visits only the
+    /// triangles that reach it. The triangles are taken in chunks of
+    /// consecutive ones, as many chunks as `bins` holds pairs of bytes (a
+    /// pair per triangle at most): a pass before the bands counts the
+    /// rejected and back-facing triangles and records the first and last
+    /// band each chunk's other triangles reach; a band then skips every
+    /// chunk outside it with two compares. Meshes are usually stored in a
+    /// spatially coherent order, so even a few hundred bytes for thousands
+    /// of triangles skip most of the list. Without bins every band tests
+    /// every triangle's vertices, which with many bands is most of the
+    /// per-triangle cost on a small core. Same image and counters as
     /// [`Self::draw`]; falls back to it with more than 250 bands.
     pub fn draw_binned<D: DrawTarget<Color = C>>(
         &mut self,
@@ -567,9 +565,13 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         target: &mut D,
     ) -> Result<Stats, RenderError<D::Error>> {
         let triangles = self.mesh.triangles();
-        if bins.len() < triangles.len() {
+        let chunks = (bins.len() / 2).min(triangles.len());
+        if chunks == 0 {
+            if triangles.is_empty() {
+                return self.draw(band, target);
+            }
             return Err(RenderError::Buffer(BufferError::BinsTooSmall {
-                needed: triangles.len(),
+                needed: 2,
                 available: bins.len(),
             }));
         }
@@ -578,7 +580,8 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         if height.div_ceil(rows) > 250 {
             return self.draw(band, target);
         }
-        let max_span = self.bin(bins, rows);
+        let chunk = triangles.len().div_ceil(chunks);
+        self.bin(&mut bins[..2 * chunks], chunk, rows);
         let width = u32::from(self.viewport.width());
         let mut row = 0u32;
         let mut index = 0u8;
@@ -588,16 +591,14 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 .map_err(RenderError::widen)?;
             let rows_here = (band.rows as u32).min(height - row);
             let mut stats = self.stats;
-            for (tri, &first) in triangles.iter().zip(bins.iter()) {
-                let candidate = match first {
-                    SKIP => false,
-                    VISIT => true,
-                    first => first <= index && index - first <= max_span,
-                };
-                if !candidate {
+            for (tris, span) in triangles.chunks(chunk).zip(bins.chunks_exact(2)) {
+                if index < span[0] || index > span[1] {
                     continue;
                 }
-                if let Locate::Visit { home, clip_bits } = self.locate(tri, &range) {
+                for tri in tris {
+                    let Locate::Visit { home, clip_bits } = self.locate(tri, &range) else {
+                        continue; // rejected ones were counted by the pass
+                    };
                     let outcome = self.visit(tri, clip_bits, &range, &mut |setup, classes| {
                         rasterize(
                             &self.shader,
@@ -610,7 +611,9 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                             rows_here as i32,
                         )
                     });
-                    if outcome.home.unwrap_or(home) {
+                    // Unclipped back faces were counted by the pass too.
+                    let counted = outcome.rasterized || outcome.clipped;
+                    if counted && outcome.home.unwrap_or(home) {
                         count_triangle(&mut stats, self.options.mode, outcome);
                     }
                 }
@@ -627,45 +630,51 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
     }
 
     /// The pass of [`Self::draw_binned`] before the bands: counts the
-    /// rejected and back-facing triangles (their bin is [`SKIP`]), marks the
-    /// clipped ones [`VISIT`], gives the others the band of their first
-    /// pixel row, and returns the largest number of bands a triangle spans
-    /// beyond its first.
-    fn bin(&mut self, bins: &mut [u8], rows: u32) -> u8 {
+    /// rejected and back-facing triangles, and stores in each pair of `bins`
+    /// the first and last band (`rows` rows each) that the other triangles
+    /// of its `chunk` reach: all bands for one that needs clipping, and
+    /// `(255, 0)`, which no band is in, for a chunk with nothing to draw.
+    fn bin(&mut self, bins: &mut [u8], chunk: usize, rows: u32) {
         let height = i32::from(self.viewport.height());
         // floor(row / rows) = (row M) >> 24 with M = 2^24 / rows + 1, exact
         // for row * rows < 2^24 (rows and row are below 2047).
         let m = (1u32 << 24) / rows + 1;
         let band_of = |row: i32| (mul_u32(row.clamp(0, height - 1) as u32, m) >> 24) as u8;
-        let mut max_span = 0;
-        for (tri, bin) in self.mesh.triangles().iter().zip(bins.iter_mut()) {
-            let [a, b, c] = tri.map(|i| &self.vertices[usize::from(i)]);
-            let and = a.outcode.0 & b.outcode.0 & c.outcode.0;
-            let or = a.outcode.0 | b.outcode.0 | c.outcode.0;
-            *bin = if and & Outcode::REJECT != 0 {
-                self.stats.triangles_culled += 1;
-                SKIP
-            } else if or & Outcode::CLIP != 0 {
-                VISIT
-            } else {
+        for (tris, span) in self
+            .mesh
+            .triangles()
+            .chunks(chunk)
+            .zip(bins.chunks_exact_mut(2))
+        {
+            let (mut first, mut last) = (u8::MAX, 0u8);
+            for tri in tris {
+                let [a, b, c] = tri.map(|i| &self.vertices[usize::from(i)]);
+                let and = a.outcode.0 & b.outcode.0 & c.outcode.0;
+                let or = a.outcode.0 | b.outcode.0 | c.outcode.0;
+                if and & Outcode::REJECT != 0 {
+                    self.stats.triangles_culled += 1;
+                    continue;
+                }
+                if or & Outcode::CLIP != 0 {
+                    (first, last) = (0, u8::MAX - 1);
+                    continue;
+                }
                 let (ax, ay) = (i32::from(a.x), i32::from(a.y));
                 let (dx1, dy1) = (i32::from(b.x) - ax, i32::from(b.y) - ay);
                 let (dx2, dy2) = (i32::from(c.x) - ax, i32::from(c.y) - ay);
                 // The rasterizer's area test: back-facing or zero area.
                 if dy1 * dx2 - dx1 * dy2 <= 0 {
                     self.stats.triangles_culled += 1;
-                    SKIP
-                } else {
-                    let lo = i32::from(a.y.min(b.y).min(c.y));
-                    let hi = i32::from(a.y.max(b.y).max(c.y));
-                    let (top, bottom) = pixel_rows(lo, hi, height);
-                    let first = band_of(top);
-                    max_span = max_span.max(band_of(bottom.max(top)) - first);
-                    first
+                    continue;
                 }
-            };
+                let lo = i32::from(a.y.min(b.y).min(c.y));
+                let hi = i32::from(a.y.max(b.y).max(c.y));
+                let (top, bottom) = pixel_rows(lo, hi, height);
+                first = first.min(band_of(top));
+                last = last.max(band_of(bottom.max(top)));
+            }
+            span.copy_from_slice(&[first, last]);
         }
-        max_span
     }
 
     /// Which lights each pixel of a triangle with these normals evaluates.

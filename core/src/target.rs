@@ -72,10 +72,9 @@ pub enum BufferError {
         /// Pixels in the smaller of the two slices.
         available: usize,
     },
-    /// The triangle bins of `Frame::draw_binned` are fewer than the
-    /// mesh's triangles.
+    /// `Frame::draw_binned` was given fewer than 2 bytes of bins.
     BinsTooSmall {
-        /// Triangles in the mesh.
+        /// Bytes needed at least.
         needed: usize,
         /// Entries in the buffer.
         available: usize,
@@ -98,7 +97,7 @@ impl core::fmt::Display for BufferError {
             ),
             Self::BinsTooSmall { needed, available } => write!(
                 f,
-                "triangle bins hold {available} entries, the mesh has {needed} triangles"
+                "triangle bins hold {available} bytes, at least {needed} are needed"
             ),
             Self::VertexBufferTooSmall { needed, available } => write!(
                 f,

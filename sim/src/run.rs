@@ -115,7 +115,7 @@ pub struct Renderer<'m, C: OutputColor> {
     shading: Shading<C>,
     camera: glisten::Camera,
     vertices: Vec<ProjectedVertex>,
-    /// One byte per triangle for `Frame::draw_binned`.
+    /// A pair of bytes per triangle for `Frame::draw_binned`.
     bins: Vec<u8>,
     colors: Vec<C>,
     depths: Vec<u16>,
@@ -135,7 +135,7 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
             shading,
             camera: scene.camera()?,
             vertices: vec![ProjectedVertex::default(); mesh.vertex_count()],
-            bins: vec![0; mesh.triangle_count()],
+            bins: vec![0; 2 * mesh.triangle_count()],
             colors: vec![background::<C>(); pixels],
             depths: vec![0; pixels],
         })

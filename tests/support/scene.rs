@@ -76,10 +76,19 @@ pub fn render<C: OutputColor + RgbColor>(
     mode: ShadingMode,
     band_rows: usize,
 ) -> Rendered<C> {
-    render_with(mesh, shading, camera, pose, mode, band_rows, true)
+    render_with(
+        mesh,
+        shading,
+        camera,
+        pose,
+        mode,
+        band_rows,
+        Some(2 * mesh.triangle_count()),
+    )
 }
 
-/// [`render`], choosing `Frame::draw_binned` or `Frame::draw`.
+/// [`render`] through `Frame::draw_binned` with `bins` bytes of bins, or
+/// `Frame::draw` for `None`.
 pub fn render_with<C: OutputColor + RgbColor>(
     mesh: Mesh<'_>,
     shading: &Shading<C>,
@@ -87,7 +96,7 @@ pub fn render_with<C: OutputColor + RgbColor>(
     pose: &Pose,
     mode: ShadingMode,
     band_rows: usize,
-    binned: bool,
+    bins: Option<usize>,
 ) -> Rendered<C> {
     let vp = camera.viewport();
     let (w, h) = (usize::from(vp.width()), usize::from(vp.height()));
@@ -106,8 +115,8 @@ pub fn render_with<C: OutputColor + RgbColor>(
     options.audit = true;
     let stats = {
         let mut frame = Frame::new(&scene, pose, options, &mut vertices).expect("frame");
-        if binned {
-            let mut bins = vec![0u8; mesh.triangle_count()];
+        if let Some(bytes) = bins {
+            let mut bins = vec![0u8; bytes];
             frame
                 .draw_binned(&mut band, &mut bins, &mut image)
                 .expect("draw")
