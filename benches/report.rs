@@ -200,27 +200,51 @@ fn read_instructions(target: &Path) -> Instructions {
     out
 }
 
-/// A criterion estimate: median and its 95% confidence interval, ns per
-/// iteration (one turntable).
+/// A criterion estimate: the median and its 95% confidence interval, ns per
+/// iteration (one turntable), of the pass with the smallest median, and
+/// the largest median of the other passes.
 #[derive(Clone, Copy, Debug)]
 struct Estimate {
     median: f64,
     lower: f64,
     upper: f64,
+    worst_pass: f64,
+    passes: usize,
 }
 
-fn read_estimate(target: &Path, id: &str) -> Option<Estimate> {
-    let path = target
-        .join("criterion")
-        .join(scenes::TIME_GROUP)
-        .join(id)
-        .join("new/estimates.json");
+/// The median estimate in one criterion `estimates.json`.
+fn read_median(path: &Path) -> Option<(f64, f64, f64)> {
     let v: Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
     let m = &v["median"];
+    Some((
+        m["point_estimate"].as_f64()?,
+        m["confidence_interval"]["lower_bound"].as_f64()?,
+        m["confidence_interval"]["upper_bound"].as_f64()?,
+    ))
+}
+
+/// The estimate of benchmark `id` over the passes `benches/run.sh` saved
+/// as criterion baselines `pass1`, `pass2`, ... (or criterion's `new` for
+/// a plain `cargo bench --bench time`).
+fn read_estimate(target: &Path, id: &str) -> Option<Estimate> {
+    let dir = target.join("criterion").join(scenes::TIME_GROUP).join(id);
+    let mut medians: Vec<(f64, f64, f64)> = std::fs::read_dir(&dir)
+        .ok()?
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with("pass"))
+        .filter_map(|e| read_median(&e.path().join("estimates.json")))
+        .collect();
+    if medians.is_empty() {
+        medians.extend(read_median(&dir.join("new/estimates.json")));
+    }
+    let best = *medians.iter().min_by(|a, b| a.0.total_cmp(&b.0))?;
+    let worst = medians.iter().map(|m| m.0).fold(best.0, f64::max);
     Some(Estimate {
-        median: m["point_estimate"].as_f64()?,
-        lower: m["confidence_interval"]["lower_bound"].as_f64()?,
-        upper: m["confidence_interval"]["upper_bound"].as_f64()?,
+        median: best.0,
+        lower: best.1,
+        upper: best.2,
+        worst_pass: worst,
+        passes: medians.len(),
     })
 }
 
@@ -300,16 +324,35 @@ fn row_of<'r>(rows: &'r [Row], case: &Case) -> Option<&'r Row> {
     rows.iter().find(|r| r.case == *case)
 }
 
+/// Adaptive against the cheapest other mode within the budget on one row
+/// of table 2a.
+struct Contest {
+    /// Scene, n and lights.
+    label: String,
+    /// The row is the headline scene.
+    headline: bool,
+    /// The cheapest mode within the budget.
+    fewest: ShadingMode,
+    /// Its instructions / adaptive's.
+    ratio: f64,
+    /// Pixels shaded per rasterized triangle.
+    pixels_per_triangle: f64,
+    /// Share of rasterized triangles classed Lambert.
+    f_l: f64,
+    /// Per-pixel tests adaptive saves against cutoff, per rasterized
+    /// (triangle, light) it classifies.
+    saved_per_class: f64,
+}
+
 /// Section 2 and the facts the closing note needs.
 struct InstructionSection {
     text: String,
     /// Instructions per frame by mode on the headline scene.
     headline: Option<[f64; 5]>,
     /// Rows where adaptive is the cheapest mode within the budget.
-    wins: Vec<String>,
-    /// Rows where a mode within the budget beats adaptive: `(scene, fastest,
-    /// its instructions / adaptive's, pixels per triangle, f_L)`.
-    losses: Vec<(String, ShadingMode, f64, f64, f64)>,
+    wins: Vec<Contest>,
+    /// Rows where another mode within the budget is.
+    losses: Vec<Contest>,
 }
 
 fn instruction_section(rows: &[Row], ins: &Instructions) -> InstructionSection {
@@ -386,18 +429,32 @@ fn instruction_section(rows: &[Row], ins: &Instructions) -> InstructionSection {
         if *case == Case::HEADLINE {
             headline = Some(ShadingMode::ALL.map(get));
         }
-        if fewest == Adaptive {
-            wins.push(label);
+        let a = row.of(Adaptive);
+        let raster = f64::from(a.triangles_rasterized).max(1.0);
+        let runner_up = EXACT_MODES
+            .into_iter()
+            .filter(|&m| m != Adaptive)
+            .min_by(|&x, &y| get(x).total_cmp(&get(y)))
+            .unwrap_or(Cutoff);
+        let other = if fewest == Adaptive {
+            runner_up
         } else {
-            let a = row.of(Adaptive);
-            let raster = f64::from(a.triangles_rasterized).max(1.0);
-            losses.push((
-                label,
-                fewest,
-                get(fewest) / get(Adaptive),
-                f64::from(a.pixels_shaded) / raster,
-                f64::from(a.triangles_lambert) / raster,
-            ));
+            fewest
+        };
+        let contest = Contest {
+            label,
+            headline: *case == Case::HEADLINE,
+            fewest,
+            ratio: get(other) / get(Adaptive),
+            pixels_per_triangle: f64::from(a.pixels_shaded) / raster,
+            f_l: f64::from(a.triangles_lambert) / raster,
+            saved_per_class: f64::from(row.of(Cutoff).specular_tested - a.specular_tested)
+                / (raster * f64::from(case.lights.count())),
+        };
+        if fewest == Adaptive {
+            wins.push(contest);
+        } else {
+            losses.push(contest);
         }
     }
     let mut text = t;
@@ -501,20 +558,26 @@ fn time_section(target: &Path) -> TimeSection {
     let ms = |ns: f64| format!("{:.3}", ns / f64::from(FRAMES) / 1e6);
     let mut s = format!(
         "### 3. Time per frame, teapot, n = 64, one light ({FRAMES}-frame turntable per iteration)\n\n\
-         | renderer | band | median ms / frame | 95% CI of the median | / glisten blinn (16 rows) | / euc |\n\
-         |---|---|--:|---|--:|--:|\n"
+         Each benchmark ran in several criterion passes, one after the other over all \
+         benchmarks, so that load from other work on this shared machine hits different \
+         benchmarks in different passes; the table gives the pass with the smallest median, its \
+         95% confidence interval, and the largest median of the other passes.\n\n\
+         | renderer | band | median ms / frame | 95% CI of the median | slowest pass's median | / glisten blinn (16 rows) | / euc |\n\
+         |---|---|--:|---|--:|--:|--:|\n"
     );
     for ((_, name, band), e) in ids.iter().zip(&est) {
         let Some(e) = e else {
-            let _ = writeln!(s, "| {name} | {band} | not measured | | | |");
+            let _ = writeln!(s, "| {name} | {band} | not measured | | | | |");
             continue;
         };
         let _ = writeln!(
             s,
-            "| {name} | {band} | {} | {} - {} | {} | {} |",
+            "| {name} | {band} | {} | {} - {} | {} ({} passes) | {} | {} |",
             ms(e.median),
             ms(e.lower),
             ms(e.upper),
+            ms(e.worst_pass),
+            e.passes,
             blinn.map(|b| ratio(e.median, b.median)).unwrap_or_default(),
             euc.map(|u| ratio(e.median, u.median)).unwrap_or_default(),
         );
@@ -649,7 +712,6 @@ fn closing(rows: &[Row], ins: &Instructions, s2: &InstructionSection, t: &TimeSe
         );
     }
 
-    // The measured costs behind the break-even.
     let per_class = ins
         .classifier("classify_exact", "n_1")
         .zip(ins.classifier("classify_setup", "n_0"))
@@ -659,17 +721,14 @@ fn closing(rows: &[Row], ins: &Instructions, s2: &InstructionSection, t: &TimeSe
             let pairs = f64::from(h.triangles) * f64::from(FRAMES);
             (e as f64 + st as f64 - 2.0 * l as f64) / pairs
         });
-    // On the headline scene: blinn - lambert is the cost of evaluating every
-    // pair (`e` per pair); cutoff - lambert is `t` per tested pair plus `e`
-    // per pair at the floor.
-    let costs = s2.headline.zip(headline).map(|(c, h)| {
-        let e = (c[0] - c[1]) / per_frame(h.of(Blinn).specular_evaluated).max(1.0);
-        let floor = f64::from(h.floor()) / f64::from(FRAMES);
-        let t = (c[2] - c[1] - floor * e) / per_frame(h.of(Cutoff).specular_tested).max(1.0);
-        (e, t)
-    });
-    let per_test = costs.map(|(_, t)| t);
-    let break_even = per_class.zip(per_test).map(|(c, p)| c / p);
+    let line = |c: &Contest, other: &str| {
+        format!(
+            "- {}: {other} {:.3} x adaptive's instructions; {:.1} pixels per rasterized \
+             triangle, f_L = {:.2}, {:.1} per-pixel tests saved per (triangle, light) \
+             classified\n",
+            c.label, c.ratio, c.pixels_per_triangle, c.f_l, c.saved_per_class
+        )
+    };
     s.push_str("\n### Where adaptive is not the fastest\n\n");
     if s2.losses.is_empty() {
         s.push_str(
@@ -679,63 +738,91 @@ fn closing(rows: &[Row], ins: &Instructions, s2: &InstructionSection, t: &TimeSe
     } else {
         s.push_str(
             "Plainly: in instructions per frame (table 2a) adaptive is **not** the cheapest mode \
-             within the budget on these rows; cutoff, the per-pixel early-out alone, is:\n\n",
+             within the budget on these rows:\n\n",
         );
-        for (scene, mode, r, ppt, f_l) in &s2.losses {
-            let estimate = match break_even {
-                Some(b) if *f_l > 0.0 => format!(", estimated break-even {:.0}", b / f_l),
-                _ => String::new(),
-            };
-            let _ = writeln!(
-                s,
-                "- {scene}: {} takes {r:.3} x adaptive's instructions ({ppt:.1} pixels per \
-                 rasterized triangle, f_L = {f_l:.2}{estimate})",
-                mode.name(),
-            );
-        }
-        if !s2.wins.is_empty() {
-            let _ = writeln!(s, "\nAdaptive is the cheapest on: {}.", s2.wins.join("; "));
+        for c in &s2.losses {
+            s.push_str(&line(c, &format!("{} takes", c.fewest.name())));
         }
     }
-    if let Some((m, adaptive, fastest)) = t.fastest {
-        let _ = writeln!(
-            s,
-            "\nIn time (table 3, teapot, 16-row bands) the fastest mode within the budget is \
-             **{}** ({}; adaptive / {} = {:.2}, medians on a shared machine).",
-            m.name(),
-            if m == Adaptive {
-                "adaptive itself"
-            } else {
-                "not adaptive"
-            },
-            m.name(),
-            adaptive / fastest,
-        );
+    if !s2.wins.is_empty() {
+        s.push_str("\nAdaptive is the cheapest on these rows:\n\n");
+        for c in &s2.wins {
+            s.push_str(&line(c, "the next cheapest mode takes"));
+        }
+    }
+    match t.fastest {
+        Some((Adaptive, _, _)) => s.push_str(
+            "\nIn time (table 3, teapot, n = 64, 16-row bands) adaptive is the fastest mode \
+             within the budget.\n",
+        ),
+        Some((m, adaptive, fastest)) => {
+            let _ = writeln!(
+                s,
+                "\nIn time (table 3, teapot, n = 64, 16-row bands) adaptive is **not** the \
+                 fastest mode within the budget: {} is, and adaptive takes {:.2} x its time.{}",
+                m.name(),
+                adaptive / fastest,
+                if s2.wins.iter().any(|c| c.headline) {
+                    " That disagrees with the instruction counts, where adaptive is the cheapest \
+                     on this scene: callgrind's count weighs neither branch mispredictions nor \
+                     the latency of the classifier's 64- and 128-bit products."
+                } else {
+                    ""
+                },
+            );
+        }
+        None => {}
     }
     s.push_str(
         "\nWhy (method.md section 5): the per-triangle test saves the per-pixel cosine tests of \
          the triangles it classes Lambert, but it is paid for every rasterized (triangle, light) \
          in every band the triangle is set up in, Lambert or not, while the per-pixel early-out \
          costs only a dot product, a scaling and a compare a pixel, because the renormalisation \
-         is already paid for by the diffuse term. So adaptive beats cutoff only when triangles classed Lambert are \
-         large: many pixels per triangle and a large f_L.",
+         is already paid for by the diffuse term. So adaptive beats cutoff only where it saves \
+         many tests per triangle: large triangles (many pixels per triangle) that are mostly \
+         classed Lambert (large f_L: sharp highlights).",
     );
-    if let (Some(c), Some((e, t))) = (per_class, costs) {
+    if let Some(c) = per_class {
         let _ = write!(
             s,
-            " Measured here (x86-64, teapot at n = 64): one exact classification of a (triangle, \
-             light) costs about {c:.0} instructions (table 2c: the per-light test plus \
-             `TriangleNormals::new`); evaluating one specular term about {e:.0} ((blinn - \
-             lambert) / blinn evaluated); the per-pixel cosine test alone about {t:.0} ((cutoff - \
-             lambert - floor x {e:.0}) / cutoff tested). So a triangle classed Lambert must \
-             cover about {:.0} pixels to pay for its classification: the estimated break-even is \
-             {:.0} / f_L pixels per triangle (method.md estimated 9 / f_L from 27 multiplies a \
-             triangle and 3 a pixel; the exact test, in exact 64- and 128-bit integer \
-             arithmetic, costs more). That estimate is still optimistic for adaptive: a triangle \
-             is classified again in every {BAND_ROWS}-row band it is set up in, so rows \
-             somewhat above it can still favour cutoff.",
-            c / t,
-            c / t
+            " Here one exact classification of a (triangle, light) costs about {c:.0} x86-64 \
+             instructions (table 2c: the per-light test plus `TriangleNormals::new`), against \
+             method.md's estimate of 27 multiplies.",
+        );
+    }
+    let max_loss = s2
+        .losses
+        .iter()
+        .map(|c| c.saved_per_class)
+        .fold(f64::NAN, f64::max);
+    let min_win = s2
+        .wins
+        .iter()
+        .map(|c| c.saved_per_class)
+        .fold(f64::NAN, f64::min);
+    if max_loss < min_win {
+        let _ = write!(
+            s,
+            " On these scenes adaptive wins exactly where it saves at least {min_win:.1} \
+             per-pixel tests per (triangle, light) it classifies and loses where it saves \
+             {max_loss:.1} or fewer: the measured break-even lies between the two",
+        );
+        if let Some(c) = per_class {
+            let _ = write!(
+                s,
+                ", so one saved per-pixel test is worth roughly {:.0} to {:.0} instructions of \
+                 classification",
+                c / min_win,
+                c / max_loss
+            );
+        }
+        s.push('.');
+    } else if !s2.wins.is_empty() && !s2.losses.is_empty() {
+        s.push_str(
+            " Tests saved per classification do not separate the wins from the losses cleanly \
+             on these scenes (the break-even is near where they overlap): triangles spanning \
+             several bands are classified once per band, and the other per-triangle and \
+             per-pixel costs differ between meshes.",
         );
     }
     s.push_str(
@@ -793,30 +880,16 @@ fn readme_section(rows: &[Row], s2: &InstructionSection, t: &TimeSection) -> Str
              whole frame), {bw:.2} (blinn, whole frame).",
         );
     }
-    let cheapest = |m: ShadingMode| {
-        s2.headline.map(|c| {
-            let k = ShadingMode::ALL.iter().position(|&x| x == m).unwrap_or(0);
-            EXACT_MODES
-                .iter()
-                .all(|&o| c[k] <= c[ShadingMode::ALL.iter().position(|&x| x == o).unwrap_or(0)])
-        })
-    };
-    let pixels_per_triangle = row_of(rows, &Case::HEADLINE).map_or(0.0, |h| {
-        let a = h.of(Adaptive);
-        f64::from(a.pixels_shaded) / f64::from(a.triangles_rasterized.max(1))
-    });
-    if cheapest(Adaptive) == Some(false) {
+    if !s2.losses.is_empty() {
+        let labels: Vec<&str> = s2.losses.iter().map(|c| c.label.as_str()).collect();
         let _ = write!(
             s,
-            " Adaptive is not the fastest mode everywhere: on dense meshes (the teapot has \
-             {pixels_per_triangle:.0} pixels per triangle here) the per-triangle test costs more \
-             than the per-pixel tests it saves, and cutoff (the per-pixel early-out alone) is \
-             cheaper; in instructions adaptive wins on {}. BENCHMARKS.md says where and why.",
-            if s2.wins.is_empty() {
-                "none of the measured scenes".to_string()
-            } else {
-                s2.wins.join(", ")
-            }
+            " Adaptive is not the fastest mode everywhere: in instructions the per-pixel \
+             early-out alone (cutoff) is cheaper on {}, where the per-triangle test costs more \
+             than the per-pixel tests it saves (few pixels per triangle, or few triangles classed \
+             Lambert); BENCHMARKS.md says \
+             where and why.",
+            labels.join(", ")
         );
     }
     s.push('\n');

@@ -44,8 +44,13 @@ rm -rf "$target/gungraun/glisten-tests/instructions" "$target/criterion/teapot"
 step "instruction counts (callgrind)"
 cargo bench --bench instructions -- --save-summary=json
 
-step "time (criterion)"
-cargo bench --bench time
+# Three short passes over all the time benchmarks, saved as criterion
+# baselines pass1..3: the report takes each benchmark's fastest pass, so a
+# burst of load from other work spoils one pass of a benchmark, not its row.
+for pass in 1 2 3; do
+    step "time (criterion), pass $pass of 3"
+    cargo bench --bench time -- --save-baseline "pass$pass" --warm-up-time 1 --measurement-time 3
+done
 
 step "op counts, check, and BENCHMARKS.md"
 status=0
