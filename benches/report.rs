@@ -308,7 +308,7 @@ fn provenance() -> String {
          - Commit: `{commit}` ({tree})\n\
          - Date: {}\n\
          - Machine: {cpu}, {} logical cores (`nproc`), {}\n\
-         - Toolchain: {}; {}; gungraun {}\n\
+         - Toolchain: {}; {}; {} (gungraun's runner)\n\
          - Run time of the command: {elapsed}\n",
         command_line("date", &["-u", "+%Y-%m-%d %H:%M UTC"]),
         command_line("nproc", &[]),
@@ -555,14 +555,14 @@ fn time_section(target: &Path) -> TimeSection {
     };
     let blinn = find("blinn");
     let euc = find("euc");
-    let ms = |ns: f64| format!("{:.3}", ns / f64::from(FRAMES) / 1e6);
+    let ns = |t: f64| int(t / f64::from(FRAMES));
     let mut s = format!(
-        "### 3. Time per frame, teapot, n = 64, one light ({FRAMES}-frame turntable per iteration)\n\n\
+        "### 3a. Time per frame, teapot, n = 64, one light ({FRAMES}-frame turntable per iteration)\n\n\
          Each benchmark ran in several criterion passes, one after the other over all \
          benchmarks, so that load from other work on this shared machine hits different \
          benchmarks in different passes; the table gives the pass with the smallest median, its \
          95% confidence interval, and the largest median of the other passes.\n\n\
-         | renderer | band | median ms / frame | 95% CI of the median | slowest pass's median | / glisten blinn (16 rows) | / euc |\n\
+         | renderer | band | median ns / frame | 95% CI of the median | slowest pass's median | / glisten blinn (16 rows) | / euc |\n\
          |---|---|--:|---|--:|--:|--:|\n"
     );
     for ((_, name, band), e) in ids.iter().zip(&est) {
@@ -573,10 +573,10 @@ fn time_section(target: &Path) -> TimeSection {
         let _ = writeln!(
             s,
             "| {name} | {band} | {} | {} - {} | {} ({} passes) | {} | {} |",
-            ms(e.median),
-            ms(e.lower),
-            ms(e.upper),
-            ms(e.worst_pass),
+            ns(e.median),
+            ns(e.lower),
+            ns(e.upper),
+            ns(e.worst_pass),
             e.passes,
             blinn.map(|b| ratio(e.median, b.median)).unwrap_or_default(),
             euc.map(|u| ratio(e.median, u.median)).unwrap_or_default(),
@@ -598,14 +598,18 @@ fn time_section(target: &Path) -> TimeSection {
     };
     let _ = write!(
         s,
-        "\nSame scene check (last turntable frame, glisten blinn vs euc): {} pixels covered by \
-         either, {} by both; over those, the largest per-channel difference averages {} codes \
-         (worst {}; the differences are silhouette and edge pixels, where the two rasterizers' \
-         coverage rules and depth precision differ, and float vs fixed-point rounding).\n",
+        "\nSame scene check (last turntable frame, glisten blinn vs euc, `benches/time.rs`): \
+         {} pixels covered by either, {} by both; over those, the largest per-channel \
+         difference averages {} codes (worst {}); {} pixels differ by more than 1 code, {} of \
+         them next to the silhouette, where the two rasterizers' coverage rules differ, and the \
+         rest (when last inspected) on the steep flanks of the highlight and at internal \
+         occlusion edges, where sub-pixel sample positions and depth precision differ.\n",
         field("covered_either"),
         field("covered_both"),
         field("mean_max_channel_difference"),
         field("largest_channel_difference"),
+        field("differing_by_more_than_1"),
+        field("of_which_at_the_silhouette"),
     );
     let ratios = match (
         find("adaptive"),

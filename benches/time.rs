@@ -198,24 +198,57 @@ impl EucFrame {
 }
 
 /// How closely euc's last frame matches glisten's: pixels covered by
-/// either, by both, and the mean and largest per-channel code difference
-/// over the pixels both cover. Printed and saved for the report.
+/// either, by both, the mean and largest per-channel code difference over
+/// the pixels both cover, and how many differ by more than 1 code, of which
+/// how many have a neighbour (of the 8) that either image leaves uncovered.
+/// Printed and saved for the report.
 fn compare(glisten: &[Rgb565], euc: &[u16]) -> String {
-    let (mut either, mut both, mut sum, mut worst) = (0u32, 0u32, 0u64, 0u16);
-    for (g, &e) in glisten.iter().zip(euc) {
-        let e = [e >> 11, (e >> 5) & 63, e & 31];
-        let g = [u16::from(g.r()), u16::from(g.g()), u16::from(g.b())];
-        let (gc, ec) = (g != [0; 3], e != [0; 3]);
+    let codes = |k: usize| {
+        let g = glisten[k];
+        let e = euc[k];
+        (
+            [u16::from(g.r()), u16::from(g.g()), u16::from(g.b())],
+            [e >> 11, (e >> 5) & 63, e & 31],
+        )
+    };
+    let covered = |k: usize| {
+        let (g, e) = codes(k);
+        (g != [0; 3], e != [0; 3])
+    };
+    let size = i32::from(SIZE);
+    let (mut either, mut both, mut sum, mut worst, mut over, mut silhouette) =
+        (0u32, 0u32, 0u64, 0u16, 0u32, 0u32);
+    for k in 0..glisten.len().min(euc.len()) {
+        let (gc, ec) = covered(k);
         either += u32::from(gc || ec);
-        if gc && ec {
-            both += 1;
-            let d = (0..3).map(|k| g[k].abs_diff(e[k])).max().unwrap_or(0);
-            sum += u64::from(d);
-            worst = worst.max(d);
+        if !(gc && ec) {
+            continue;
+        }
+        both += 1;
+        let (g, e) = codes(k);
+        let d = (0..3).map(|c| g[c].abs_diff(e[c])).max().unwrap_or(0);
+        sum += u64::from(d);
+        worst = worst.max(d);
+        if d > 1 {
+            over += 1;
+            let (x, y) = (
+                (k % usize::from(SIZE)) as i32,
+                (k / usize::from(SIZE)) as i32,
+            );
+            let edge = (-1..=1).any(|dy| {
+                (-1..=1).any(|dx| {
+                    let (nx, ny) = (x + dx, y + dy);
+                    let inside = (0..size).contains(&nx) && (0..size).contains(&ny);
+                    !inside || covered((ny * size + nx) as usize) != (true, true)
+                })
+            });
+            silhouette += u32::from(edge);
         }
     }
     format!(
-        "covered_either={either}\ncovered_both={both}\nmean_max_channel_difference={:.3}\nlargest_channel_difference={worst}\n",
+        "covered_either={either}\ncovered_both={both}\n\
+         mean_max_channel_difference={:.3}\nlargest_channel_difference={worst}\n\
+         differing_by_more_than_1={over}\nof_which_at_the_silhouette={silhouette}\n",
         sum as f64 / f64::from(both.max(1))
     )
 }
