@@ -756,13 +756,13 @@ fn closing(rows: &[Row], ins: &Instructions, s2: &InstructionSection, t: &TimeSe
     }
     match t.fastest {
         Some((Adaptive, _, _)) => s.push_str(
-            "\nIn time (table 3, teapot, n = 64, 16-row bands) adaptive is the fastest mode \
+            "\nIn time (table 3a, teapot, n = 64, 16-row bands) adaptive is the fastest mode \
              within the budget.\n",
         ),
         Some((m, adaptive, fastest)) => {
             let _ = writeln!(
                 s,
-                "\nIn time (table 3, teapot, n = 64, 16-row bands) adaptive is **not** the \
+                "\nIn time (table 3a, teapot, n = 64, 16-row bands) adaptive is **not** the \
                  fastest mode within the budget: {} is, and adaptive takes {:.2} x its time.{}",
                 m.name(),
                 adaptive / fastest,
@@ -882,6 +882,15 @@ fn readme_section(rows: &[Row], s2: &InstructionSection, t: &TimeSection) -> Str
             "\nTime against the `euc` software renderer with a per-pixel Phong shader on the \
              same scene: glisten / euc = {a:.2} (adaptive, 16-row bands), {aw:.2} (adaptive, \
              whole frame), {bw:.2} (blinn, whole frame).",
+        );
+    }
+    if let Some((m, adaptive, fastest)) = t.fastest.filter(|f| f.0 != Adaptive) {
+        let _ = write!(
+            s,
+            " In time on this teapot scene {} is the fastest mode within the budget (adaptive \
+             takes {:.2} x its time).",
+            m.name(),
+            adaptive / fastest
         );
     }
     if !s2.losses.is_empty() {
