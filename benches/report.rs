@@ -309,13 +309,19 @@ fn provenance() -> String {
          - Date: {}\n\
          - Machine: {cpu}, {} logical cores (`nproc`), {}\n\
          - Toolchain: {}; {}; {} (gungraun's runner)\n\
-         - Run time of the command: {elapsed}\n",
+         - Run time of the command: {elapsed}\n\
+         - Load average (1, 5, 15 min; {} cores): {} at the start, {} at the end\n",
         command_line("date", &["-u", "+%Y-%m-%d %H:%M UTC"]),
         command_line("nproc", &[]),
         command_line("uname", &["-sr"]),
         command_line("rustc", &["-V"]),
         command_line("valgrind", &["--version"]),
         command_line("gungraun-runner", &["--version"]),
+        command_line("nproc", &[]),
+        std::env::var("BENCH_LOAD").unwrap_or_else(|_| "unknown".into()),
+        std::fs::read_to_string("/proc/loadavg")
+            .map(|l| l.split(' ').take(3).collect::<Vec<_>>().join(" "))
+            .unwrap_or_else(|_| "unknown".into()),
     )
 }
 

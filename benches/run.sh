@@ -15,7 +15,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
 BENCH_STARTED=$(date +%s)
-export BENCH_STARTED
+BENCH_LOAD=$(cut -d' ' -f1-3 /proc/loadavg)
+export BENCH_STARTED BENCH_LOAD
 target=${CARGO_TARGET_DIR:-$PWD/target}
 
 step() { printf '\n== %s\n' "$*"; }
@@ -44,12 +45,12 @@ rm -rf "$target/gungraun/glisten-tests/instructions" "$target/criterion/teapot"
 step "instruction counts (callgrind)"
 cargo bench --bench instructions -- --save-summary=json
 
-# Three short passes over all the time benchmarks, saved as criterion
-# baselines pass1..3: the report takes each benchmark's fastest pass, so a
+# Five short passes over all the time benchmarks, saved as criterion
+# baselines pass1..5: the report takes each benchmark's fastest pass, so a
 # burst of load from other work spoils one pass of a benchmark, not its row.
-for pass in 1 2 3; do
-    step "time (criterion), pass $pass of 3"
-    cargo bench --bench time -- --save-baseline "pass$pass" --warm-up-time 1 --measurement-time 3
+for pass in 1 2 3 4 5; do
+    step "time (criterion), pass $pass of 5"
+    cargo bench --bench time -- --save-baseline "pass$pass" --warm-up-time 1 --measurement-time 2
 done
 
 step "op counts, check, and BENCHMARKS.md"
