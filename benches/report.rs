@@ -942,7 +942,7 @@ pub fn write(
          units from the model fitted to the unit sphere, ambient 0.3, the white demo light from \
          the upper left front) at {SIZE}x{SIZE} Rgb565, `Material::PLASTIC` with shininess n, \
          over a {FRAMES}-frame turntable (one full turn, tilted 15 degrees), rendered in bands of \
-         {BAND_ROWS} rows (15 KiB of band memory) into a frame buffer. Meshes: glisten's \
+         {BAND_ROWS} rows (15 KiB of band memory) with `Frame::draw_binned` into a frame buffer. Meshes: glisten's \
          built-in Utah teapot, the OBJ files `teapot.obj`, `suzanne.obj` and `spot.obj` of \
          `../shared/meshes/` (smooth area-weighted normals), a 48x24 UV sphere and a coarse \
          12x6 sphere. The three-light row adds a warm fill light and a cool rim light to the \

@@ -5,8 +5,8 @@
 //! Every scene is the demo scene of `glisten::setup::demo` (camera, ambient,
 //! turntable) at 240x240 Rgb565 with `Material::PLASTIC` at shininess `n`,
 //! lit by the demo light or by [`three_lights`], rendered in bands of
-//! [`BAND_ROWS`] rows (15 KiB of band memory, as on a microcontroller) into a
-//! [`FrameSink`].
+//! [`BAND_ROWS`] rows (15 KiB of band memory, as on a microcontroller) with
+//! `Frame::draw_binned` into a [`FrameSink`].
 //!
 //! Each benchmark binary compiles this module and uses its own part of it,
 //! so items unused by one binary are not dead code.
@@ -18,7 +18,8 @@ use embedded_graphics::primitives::Rectangle;
 use glisten::math::trig::Angle;
 use glisten::setup::{DirectionalLight, Material, demo};
 use glisten::{
-    BandBuffer, Camera, Pose, ProjectedVertex, RenderOptions, Scene, Shading, ShadingMode, Stats,
+    BandBuffer, Camera, Frame, Pose, ProjectedVertex, RenderOptions, Scene, Shading, ShadingMode,
+    Stats,
 };
 use glisten_tests::meshes::OwnedMesh;
 use glisten_tests::scene::{Setup, light_for_half_vector};
@@ -291,6 +292,8 @@ pub struct Renderer {
     camera: Camera,
     poses: Vec<Pose>,
     vertices: Vec<ProjectedVertex>,
+    /// One byte per triangle for `Frame::draw_binned`.
+    bins: Vec<u8>,
     colors: Vec<Rgb565>,
     depths: Vec<u16>,
     /// The last frame rendered.
@@ -315,6 +318,7 @@ impl Renderer {
             camera: setup.camera(),
             poses,
             vertices: vec![ProjectedVertex::default(); mesh.positions.len()],
+            bins: vec![0; mesh.triangles.len()],
             colors: vec![Rgb565::BLACK; pixels],
             depths: vec![0; pixels],
             sink: FrameSink::new(u32::from(SIZE), u32::from(SIZE)),
@@ -328,7 +332,8 @@ impl Renderer {
         &self.poses[index % self.poses.len()]
     }
 
-    /// Renders turntable frame `index` in `mode` into [`Self::sink`]; in
+    /// Renders turntable frame `index` in `mode` into [`Self::sink`] with
+    /// `Frame::draw_binned` (each band visits only its own triangles); in
     /// blinn mode with `audit`, also checks the exact classifier
     /// ([`Stats::specular_missed`]).
     pub fn frame(&mut self, index: usize, mode: ShadingMode, audit: bool) -> Stats {
@@ -342,15 +347,10 @@ impl Renderer {
         let mut band =
             BandBuffer::new(&mut self.colors, &mut self.depths, SIZE).expect("band of whole rows");
         let pose = &self.poses[index % self.poses.len()];
-        glisten::render(
-            &scene,
-            pose,
-            options,
-            &mut self.vertices,
-            &mut band,
-            &mut self.sink,
-        )
-        .expect("the benchmark scenes render")
+        Frame::new(&scene, pose, options, &mut self.vertices)
+            .expect("the benchmark poses are valid")
+            .draw_binned(&mut band, &mut self.bins, &mut self.sink)
+            .expect("the benchmark scenes render")
     }
 
     /// Renders the whole turntable in `mode` (no audit); returns the summed
