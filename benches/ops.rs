@@ -11,8 +11,8 @@
 //! `cargo bench --bench ops -- --report FILE` also reads the instruction
 //! counts (`benches/instructions.rs`) and times (`benches/time.rs`) of the
 //! last run from the target directory and writes the whole `BENCHMARKS.md`
-//! to `FILE` (and with `--readme FILE2` the README's benchmark paragraph to
-//! `FILE2`); `benches/run.sh` runs all three first.
+//! to `FILE` (and with `--readme README.md` the README's benchmark section,
+//! between its markers); `benches/run.sh` runs all three first.
 
 use std::process::ExitCode;
 

@@ -915,8 +915,30 @@ fn readme_section(rows: &[Row], s2: &InstructionSection, t: &TimeSection) -> Str
     s
 }
 
+/// The markers around the benchmark section in `README.md`.
+const README_BEGIN: &str = "<!-- benchmarks: written by `bash benches/run.sh` -->\n";
+const README_END: &str = "<!-- end of benchmarks -->\n";
+
+/// Replaces the text between the benchmark markers of the README at `path`
+/// with `section`; an error if the markers are missing.
+fn splice_readme(path: &str, section: &str) -> std::io::Result<()> {
+    let text = std::fs::read_to_string(path)?;
+    let (Some(begin), Some(end)) = (text.find(README_BEGIN), text.find(README_END)) else {
+        return Err(std::io::Error::other(format!(
+            "{path} lacks the lines {README_BEGIN:?} and {README_END:?}"
+        )));
+    };
+    let start = begin + README_BEGIN.len();
+    if end < start {
+        return Err(std::io::Error::other(format!(
+            "{path}: benchmark markers out of order"
+        )));
+    }
+    std::fs::write(path, format!("{}{section}{}", &text[..start], &text[end..]))
+}
+
 /// Writes the whole report to `path` and, with `readme`, the README's
-/// benchmark paragraph to that path.
+/// benchmark section into that README, between its markers.
 pub fn write(
     path: &str,
     readme: Option<&str>,
@@ -1007,7 +1029,7 @@ pub fn write(
     s.push_str(&times.text);
     s.push_str(&closing(rows, &ins, &section2, &times));
     if let Some(readme) = readme {
-        std::fs::write(readme, readme_section(rows, &section2, &times))?;
+        splice_readme(readme, &readme_section(rows, &section2, &times))?;
     }
     std::fs::write(path, s)
 }

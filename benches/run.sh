@@ -9,8 +9,9 @@
 # exactly the version of the gungraun library in Cargo.lock (cargo install;
 # a mismatched runner refuses to run). Takes a few minutes on 2 cores, plus
 # the one-time build of the runner. Exits non-zero if the op-count check
-# fails (BENCHMARKS.md is still written, listing the failures). Also writes
-# benches/README-section.md, the README paragraph that quotes the headline.
+# fails (BENCHMARKS.md is still written, listing the failures). Also
+# rewrites README.md's benchmark section (between its markers), which quotes
+# the headline.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
@@ -56,7 +57,7 @@ done
 step "op counts, check, and BENCHMARKS.md"
 status=0
 cargo bench --bench ops -- --report "$PWD/BENCHMARKS.md" \
-    --readme "$PWD/benches/README-section.md" || status=$?
+    --readme "$PWD/README.md" || status=$?
 
 elapsed=$(($(date +%s) - BENCH_STARTED))
 step "done in $((elapsed / 60)) min $((elapsed % 60)) s"

@@ -292,13 +292,17 @@ pub struct Renderer {
     camera: Camera,
     poses: Vec<Pose>,
     vertices: Vec<ProjectedVertex>,
-    /// One byte per triangle for `Frame::draw_binned`.
+    /// [`BIN_BYTES`] of bins for `Frame::draw_binned`.
     bins: Vec<u8>,
     colors: Vec<Rgb565>,
     depths: Vec<u16>,
     /// The last frame rendered.
     pub sink: FrameSink,
 }
+
+/// Bytes of `Frame::draw_binned`'s bins: the firmware's choice for the
+/// 240x240 teapot (256 chunks; the fastest there of 256 to 2,256 bytes).
+pub const BIN_BYTES: usize = 512;
 
 impl Renderer {
     /// The renderer for `case` in bands of `band_rows` rows (at most
@@ -318,7 +322,7 @@ impl Renderer {
             camera: setup.camera(),
             poses,
             vertices: vec![ProjectedVertex::default(); mesh.positions.len()],
-            bins: vec![0; mesh.triangles.len()],
+            bins: vec![0; BIN_BYTES],
             colors: vec![Rgb565::BLACK; pixels],
             depths: vec![0; pixels],
             sink: FrameSink::new(u32::from(SIZE), u32::from(SIZE)),
