@@ -163,9 +163,10 @@ where
         scene.frames
     };
     text.push_str(&format!(
-        "time: {:.2} ms per frame ({} frames rendered{})\n",
+        "time: {:.2} ms per frame ({} frame{} rendered{})\n",
         elapsed.as_secs_f64() * 1000.0 / f64::from(frames),
         frames,
+        if frames == 1 { "" } else { "s" },
         if args.compare {
             ", half of them in blinn mode"
         } else {
