@@ -6,6 +6,7 @@
 use glisten::classify::{HighlightCone, Test, TriangleNormals};
 use glisten::math::{Normal, normalize_q15};
 use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
 
 const ONE_Q30: f64 = (1u64 << 30) as f64;
 
@@ -105,7 +106,13 @@ fn unit3() -> impl Strategy<Value = [f64; 3]> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(2000))]
+    // Failing cases are saved beside this file (`*.regressions`): proptest's
+    // default looks for a lib.rs, which a tests/ directory lacks.
+    #![proptest_config(ProptestConfig {
+        cases: 2000,
+        failure_persistence: Some(Box::new(FileFailurePersistence::WithSource("regressions"))),
+        ..ProptestConfig::default()
+    })]
 
     /// Never false-Lambert: a triangle classed Lambert has no sampled
     /// normal with `n.H / |n| >= c`, under either test's Lambert verdict for

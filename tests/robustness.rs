@@ -13,6 +13,7 @@ use glisten::{Camera, Mesh, Pose, Shading, ShadingMode, Viewport};
 use glisten_tests::image::max_difference;
 use glisten_tests::scene::{check_stats, render, render_with};
 use proptest::prelude::*;
+use proptest::test_runner::FileFailurePersistence;
 
 fn coordinate() -> impl Strategy<Value = i32> {
     prop_oneof![
@@ -27,7 +28,13 @@ fn normal() -> impl Strategy<Value = Normal> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    // Failing cases are saved beside this file (`*.regressions`): proptest's
+    // default looks for a lib.rs, which a tests/ directory lacks.
+    #![proptest_config(ProptestConfig {
+        cases: 300,
+        failure_persistence: Some(Box::new(FileFailurePersistence::WithSource("regressions"))),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn random_scenes(
