@@ -326,30 +326,18 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         first_row: u16,
     ) -> Result<usize, RenderError<Infallible>> {
         let range = self.begin_band(band, first_row)?;
-        let (y0, rows) = (range.y0, range.rows);
-        if rows == 0 {
+        if range.rows == 0 {
             return Ok(0);
         }
-        // The counters live in a local so the closure below can update them
-        // while `self` is borrowed for the visit.
+        // The counters live in a local so `draw_triangle` can update them
+        // while it borrows `self`.
         let mut stats = self.stats;
         for tri in self.mesh.triangles() {
             match self.locate(tri, &range) {
                 Locate::Skip => {}
                 Locate::Reject { home } => stats.triangles_culled += u32::from(home),
                 Locate::Visit { home, clip_bits } => {
-                    let outcome = self.visit(tri, clip_bits, &range, &mut |setup, classes| {
-                        rasterize(
-                            &self.shader,
-                            &self.options,
-                            &mut stats,
-                            setup,
-                            classes,
-                            band,
-                            y0,
-                            rows,
-                        )
-                    });
+                    let outcome = self.draw_triangle(tri, clip_bits, &range, band, &mut stats);
                     if outcome.home.unwrap_or(home) {
                         count_triangle(&mut stats, self.options.mode, outcome);
                     }
@@ -357,7 +345,32 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             }
         }
         self.stats = stats;
-        Ok(rows as usize)
+        Ok(range.rows as usize)
+    }
+
+    /// Sets up, classifies and rasterizes into `band` a triangle that
+    /// [`Self::locate`] found in `range`, counting its pixels in `stats`.
+    #[inline(always)]
+    fn draw_triangle(
+        &self,
+        tri: &Triangle,
+        clip_bits: u16,
+        range: &BandRange,
+        band: &mut BandBuffer<'_, C>,
+        stats: &mut Stats,
+    ) -> Outcome {
+        self.visit(tri, clip_bits, range, &mut |setup, classes| {
+            rasterize(
+                &self.shader,
+                &self.options,
+                stats,
+                setup,
+                classes,
+                band,
+                range.y0,
+                range.rows,
+            )
+        })
     }
 
     /// Checks `band` against the viewport, clears its rows from
@@ -589,7 +602,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             let range = self
                 .begin_band(band, row as u16)
                 .map_err(RenderError::widen)?;
-            let rows_here = (band.rows as u32).min(height - row);
+            let rows_here = range.rows as u32;
             let mut stats = self.stats;
             for (tris, span) in triangles.chunks(chunk).zip(bins.chunks_exact(2)) {
                 if index < span[0] || index > span[1] {
@@ -599,18 +612,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                     let Locate::Visit { home, clip_bits } = self.locate(tri, &range) else {
                         continue; // rejected ones were counted by the pass
                     };
-                    let outcome = self.visit(tri, clip_bits, &range, &mut |setup, classes| {
-                        rasterize(
-                            &self.shader,
-                            &self.options,
-                            &mut stats,
-                            setup,
-                            classes,
-                            band,
-                            range.y0,
-                            rows_here as i32,
-                        )
-                    });
+                    let outcome = self.draw_triangle(tri, clip_bits, &range, band, &mut stats);
                     // Unclipped back faces were counted by the pass too.
                     let counted = outcome.rasterized || outcome.clipped;
                     if counted && outcome.home.unwrap_or(home) {
