@@ -62,8 +62,9 @@ pub const MAIN: SceneSpec = SceneSpec {
     background: [0, 0, 0],
     // 11.5 KB of band: with the vertex state, the bins and the stack, under
     // 32 KB. 512 bytes of bins (chunks of nine triangles) are the fastest
-    // measured on both cores: v6-M adaptive 10.05M instructions per frame,
-    // against 10.07M with 256, 10.09M with 1,024 and 10.30M with 2,256.
+    // measured on both cores (at commit ff0e801: v6-M adaptive 10.05M
+    // instructions per frame, against 10.07M with 256, 10.09M with 1,024 and
+    // 10.30M with 2,256).
     band_rows: 12,
     binned: true,
     bin_bytes: 512,
@@ -118,8 +119,8 @@ pub const MICROBIT: SceneSpec = SceneSpec {
     // Two rows (1.9 KB) and 256 bytes of bins (chunks of 13 triangles)
     // leave about 400 B of the 16 KB free as a margin for the stack. (256
     // bytes beat 512: with 120 bands, checking half as many chunks per band
-    // saves more than the finer chunks skip; 12.29M against 12.42M
-    // instructions per adaptive frame.)
+    // saves more than the finer chunks skip; at commit ff0e801, 12.29M
+    // against 12.42M instructions per adaptive frame.)
     band_rows: 2,
     binned: true,
     bin_bytes: 256,
