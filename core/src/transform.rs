@@ -394,14 +394,16 @@ impl Transform {
     /// ```
     pub(crate) fn project(&self, c: &ClipVertex, outcode: Outcode) -> ProjectedVertex {
         let w = c.w.clamp(self.camera.near.max(1), i64::from(i32::MAX));
-        self.project_with(c, Reciprocal::new(w as u32), outcode)
+        let rc = Reciprocal::new(w as u32);
+        let (x, y, _) = self.screen(c, rc);
+        self.project_with(x, y, rc, outcode)
     }
 
-    /// [`Self::project`] with the reciprocal of `w` already at hand.
-    fn project_with(&self, c: &ClipVertex, rc: Reciprocal, outcode: Outcode) -> ProjectedVertex {
+    /// [`Self::project`] with the screen position and the reciprocal of `w`
+    /// already at hand.
+    fn project_with(&self, x: i64, y: i64, rc: Reciprocal, outcode: Outcode) -> ProjectedVertex {
         let cam = &self.camera;
         let guard = i64::from(GUARD);
-        let (x, y, _) = self.screen(c, rc);
         let near_w = rc.ratio(cam.near as i32, 30).min(1 << 30) as i32; // Q30
         let inv_w = ((mul_i32(near_w, 65535) + (1 << 29)) >> 30).clamp(1, 65535) as u16;
         // Kept within 1..=65534 so interpolation (exact to within a fraction
@@ -435,13 +437,13 @@ impl Transform {
         }
         let far = if c.w > cam.far { Outcode::FAR } else { 0 };
         let rc = Reciprocal::new(c.w.min(i64::from(i32::MAX)) as u32);
-        let (_, _, sides) = self.screen(&c, rc);
+        let (x, y, sides) = self.screen(&c, rc);
         let code = sides | far;
         if code & Outcode::CLIP != 0 {
             // Not projectable here: the clipper recomputes it from the model.
             flagged(code)
         } else {
-            self.project_with(&c, rc, Outcode(code))
+            self.project_with(x, y, rc, Outcode(code))
         }
     }
 
