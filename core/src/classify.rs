@@ -149,6 +149,11 @@ impl TriangleNormals {
         }
     }
 
+    /// The least `N_i.N_j` over the three edges, Q28.
+    pub fn min_dot(&self) -> i32 {
+        self.p.iter().copied().min().unwrap_or(0)
+    }
+
     /// Whether any pixel of the triangle can have `n.H / |n| >= c` for this
     /// light (`true`: shade it with Blinn).
     pub fn needs_specular(&self, cone: &HighlightCone, test: Test) -> bool {

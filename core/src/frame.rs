@@ -233,6 +233,9 @@ struct Classes {
     mask: u8,
     /// Lights the exact classifier calls Blinn, when auditing.
     audit: Option<u8>,
+    /// For a triangle of the Gouraud tier: its vertex codes and their
+    /// fraction bits.
+    gouraud: Option<([[i32; 3]; 3], u32)>,
 }
 
 impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
@@ -295,6 +298,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 lights,
                 shininess: shading.shininess(),
                 max_code: C::MAX_CODE,
+                gouraud: shading.gouraud,
             },
             options,
             viewport: scene.camera.viewport(),
@@ -482,12 +486,8 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 home: None,
             };
         };
-        // Depth ratio above 5/4 within the triangle: the classifier's margin
-        // does not cover the shorter interpolated normals.
-        let inv_w = pv.map(|v| u32::from(v.inv_w));
-        let steep =
-            4 * inv_w[0].max(inv_w[1]).max(inv_w[2]) > 5 * inv_w[0].min(inv_w[1]).min(inv_w[2]);
-        let classes = self.classify(normals, steep);
+        let inv_w = pv.map(|v| v.inv_w);
+        let classes = self.classify(normals, Some(inv_w), setup.exact_weights());
         piece(&setup, classes);
         Outcome {
             rasterized: true,
@@ -519,7 +519,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             _ => band.y0 == 0,
         };
         // Clipped: the margin's bound on the normal length may not hold.
-        let classes = self.classify(normals, true);
+        let classes = self.classify(normals, None, false);
         let mut rasterized = false;
         for i in 1..poly.len().saturating_sub(1) {
             if let Some(setup) = Setup::new(&[poly[0], poly[i], poly[i + 1]], self.viewport) {
@@ -679,10 +679,19 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         }
     }
 
-    /// Which lights each pixel of a triangle with these normals evaluates.
-    /// `fallback`: the triangle was clipped or is steep in depth, so the
-    /// classifier's margin may not hold and it is classed Blinn.
-    fn classify(&self, normals: [Normal; 3], fallback: bool) -> Classes {
+    /// Which lights each pixel of a triangle with these normals evaluates,
+    /// and whether it is shaded Gouraud. `inv_w`: the perspective weights of
+    /// an unclipped triangle; `None` for a clipped one. A clipped triangle,
+    /// or one whose depth ratio exceeds 5/4, is classed Blinn: the
+    /// classifier's margin (`setup::lighting::DIRECTION_ERROR`) assumes
+    /// neither. `exact_weights`: its set-up can blend colours (see
+    /// [`Setup::exact_weights`]), a condition of the Gouraud tier.
+    fn classify(
+        &self,
+        normals: [Normal; 3],
+        inv_w: Option<[u16; 3]>,
+        exact_weights: bool,
+    ) -> Classes {
         let lights = &self.shader.lights;
         let all = ((1u16 << lights.len()) - 1) as u8;
         let live = lights
@@ -690,11 +699,19 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             .enumerate()
             .filter(|(_, l)| l.cut != Cutoff::NEVER)
             .fold(0u8, |m, (i, _)| m | 1 << i);
-        let run = |test: Test| -> u8 {
+        let fallback = inv_w.is_none_or(|w| {
+            let (lo, hi) = (w[0].min(w[1]).min(w[2]), w[0].max(w[1]).max(w[2]));
+            4 * u32::from(hi) > 5 * u32::from(lo)
+        });
+        let classes = |mask, audit| Classes {
+            mask,
+            audit,
+            gouraud: None,
+        };
+        let run = |tri: &TriangleNormals, test: Test| -> u8 {
             if fallback {
                 return live;
             }
-            let tri = TriangleNormals::new(normals);
             lights
                 .iter()
                 .enumerate()
@@ -702,26 +719,32 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 .fold(0u8, |m, (i, _)| m | 1 << i)
         };
         match self.options.mode {
-            ShadingMode::Blinn => Classes {
-                mask: all,
-                audit: self.options.audit.then(|| run(Test::Exact)),
-            },
-            ShadingMode::Lambert => Classes {
-                mask: 0,
-                audit: None,
-            },
-            ShadingMode::Cutoff => Classes {
-                mask: live,
-                audit: None,
-            },
-            ShadingMode::Adaptive => Classes {
-                mask: run(Test::Exact),
-                audit: None,
-            },
-            ShadingMode::Paper => Classes {
-                mask: run(Test::EdgesOnly),
-                audit: None,
-            },
+            ShadingMode::Blinn => classes(
+                all,
+                self.options
+                    .audit
+                    .then(|| run(&TriangleNormals::new(normals), Test::Exact)),
+            ),
+            ShadingMode::Lambert => classes(0, None),
+            ShadingMode::Cutoff => classes(live, None),
+            ShadingMode::Adaptive => {
+                let tri = TriangleNormals::new(normals);
+                let mask = run(&tri, Test::Exact);
+                let gouraud = match inv_w {
+                    Some(w) if mask == 0 && exact_weights => {
+                        self.shader.gouraud_codes(normals, tri.min_dot(), w)
+                    }
+                    _ => None,
+                };
+                Classes {
+                    mask,
+                    audit: None,
+                    gouraud,
+                }
+            }
+            ShadingMode::Paper => {
+                classes(run(&TriangleNormals::new(normals), Test::EdgesOnly), None)
+            }
         }
     }
 }
@@ -750,7 +773,12 @@ fn rasterize<C: OutputColor>(
         .blinn_tint
         .filter(|_| classes.mask != 0)
         .map(OutputColor::to_codes);
-    let shaded = if classes.mask == 0 && classes.audit.is_none() {
+    let shaded = if let Some((codes, shift)) = classes.gouraud {
+        let blend = setup.gouraud_blend(codes, shift);
+        let shaded = setup.rasterize_gouraud(band, y0, rows, &blend, shift);
+        stats.pixels_gouraud += shaded;
+        shaded
+    } else if classes.mask == 0 && classes.audit.is_none() {
         setup.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n)))
     } else {
         setup.rasterize(band, y0, rows, |n| {
@@ -791,6 +819,7 @@ fn count_triangle(stats: &mut Stats, mode: ShadingMode, outcome: Outcome) {
         stats.triangles_blinn += 1;
     } else {
         stats.triangles_lambert += 1;
+        stats.triangles_gouraud += u32::from(outcome.classes.is_some_and(|c| c.gouraud.is_some()));
     }
 }
 

@@ -50,7 +50,7 @@
 
 use crate::math::recip::Reciprocal;
 use crate::math::wide::mul_i32;
-use crate::target::BandBuffer;
+use crate::target::{BandBuffer, OutputColor};
 use crate::transform::{SUBPIXELS, Viewport};
 
 /// A vertex as the rasterizer sees it.
@@ -101,6 +101,100 @@ pub(crate) struct Setup {
     z: i64,
     z_dx: i64,
     z_dy: i64,
+    /// `1 / 2area`, for planes of other attributes.
+    area_scale: AreaScale,
+}
+
+/// What the span walk interpolates: a value per covered pixel, from the
+/// edge values there, with a state carried along the row.
+pub(crate) trait Varying {
+    /// Carried from pixel to pixel along a row.
+    type State: Copy;
+    /// The state at a row's first covered pixel, with edge values `e`.
+    fn start(&self, setup: &Setup, e: &[i32; 3]) -> Self::State;
+    /// The value at a covered pixel with edge values `e`.
+    fn value(&self, setup: &Setup, state: &Self::State, e: &[i32; 3]) -> [i32; 3];
+    /// The state one pixel to the right.
+    fn step(&self, state: &mut Self::State);
+}
+
+/// The perspective-correct interpolated normal (Q15), evaluated at each
+/// pixel from its edge values: nine 32-bit multiplies, which on a Cortex-M
+/// cost less than carrying three more sums through the shading code's
+/// registers.
+#[derive(Clone, Copy, Debug)]
+struct InterpolatedNormal;
+
+impl Varying for InterpolatedNormal {
+    type State = ();
+
+    #[inline(always)]
+    fn start(&self, _: &Setup, _: &[i32; 3]) {}
+
+    #[inline(always)]
+    fn value(&self, setup: &Setup, _: &(), e: &[i32; 3]) -> [i32; 3] {
+        let w = setup.weights(e);
+        let [n0, n1, n2] = &setup.normals;
+        core::array::from_fn(|c| (w[0] * n0[c] + w[1] * n1[c] + w[2] * n2[c]) >> setup.normal_shift)
+    }
+
+    #[inline(always)]
+    fn step(&self, _: &mut ()) {}
+}
+
+/// The Gouraud tier's colour codes: three per-vertex vectors `a_k` blended
+/// with the triangle's barycentric weights, `S = sum_k w_k a_k + bias` per
+/// channel, where `w_k` are the scaled edge values (`sum_k w_k = 2 area`,
+/// scaled into `[2^15, 2^16)`), made by [`Setup::gouraud_blend`].
+///
+/// For a triangle of at most 2^16 sub-pixels^2 ([`Setup::exact_weights`])
+/// the weights are the edge functions times a power of two, exactly affine
+/// in screen space, so `S` steps along a row by the constant `dx` with no
+/// loss: the walk evaluates it once per row and adds `dx` per pixel (three
+/// additions), and gets the same integers as evaluating it at every pixel.
+/// The arithmetic wraps: past the ends of a covered run `S` extrapolates
+/// freely, and at covered pixels it is exact modulo 2^32 of an in-range
+/// value.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Blend {
+    a: [[i32; 3]; 3],
+    bias: i32,
+    dx: [i32; 3],
+}
+
+impl Blend {
+    /// `S` at a pixel with weights `w`.
+    #[inline(always)]
+    fn at(&self, w: &[i32; 3]) -> [i32; 3] {
+        let [a0, a1, a2] = &self.a;
+        core::array::from_fn(|c| {
+            w[0].wrapping_mul(a0[c])
+                .wrapping_add(w[1].wrapping_mul(a1[c]))
+                .wrapping_add(w[2].wrapping_mul(a2[c]))
+                .wrapping_add(self.bias)
+        })
+    }
+}
+
+impl Varying for Blend {
+    type State = [i32; 3];
+
+    #[inline(always)]
+    fn start(&self, setup: &Setup, e: &[i32; 3]) -> [i32; 3] {
+        self.at(&setup.weights(e))
+    }
+
+    #[inline(always)]
+    fn value(&self, _: &Setup, s: &[i32; 3], _: &[i32; 3]) -> [i32; 3] {
+        *s
+    }
+
+    #[inline(always)]
+    fn step(&self, s: &mut [i32; 3]) {
+        for (sc, d) in s.iter_mut().zip(self.dx) {
+            *sc = sc.wrapping_add(d);
+        }
+    }
 }
 
 /// `v 2^PLANE_FRACTION / a` for a triangle's doubled area `a`, through one
@@ -238,30 +332,63 @@ impl Setup {
             z,
             z_dx: gx.wrapping_mul(i64::from(SUBPIXELS)),
             z_dy: gy.wrapping_mul(i64::from(SUBPIXELS)),
+            area_scale: scale,
         })
     }
 
-    /// The interpolated normal (Q15) at a covered pixel with (biased) edge
-    /// values `e`: nine 32-bit multiplies.
+    /// Whether the barycentric weights are exactly affine (the triangle
+    /// covers at most 2^16 sub-pixels^2, 256 pixels^2), so a [`Blend`]
+    /// steps along a row with no loss.
+    pub fn exact_weights(&self) -> bool {
+        self.weight_shr == 0
+    }
+
+    /// The Gouraud tier's colour blend for vertex codes `codes[k][ch]` in
+    /// fixed point with `shift` fraction bits (each below 2^30; the
+    /// triangle must have [`Self::exact_weights`]): the pixel's codes are
+    /// `S >> shift`, the screen-space linear interpolation of the vertex
+    /// codes, rounded to nearest.
+    ///
+    /// Each vertex code is divided by `2 area` once (`c_k / W`, floored
+    /// through the triangle's reciprocal, within 1 unit), so `S` differs
+    /// from the exact interpolation `sum_k b_k c_k` by less than `W <= 2^16`
+    /// units: `2^(16 - shift)` of a code.
+    pub fn gouraud_blend(&self, codes: [[i32; 3]; 3], shift: u32) -> Blend {
+        let (r, exp) = (self.area_scale.r, self.area_scale.shift + PLANE_FRACTION);
+        let a = codes.map(|c| c.map(|v| (mul_i32(v, r) >> (exp + self.weight_shl)) as i32));
+        let mut blend = Blend {
+            a,
+            bias: 0,
+            dx: [0; 3],
+        };
+        blend.dx = blend.at(&self.e_dx.map(|d| d.wrapping_shl(self.weight_shl)));
+        blend.bias = 1 << (shift - 1);
+        blend
+    }
+
+    /// The scaled barycentric weights at a covered pixel with (biased) edge
+    /// values `e`.
     #[inline(always)]
-    fn normal_at(&self, e: &[i32; 3]) -> [i32; 3] {
-        let w: [i32; 3] = core::array::from_fn(|k| {
-            ((e[k] + self.unbias[k]) << self.weight_shl) >> self.weight_shr
-        });
-        let [n0, n1, n2] = &self.normals;
-        core::array::from_fn(|c| (w[0] * n0[c] + w[1] * n1[c] + w[2] * n2[c]) >> self.normal_shift)
+    fn weights(&self, e: &[i32; 3]) -> [i32; 3] {
+        core::array::from_fn(|k| ((e[k] + self.unbias[k]) << self.weight_shl) >> self.weight_shr)
     }
 
     /// Walks the covered pixels of frame rows `y_from..=y_to` (clamped to
-    /// the triangle), calling `pixel(x, y, z, n)` with the depth `z` and the
-    /// interpolated normal `n` (Q15) of each. This is the inner loop of the
-    /// renderer. Along a row the covered pixels are one run (the triangle
-    /// is convex), so the walk steps only the edge functions up to the run,
-    /// jumps the depth there, and stops at its end; per covered pixel it
-    /// costs four additions, a sign test and the normal's nine multiplies,
-    /// plus `pixel`.
+    /// the triangle), calling `pixel(x, y, z, v)` with the depth `z` and the
+    /// value `v` of `varying` at each. This is the inner loop of the
+    /// renderer. Along a row the covered pixels are one run (the triangle is
+    /// convex), so the walk steps only the edge functions up to the run,
+    /// jumps the depth there, starts the varying, and stops at the run's
+    /// end; per covered pixel it costs four additions and a sign test for the
+    /// edges and depth, plus the varying and `pixel`.
     #[inline(always)]
-    pub fn walk(&self, y_from: i32, y_to: i32, mut pixel: impl FnMut(i32, i32, u16, [i32; 3])) {
+    fn walk_varying<V: Varying>(
+        &self,
+        y_from: i32,
+        y_to: i32,
+        varying: &V,
+        mut pixel: impl FnMut(i32, i32, u16, [i32; 3]),
+    ) {
         let y_from = self.y_min.max(y_from);
         let y_to = self.y_max.min(y_to);
         if self.x_min > self.x_max || y_from > y_to {
@@ -286,11 +413,13 @@ impl Setup {
             }
             let mut z = ((z_row >> PLANE_FRACTION) as i32)
                 .wrapping_add(z_step.wrapping_mul(x - self.x_min));
+            let mut state = varying.start(self, &e);
             while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
-                pixel(x, y, (z >> 14) as u16, self.normal_at(&e));
+                pixel(x, y, (z >> 14) as u16, varying.value(self, &state, &e));
                 for (ek, dx) in e.iter_mut().zip(self.e_dx) {
                     *ek += dx;
                 }
+                varying.step(&mut state);
                 z = z.wrapping_add(z_step);
                 x += 1;
             }
@@ -301,26 +430,75 @@ impl Setup {
         }
     }
 
+    /// [`Self::walk_varying`] with the interpolated normal (Q15):
+    /// `pixel(x, y, z, n)`.
+    #[inline(always)]
+    pub fn walk(&self, y_from: i32, y_to: i32, pixel: impl FnMut(i32, i32, u16, [i32; 3])) {
+        self.walk_varying(y_from, y_to, &InterpolatedNormal, pixel);
+    }
+
+    /// [`Self::walk_varying`] with a Gouraud colour blend, `pixel(x, y, z, S)`.
+    #[cfg(test)]
+    pub fn walk_blend(
+        &self,
+        y_from: i32,
+        y_to: i32,
+        blend: &Blend,
+        pixel: impl FnMut(i32, i32, u16, [i32; 3]),
+    ) {
+        self.walk_varying(y_from, y_to, blend, pixel);
+    }
+
     /// Rasterizes the rows of the triangle inside `band` (whose first row is
     /// frame row `band_y0`, `band_rows` rows): for each covered pixel nearer
-    /// than the depth buffer, stores its depth and `shade(n)`. Returns the
-    /// number of pixels shaded.
+    /// than the depth buffer, stores its depth and `shade(n)` for the
+    /// interpolated normal `n`. Returns the number of pixels shaded.
     #[inline(always)]
     pub fn rasterize<C: Copy>(
         &self,
         band: &mut BandBuffer<'_, C>,
         band_y0: i32,
         band_rows: i32,
+        shade: impl FnMut([i32; 3]) -> C,
+    ) -> u32 {
+        self.rasterize_varying(band, band_y0, band_rows, &InterpolatedNormal, shade)
+    }
+
+    /// [`Self::rasterize`] with the Gouraud tier's colour blend (see
+    /// [`Self::gouraud_blend`]): each pixel's codes are `S >> shift`.
+    #[inline(always)]
+    pub fn rasterize_gouraud<C: OutputColor>(
+        &self,
+        band: &mut BandBuffer<'_, C>,
+        band_y0: i32,
+        band_rows: i32,
+        blend: &Blend,
+        shift: u32,
+    ) -> u32 {
+        self.rasterize_varying(band, band_y0, band_rows, blend, |s| {
+            C::from_codes(s.map(|c| (c >> shift) as u32))
+        })
+    }
+
+    /// The depth test and store of both: `shade` runs only for the pixels
+    /// that pass.
+    #[inline(always)]
+    fn rasterize_varying<C: Copy, V: Varying>(
+        &self,
+        band: &mut BandBuffer<'_, C>,
+        band_y0: i32,
+        band_rows: i32,
+        varying: &V,
         mut shade: impl FnMut([i32; 3]) -> C,
     ) -> u32 {
         let width = band.width;
         let mut shaded = 0;
         let (colors, depths) = (&mut *band.color, &mut *band.depth);
-        self.walk(band_y0, band_y0 + band_rows - 1, |x, y, z, n| {
+        self.walk_varying(band_y0, band_y0 + band_rows - 1, varying, |x, y, z, v| {
             let i = (y - band_y0) as usize * width + x as usize;
             if z < depths[i] {
                 depths[i] = z;
-                colors[i] = shade(n);
+                colors[i] = shade(v);
                 shaded += 1;
             }
         });

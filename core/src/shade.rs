@@ -44,7 +44,7 @@ use heapless::Vec;
 use crate::classify::HighlightCone;
 use crate::math::pow::pow_q30;
 use crate::math::rsqrt::InvLength;
-use crate::math::{I16F16, Q30_ONE};
+use crate::math::{I16F16, Normal, Q30_ONE};
 use crate::target::OutputColor;
 
 /// Most directional lights a [`Shading`] can have.
@@ -185,6 +185,8 @@ pub struct Shading<C> {
     pub(crate) lights: Vec<LightTerms, MAX_LIGHTS>,
     /// Shininess `n`, 1..=2048.
     pub(crate) shininess: u16,
+    /// The Gouraud tier's test, when the budget has a share for it.
+    pub(crate) gouraud: Option<GouraudBound>,
     pub(crate) _color: PhantomData<C>,
 }
 
@@ -220,6 +222,117 @@ impl<C: OutputColor> Shading<C> {
         (0..3).any(|ch| {
             u64::from(term[ch]) * u64::from(C::MAX_CODE[ch]) * u64::from(k) >= u64::from(budget_q16)
         })
+    }
+}
+
+/// The Gouraud tier's per-material test: whether the intensities
+/// interpolated from a triangle's vertices are within the budget's Gouraud
+/// share of its per-pixel Phong diffuse.
+///
+/// # The bound
+///
+/// Take a triangle classed Lambert for every light, with vertex normals
+/// `N_k` (Q1.14: unit to within `2^-12`), perspective-correct barycentric
+/// weights `b'_k` and screen-space ones `b_k`. Per-pixel Phong shades the
+/// direction of `m = sum_k b'_k N_k`; Gouraud interpolates the vertex
+/// intensities `I_k` with `b_k`. Per channel, in output LSBs, with
+/// `A = sum_l Il kd C (2^bits - 1)` over the lights:
+///
+/// 1. *Renormalisation.* If every vertex faces light `l` (`N_k.L > 0`), its
+///    per-pixel diffuse is `kd (m.L) / |m|` and the perspective-correct
+///    interpolation of the vertex values `kd (m.L)`: they differ by
+///    `kd (m.L / |m|)(1 - |m|) <= kd (1 - |m|)`. A light that no vertex faces
+///    gives 0 to both; a triangle whose vertices straddle a light's
+///    terminator is not linear there and stays Phong. With
+///    `p = min N_i.N_j`, `|m|^2 = sum_ij b'_i b'_j N_i.N_j >= p + (1 - p)
+///    sum_i b'_i^2 >= (1 + 2p) / 3`, less `2^-11` for the quantised normals:
+///    `|m|^2 >= 1 - x` with `x = 2 (1 - p) / 3 + 2^-11`, and
+///    `1 - |m| = x / (1 + |m|) <= x / (2 - x)`. So this term is at most
+///    `A x / (2 - x)`.
+/// 2. *Perspective.* Both values are convex combinations of the same
+///    `I_k`, and `b'_k / b_k = f_k / sum_j b_j f_j` with the perspective
+///    weights `f`, so they differ by at most `(max I - min I)(f_max / f_min - 1)`.
+/// 3. *Rounding*, taken off the share once per material: for normals within
+///    `acos(0.85)` (the tier's floor on `p`), depth ratios within 5/4 and the
+///    exact weights of small triangles, the renderer's per-pixel direction is
+///    within a chord of `2 sqrt(3) 2^-15 / 0.38 + 2^-13.3 = 3.8e-4` of the
+///    exact one (the derivation of `DIRECTION_ERROR` in `setup::lighting`
+///    with `|m| >= 0.95`), its coarse reciprocal square root within `2^-14`,
+///    and `|m| - 1 <= 2^-12` when the quantised normals are long: below
+///    `A 2^-10` in all. Each light's Q16 product truncates by a unit on
+///    either side: `2 (lights + 1) (2^bits - 1) 2^-16`. The colour plane
+///    rounds each vertex code per unit weight: `2^(16 - shift)`.
+///
+/// Saturation is monotone and 1-Lipschitz, and the tier asks every vertex
+/// to be below full scale, so the interpolated intensity never saturates.
+/// A triangle is shaded Gouraud when terms 1 and 2 add up to at most the
+/// share less term 3, in integers:
+///
+/// ```text
+/// A x f_min + (f_max - f_min)(max I - min I)(2 - x)  <=  share (2 - x) f_min
+/// ```
+///
+/// Its skipped specular terms stay below their own share (it is classed
+/// Lambert), so the two approximations add up to less than the budget and
+/// no code moves by more than 1 LSB from full per-pixel Blinn shading.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct GouraudBound {
+    /// `A` in units of `2^-12` LSB.
+    pub diffuse_q12: u32,
+    /// The share less the rounding, in units of `2^-12` LSB.
+    pub share_q12: u32,
+    /// Fraction bits of the interpolated codes: `30 - bits` of the widest
+    /// channel, so a code times `2^shift` stays below 2^30.
+    pub shift: u32,
+}
+
+/// The tier's floor on `min N_i.N_j`: 0.85 in Q28 (normals within 31.8
+/// degrees), which the rounding term assumes.
+const GOURAUD_MIN_DOT_Q28: i32 = 228_170_138;
+
+impl GouraudBound {
+    /// The test for `lights` (of a material) in colour format `C` with
+    /// `share` LSBs of the budget (at most 16); `None` if the rounding alone
+    /// takes the share.
+    #[allow(clippy::float_arithmetic)] // set-up, once per material
+    pub(crate) fn new<C: OutputColor>(lights: &[LightTerms], share: f32) -> Option<Self> {
+        let widest = C::MAX_CODE.iter().copied().max().unwrap_or(1);
+        let shift = 30 - (32 - widest.leading_zeros());
+        let diffuse_q12 = (0..3)
+            .map(|ch| lights.iter().map(|l| l.diffuse[ch]).sum::<u32>() * C::MAX_CODE[ch])
+            .max()
+            .unwrap_or(0);
+        let a = diffuse_q12 as f32 / 4096.0;
+        let rounding = a / 1024.0
+            + 2.0 * (lights.len() as f32 + 1.0) * widest as f32 / 65536.0
+            + (1u32 << 16) as f32 / (1u32 << shift) as f32;
+        let share_q12 = crate::setup::round((share.min(16.0) - rounding) * 4096.0 - 1.0);
+        (share_q12 > 0).then_some(Self {
+            diffuse_q12,
+            share_q12: share_q12 as u32,
+            shift,
+        })
+    }
+
+    /// Whether a triangle with `min N_i.N_j = p_min` (Q28), vertex codes
+    /// spanning `spread` (with `shift` fraction bits, largest over the
+    /// channels) and perspective weights between `f_lo` and `f_hi` meets the
+    /// bound.
+    #[inline]
+    fn holds(&self, p_min: i32, spread: u32, f_lo: u32, f_hi: u32) -> bool {
+        if p_min < GOURAUD_MIN_DOT_Q28 {
+            return false;
+        }
+        // x in Q16, rounded up: 2/3 of 1 - p (43691 / 2^16 > 2/3), plus 2^-11.
+        let one_minus_p = (1u32 << 28).saturating_sub(p_min as u32).div_ceil(1 << 12); // < 2^14
+        let x = ((one_minus_p * 43_691) >> 16) + 1 + (1 << 5);
+        let two_minus_x = u64::from((1u32 << 17) - x);
+        let unit = 1u32 << (self.shift - 12);
+        let spread_q12 = u64::from(spread.div_ceil(unit));
+        let (f_lo, f_hi) = (u64::from(f_lo), u64::from(f_hi));
+        let lhs = u64::from(self.diffuse_q12) * u64::from(x) * f_lo
+            + (f_hi - f_lo) * spread_q12 * two_minus_x;
+        lhs <= u64::from(self.share_q12) * two_minus_x * f_lo
     }
 }
 
@@ -269,9 +382,66 @@ pub(crate) struct PixelShader {
     pub lights: Vec<FrameLight, MAX_LIGHTS>,
     pub shininess: u16,
     pub max_code: [u32; 3],
+    pub gouraud: Option<GouraudBound>,
 }
 
 impl PixelShader {
+    /// The vertex codes of a triangle for the Gouraud tier (see
+    /// [`GouraudBound`]), `codes[k][ch]` with `shift` fraction bits, or
+    /// `None` if the tier's bound does not hold for it. `p_min` is the least
+    /// `N_i.N_j` (Q28) and `inv_w` the perspective weights; the triangle
+    /// must be classed Lambert for every light.
+    #[inline]
+    pub fn gouraud_codes(
+        &self,
+        normals: [Normal; 3],
+        p_min: i32,
+        inv_w: [u16; 3],
+    ) -> Option<([[i32; 3]; 3], u32)> {
+        let bound = self.gouraud?;
+        if p_min < GOURAUD_MIN_DOT_Q28 {
+            return None;
+        }
+        let n = normals.map(Normal::to_i32);
+        let mut acc = [self.ambient; 3];
+        for light in &self.lights {
+            let d = n.map(|v| dot(v, light.l)); // Q29
+            let lit = u8::from(d[0] > 0) + u8::from(d[1] > 0) + u8::from(d[2] > 0);
+            match lit {
+                0 => continue,
+                3 => {}
+                _ => return None, // straddles the terminator
+            }
+            for (a, dk) in acc.iter_mut().zip(d) {
+                let cos = ((dk >> 13) as u32).min(1 << 16); // Q16
+                for (ac, k) in a.iter_mut().zip(light.diffuse) {
+                    *ac += (cos * k) >> 12;
+                }
+            }
+        }
+        let mut codes = [[0i32; 3]; 3];
+        let mut spread = 0;
+        for ch in 0..3 {
+            let (mut lo, mut hi) = (u32::MAX, 0);
+            for (ck, ak) in codes.iter_mut().zip(&acc) {
+                if ak[ch] > 1 << 16 {
+                    return None; // saturates: not linear
+                }
+                let c = (ak[ch] * self.max_code[ch]) << (bound.shift - 16);
+                ck[ch] = c as i32;
+                lo = lo.min(c);
+                hi = hi.max(c);
+            }
+            spread = spread.max(hi - lo);
+        }
+        let f_lo = u32::from(inv_w[0].min(inv_w[1]).min(inv_w[2]));
+        let f_hi = u32::from(inv_w[0].max(inv_w[1]).max(inv_w[2]));
+        if !bound.holds(p_min, spread, f_lo, f_hi) {
+            return None;
+        }
+        Some((codes, bound.shift))
+    }
+
     /// Ambient plus diffuse for every light: the whole of Lambert shading,
     /// and the first half of every other tier. Returns the intensities
     /// (Q16) and the reciprocal length, `None` for a zero normal (which gets
@@ -376,3 +546,162 @@ fn dot(n: [i32; 3], v: [i32; 3]) -> i32 {
 
 /// 1.0 as a Q30 cosine, for callers comparing with [`Cutoff::cos_q30`].
 pub const COS_ONE: i32 = Q30_ONE as i32;
+
+#[cfg(test)]
+#[allow(clippy::float_arithmetic)] // tests compare against f64 references
+mod tests {
+    use super::*;
+    use crate::classify::TriangleNormals;
+    use crate::raster::{ScreenVertex, Setup};
+    use crate::setup::{Budget, DirectionalLight, Lighting, Material};
+    use crate::transform::Viewport;
+    use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
+
+    /// A small deterministic generator (xorshift64*), uniform in `[0, 1)`.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
+        }
+
+        fn range(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.next()
+        }
+    }
+
+    /// The per-frame shader of `shading` with the lights as given (model
+    /// space = view space).
+    fn shader_of<C: OutputColor>(shading: &Shading<C>) -> PixelShader {
+        let mut lights = Vec::new();
+        for t in shading.lights() {
+            let l = t.direction();
+            let _ = lights.push(FrameLight {
+                l,
+                h: l,
+                diffuse: t.diffuse,
+                specular: t.specular,
+                cut: Cutoff::NEVER,
+                cone: HighlightCone::new(l, Cutoff::NEVER, 0),
+            });
+        }
+        PixelShader {
+            ambient: shading.ambient,
+            lights,
+            shininess: shading.shininess(),
+            max_code: C::MAX_CODE,
+            gouraud: shading.gouraud,
+        }
+    }
+
+    /// Random small triangles with nearby normals under random lights: at
+    /// every pixel of every triangle the Gouraud tier accepts, its
+    /// interpolated codes (before rounding) are within the Gouraud share of
+    /// the per-pixel Phong diffuse the renderer computes there. Returns how
+    /// many triangles were accepted, and the largest difference seen as a
+    /// fraction of the share.
+    fn gouraud_within_its_share<C: OutputColor>(seed: u64, share: f32) -> (u32, f64) {
+        let mut rng = Rng(seed);
+        let viewport = Viewport::new(64, 64).unwrap();
+        let (mut accepted, mut worst) = (0, 0f64);
+        for _ in 0..4000 {
+            let mut lighting = Lighting::new([rng.range(0.0, 0.4) as f32; 3]);
+            for _ in 0..1 + (rng.next() * 4.0) as usize {
+                let d = [
+                    rng.range(-1.0, 1.0),
+                    rng.range(-1.0, 1.0),
+                    rng.range(0.2, 1.0),
+                ];
+                let i = rng.range(0.2, 1.6) as f32;
+                lighting = lighting
+                    .with_light(DirectionalLight::white(d.map(|c| c as f32), i))
+                    .unwrap();
+            }
+            let color = [rng.next() as f32, rng.next() as f32, rng.next() as f32];
+            let material = Material::new(color, 0.1, rng.range(0.2, 1.0) as f32, 0.5, 32);
+            let budget = Budget::Split {
+                specular: 0.5,
+                gouraud: share,
+            };
+            let shading = Shading::<C>::new(&material, &lighting, budget).unwrap();
+            let shader = shader_of(&shading);
+            // A base normal and three perturbed ones, up to ~25 degrees apart.
+            let base = [
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(0.1, 1.0),
+            ];
+            let spread = rng.range(0.0, 0.25);
+            let normals: [Normal; 3] = core::array::from_fn(|_| {
+                let d = base.map(|c| c + rng.range(-spread, spread));
+                Normal::from_direction(d.map(|c| (c * 1e6) as i64)).unwrap()
+            });
+            let mut sv: [ScreenVertex; 3] = core::array::from_fn(|k| ScreenVertex {
+                x: rng.range(-200.0, 200.0) as i32,
+                y: rng.range(-200.0, 200.0) as i32,
+                depth: rng.range(0.0, 65535.0) as i32,
+                inv_w: rng.range(40_000.0, 50_000.0) as i32,
+                normal: normals[k].to_i32(),
+            });
+            let mut normals = normals;
+            let area = (sv[1].y - sv[0].y) * (sv[2].x - sv[0].x)
+                - (sv[1].x - sv[0].x) * (sv[2].y - sv[0].y);
+            if area < 0 {
+                sv.swap(1, 2);
+                normals.swap(1, 2);
+            }
+            let Some(setup) = Setup::new(&sv, viewport) else {
+                continue;
+            };
+            if !setup.exact_weights() {
+                continue;
+            }
+            let p_min = TriangleNormals::new(normals).min_dot();
+            let inv_w = sv.map(|v| v.inv_w as u16);
+            let Some((codes, shift)) = shader.gouraud_codes(normals, p_min, inv_w) else {
+                continue;
+            };
+            accepted += 1;
+            let blend = setup.gouraud_blend(codes, shift);
+            let mut gouraud = [[0f64; 3]; 1024];
+            let mut count = 0;
+            setup.walk_blend(0, 63, &blend, |_, _, _, s| {
+                let bias = f64::from(1u32 << (shift - 1));
+                gouraud[count] = s.map(|c| (f64::from(c) - bias) / f64::from(1u32 << shift));
+                count += 1;
+            });
+            let mut index = 0;
+            setup.walk(0, 63, |_, _, _, n| {
+                let acc = shader.diffuse(n).0;
+                for ch in 0..3 {
+                    let phong = f64::from(acc[ch].min(1 << 16) * C::MAX_CODE[ch]) / 65536.0;
+                    let diff = (phong - gouraud[index][ch]).abs();
+                    assert!(
+                        diff < f64::from(share),
+                        "pixel {index} channel {ch}: Phong {phong}, Gouraud {}",
+                        gouraud[index][ch]
+                    );
+                    worst = worst.max(diff / f64::from(share));
+                }
+                index += 1;
+            });
+            assert_eq!(index, count);
+        }
+        (accepted, worst)
+    }
+
+    #[test]
+    fn gouraud_tier_stays_within_its_share() {
+        for (seed, share) in [(1, 0.5), (2, 0.25), (3, 0.75)] {
+            let (n, worst) = gouraud_within_its_share::<Rgb565>(seed, share);
+            assert!(n > 300, "only {n} triangles shaded Gouraud");
+            assert!(worst < 1.0, "{worst}");
+            let (n, worst) = gouraud_within_its_share::<Rgb888>(seed + 10, share);
+            assert!(n > 100, "only {n} triangles shaded Gouraud");
+            assert!(worst < 1.0, "{worst}");
+        }
+    }
+}

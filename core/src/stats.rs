@@ -24,8 +24,13 @@ pub struct Stats {
     pub triangles_blinn: u32,
     /// Rasterized triangles shaded with Lambert only.
     pub triangles_lambert: u32,
+    /// Of `triangles_lambert`, those shaded Gouraud: their diffuse
+    /// interpolated from the vertices within the budget's Gouraud share.
+    pub triangles_gouraud: u32,
     /// Pixels that passed the depth test and were shaded.
     pub pixels_shaded: u32,
+    /// Of `pixels_shaded`, those of triangles shaded Gouraud.
+    pub pixels_gouraud: u32,
     /// (pixel, light) pairs whose specular term was computed: every pair in
     /// `Blinn` mode; with an early-out, the pairs whose cosine reached the
     /// cut-off.
@@ -63,7 +68,9 @@ impl AddAssign for Stats {
             .saturating_add(o.triangles_rasterized);
         self.triangles_blinn = self.triangles_blinn.saturating_add(o.triangles_blinn);
         self.triangles_lambert = self.triangles_lambert.saturating_add(o.triangles_lambert);
+        self.triangles_gouraud = self.triangles_gouraud.saturating_add(o.triangles_gouraud);
         self.pixels_shaded = self.pixels_shaded.saturating_add(o.pixels_shaded);
+        self.pixels_gouraud = self.pixels_gouraud.saturating_add(o.pixels_gouraud);
         self.specular_evaluated = self.specular_evaluated.saturating_add(o.specular_evaluated);
         self.specular_skipped = self.specular_skipped.saturating_add(o.specular_skipped);
         self.specular_tested = self.specular_tested.saturating_add(o.specular_tested);

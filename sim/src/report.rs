@@ -21,7 +21,9 @@ pub fn entries(
         ("triangles_rasterized", Some(t.triangles_rasterized)),
         ("triangles_blinn", Some(t.triangles_blinn)),
         ("triangles_lambert", Some(t.triangles_lambert)),
+        ("triangles_gouraud", Some(t.triangles_gouraud)),
         ("pixels_shaded", Some(t.pixels_shaded)),
+        ("pixels_gouraud", Some(t.pixels_gouraud)),
         ("specular_evaluated", Some(t.specular_evaluated)),
         ("specular_skipped", Some(t.specular_skipped)),
         ("specular_significant", t.specular_significant),
@@ -114,6 +116,6 @@ mod tests {
             j.contains("\"max_diff\": 1, \"pixels_differing\": 7}"),
             "{j}"
         );
-        assert_eq!(entries(&t, Some(&c)).len(), 13);
+        assert_eq!(entries(&t, Some(&c)).len(), 15);
     }
 }

@@ -31,8 +31,12 @@ pub struct Totals {
     pub triangles_blinn: u64,
     /// Rasterized triangles shaded with Lambert only.
     pub triangles_lambert: u64,
+    /// Of those, the triangles shaded Gouraud.
+    pub triangles_gouraud: u64,
     /// Pixels shaded.
     pub pixels_shaded: u64,
+    /// Of those, the pixels of triangles shaded Gouraud.
+    pub pixels_gouraud: u64,
     /// (pixel, light) pairs whose specular term was computed.
     pub specular_evaluated: u64,
     /// (pixel, light) pairs whose specular term was skipped.
@@ -53,7 +57,9 @@ impl Totals {
         self.triangles_rasterized += u64::from(s.triangles_rasterized);
         self.triangles_blinn += u64::from(s.triangles_blinn);
         self.triangles_lambert += u64::from(s.triangles_lambert);
+        self.triangles_gouraud += u64::from(s.triangles_gouraud);
         self.pixels_shaded += u64::from(s.pixels_shaded);
+        self.pixels_gouraud += u64::from(s.pixels_gouraud);
         self.specular_evaluated += u64::from(s.specular_evaluated);
         self.specular_skipped += u64::from(s.specular_skipped);
         self.add_significant(s.specular_significant);

@@ -8,7 +8,7 @@ use common::{TempDir, int, run_ok, shared_meshes, stats};
 use glisten::ShadingMode;
 use serde_json::{Map, Value};
 
-const KEYS: [&str; 11] = [
+const KEYS: [&str; 13] = [
     "frames",
     "triangles",
     "triangles_culled",
@@ -16,7 +16,9 @@ const KEYS: [&str; 11] = [
     "triangles_rasterized",
     "triangles_blinn",
     "triangles_lambert",
+    "triangles_gouraud",
     "pixels_shaded",
+    "pixels_gouraud",
     "specular_evaluated",
     "specular_skipped",
     "specular_significant",
@@ -48,6 +50,13 @@ fn check(s: &Map<String, Value>, mode: ShadingMode, lights: u64, compare: bool) 
         pairs
     );
     assert!(int(s, "pixels_shaded") > 0, "something is drawn");
+    assert!(int(s, "triangles_gouraud") <= int(s, "triangles_lambert"));
+    assert!(int(s, "pixels_gouraud") <= int(s, "pixels_shaded"));
+    if mode != ShadingMode::Adaptive {
+        // Only adaptive mode has the Gouraud tier.
+        assert_eq!(int(s, "triangles_gouraud"), 0);
+        assert_eq!(int(s, "pixels_gouraud"), 0);
+    }
     match mode {
         ShadingMode::Blinn => {
             assert_eq!(int(s, "specular_evaluated"), pairs);

@@ -10,7 +10,7 @@ use micromath::F32Ext;
 use super::{SetupError, round, sqrt};
 use crate::math::pow::{MAX_SHININESS, pow_q30};
 use crate::math::{I16F16, Q30_ONE, normalize_q15};
-use crate::shade::{Cutoff, LightTerms, MAX_LIGHTS, Shading};
+use crate::shade::{Cutoff, GouraudBound, LightTerms, MAX_LIGHTS, Shading};
 use crate::target::OutputColor;
 
 /// A surface: colour (linear, 0..=1 per channel), ambient, diffuse and
@@ -113,21 +113,47 @@ impl Lighting {
     }
 }
 
-/// How the cut-off is chosen.
+/// How the error budget of 1 LSB (or another) is spent: on skipped specular
+/// terms, and on the Gouraud tier's diffuse approximation.
+///
+/// Both approximations change a channel's intensity before it is rounded to
+/// its code, so when their errors add up to less than 1 LSB the code differs
+/// from full per-pixel Blinn shading by at most 1 (see [`crate::shade`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Budget {
     /// Skip every specular term below this many output LSBs in total (split
-    /// evenly between the lights): the default, `Lsb(1.0)`, keeps the image
-    /// within 1 LSB per channel of full Blinn shading.
+    /// evenly between the lights), and shade no triangle Gouraud.
+    /// `Lsb(1.0)` keeps the image within 1 LSB per channel of full Blinn
+    /// shading.
     Lsb(f32),
+    /// `specular` LSBs for the skipped specular terms (as `Lsb`) and
+    /// `gouraud` LSBs for the Gouraud tier: a triangle classed Lambert whose
+    /// per-pixel Phong diffuse is provably within `gouraud` LSBs of the
+    /// intensities interpolated from its vertices is shaded with those.
+    /// The default, `Split { specular: 0.5, gouraud: 0.5 }`, keeps the
+    /// image within 1 LSB per channel of full Blinn shading.
+    Split {
+        /// LSBs for the skipped specular terms.
+        specular: f32,
+        /// LSBs for the Gouraud tier's diffuse approximation.
+        gouraud: f32,
+    },
     /// The paper's explicit `q`: a term is significant when `c^n >= 2^-q`,
-    /// whatever the light and the output.
+    /// whatever the light and the output. No Gouraud tier.
     ExplicitQ(f32),
+}
+
+impl Budget {
+    /// The default split: half an LSB for each approximation.
+    pub const HALVES: Self = Self::Split {
+        specular: 0.5,
+        gouraud: 0.5,
+    };
 }
 
 impl Default for Budget {
     fn default() -> Self {
-        Self::Lsb(1.0)
+        Self::HALVES
     }
 }
 
@@ -192,8 +218,14 @@ impl<C: OutputColor> Shading<C> {
         if m.shininess == 0 || m.shininess > MAX_SHININESS {
             return Err(SetupError::Material("shininess must be within 1..=2048"));
         }
+        let positive = |e: f32| e.is_finite() && e > 0.0;
         match budget {
-            Budget::Lsb(e) | Budget::ExplicitQ(e) if !(e.is_finite() && e > 0.0) => {
+            Budget::Lsb(e) | Budget::ExplicitQ(e) if !positive(e) => {
+                return Err(SetupError::Budget);
+            }
+            Budget::Split { specular, gouraud }
+                if !(positive(specular) && gouraud.is_finite() && gouraud >= 0.0) =>
+            {
                 return Err(SetupError::Budget);
             }
             Budget::ExplicitQ(q) if q >= 30.0 => return Err(SetupError::Budget),
@@ -221,6 +253,7 @@ impl<C: OutputColor> Shading<C> {
             ambient,
             lights: Vec::new(),
             shininess: m.shininess,
+            gouraud: None,
             _color: PhantomData,
         };
         let count = lighting.lights().len();
@@ -265,6 +298,9 @@ impl<C: OutputColor> Shading<C> {
             // At most MAX_LIGHTS lights: Lighting's Vec has the same capacity.
             let _ = shading.lights.push(terms);
         }
+        if let Budget::Split { gouraud, .. } = budget {
+            shading.gouraud = GouraudBound::new::<C>(&shading.lights, gouraud);
+        }
         Ok(shading)
     }
 
@@ -280,7 +316,7 @@ impl<C: OutputColor> Shading<C> {
     ) -> Cutoff {
         let n = self.shininess;
         let (q, cos_q30) = match budget {
-            Budget::Lsb(e) => {
+            Budget::Lsb(e) | Budget::Split { specular: e, .. } => {
                 let budget_q16 = (round(e * 65536.0).max(1)) as u32;
                 // q = log2(max over channels of Il ks (2^bits - 1), times k / E).
                 let scale = (0..3).fold(0f32, |a, ch| {
@@ -363,7 +399,7 @@ mod tests {
         }
         for n in 1..=MAX_SHININESS {
             let m = Material::new([0.5; 3], 0.1, 0.5, ks, n);
-            let shading = Shading::<C>::new(&m, &lighting, Budget::default()).unwrap();
+            let shading = Shading::<C>::new(&m, &lighting, Budget::Lsb(1.0)).unwrap();
             let light = &shading.lights()[0];
             let c = light.cutoff().cos_q30();
             let k = lights as u32;
@@ -393,19 +429,23 @@ mod tests {
         let m = Material::new([1.0; 3], 0.0, 1.0, 1.0, 64);
         let q = |s: &Shading<Rgb888>| s.lights()[0].cutoff().q().to_num::<f32>();
         // 8-bit output, full-scale light, ks = 1: q = log2(255) = 7.99.
-        let s8 = Shading::<Rgb888>::new(&m, &l, Budget::default()).unwrap();
+        let s8 = Shading::<Rgb888>::new(&m, &l, Budget::Lsb(1.0)).unwrap();
         assert!((q(&s8) - 255f32.log2()).abs() < 0.01, "{}", q(&s8));
         // RGB565: the 6-bit green channel decides: log2(63) = 5.98.
-        let s6 = Shading::<Rgb565>::new(&m, &l, Budget::default()).unwrap();
+        let s6 = Shading::<Rgb565>::new(&m, &l, Budget::Lsb(1.0)).unwrap();
         let q6 = s6.lights()[0].cutoff().q().to_num::<f32>();
         assert!((q6 - 63f32.log2()).abs() < 0.01, "{q6}");
+        // The default budget gives the specular half an LSB: one more bit of q.
+        let half = Shading::<Rgb888>::new(&m, &l, Budget::default()).unwrap();
+        assert!((q(&half) - q(&s8) - 1.0).abs() < 0.01, "{}", q(&half));
+        assert!(half.gouraud.is_some() && s8.gouraud.is_none());
         // An explicit q: c^n >= 2^-q.
         let s = Shading::<Rgb888>::new(&m, &l, Budget::ExplicitQ(9.0)).unwrap();
         let c = f64::from(s.lights()[0].cutoff().cos_q30()) / f64::from(Q30_ONE);
         assert!((c.powi(64) - 2f64.powi(-9)).abs() < 1e-6, "{c}");
         // ks = 0: never significant.
         let dull = Material::new([1.0; 3], 0.0, 1.0, 0.0, 64);
-        let s = Shading::<Rgb888>::new(&dull, &l, Budget::default()).unwrap();
+        let s = Shading::<Rgb888>::new(&dull, &l, Budget::Lsb(1.0)).unwrap();
         assert_eq!(s.lights()[0].cutoff().cos_q30(), Cutoff::NEVER);
     }
 
