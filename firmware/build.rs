@@ -1,14 +1,22 @@
 //! Build script: picks the machine's `memory.x`, bakes the scene's mesh into
 //! `static` arrays (flash) and the expected CRCs into constants.
 //!
-//! The mesh is generated on the host with the same `glisten` code the host
-//! test uses (`scenes.rs`), so both render the same triangles. Everything is
-//! written to `OUT_DIR` (build output, never committed).
+//! The scene is the machine's own (`scenes::MAIN` or `scenes::MICROBIT`), or
+//! with the `peer` feature `scenes::PEER`, whose mesh is read here from
+//! `../shared/meshes/teapot.obj` beside the repository. The mesh is generated
+//! on the host with the same `glisten` code the host test uses
+//! (`scenes.rs`), so both render the same triangles. Everything is written to
+//! `OUT_DIR` (build output, never committed).
 
 use std::env;
 use std::fmt::Write as _;
 use std::fs;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+// `scenes.rs` names each scene's `setup::View`.
+#[path = "src/setup.rs"]
+#[allow(dead_code, reason = "the build script only names the views")]
+mod setup;
 
 mod scenes {
     include!("scenes.rs");
@@ -20,34 +28,57 @@ use scenes::{MeshData, SceneSpec};
 /// `expected-crc.txt`.
 const MODES: [&str; 4] = ["blinn", "lambert", "cutoff", "adaptive"];
 
-/// A machine: its feature, its memory map and its scene.
+/// A machine: its feature, its QEMU name, its memory map and its own scene
+/// (the one it renders without the `peer` feature).
 struct Machine {
     feature: &'static str,
+    name: &'static str,
     memory: &'static str,
     scene: SceneSpec,
+    /// Whether it can hold the peer scene.
+    peer: bool,
 }
 
 const MACHINES: [Machine; 3] = [
     Machine {
         feature: "MICROBIT",
+        name: "microbit",
         memory: "memory/microbit.x",
         scene: scenes::MICROBIT,
+        peer: false,
     },
     Machine {
         feature: "AN385",
+        name: "mps2-an385",
         memory: "memory/mps2.x",
         scene: scenes::MAIN,
+        peer: true,
     },
     Machine {
         feature: "AN386",
+        name: "mps2-an386",
         memory: "memory/mps2.x",
         scene: scenes::MAIN,
+        peer: true,
     },
 ];
+
+/// How the firmware names the core it runs on, from the target.
+fn core_name(machine: &Machine, target: &str) -> String {
+    let core = match target.split('-').next().unwrap_or("") {
+        "thumbv6m" if machine.name == "microbit" => "Cortex-M0",
+        "thumbv6m" => "thumbv6m build",
+        "thumbv7m" => "Cortex-M3, thumbv7m",
+        "thumbv7em" => "Cortex-M4F, thumbv7em",
+        other => other,
+    };
+    format!("{} ({core})", machine.name)
+}
 
 fn main() {
     let out = PathBuf::from(env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed=scenes.rs");
+    println!("cargo:rerun-if-changed=src/setup.rs");
     println!("cargo:rerun-if-changed=expected-crc.txt");
     println!("cargo:rerun-if-changed=memory");
     println!("cargo:rerun-if-env-changed=GLISTEN_BAND_ROWS");
@@ -61,6 +92,14 @@ fn main() {
         [m] => *m,
         _ => panic!("enable exactly one machine feature: microbit, an385 or an386"),
     };
+    let peer = env::var_os("CARGO_FEATURE_PEER").is_some();
+    assert!(
+        !peer || machine.peer,
+        "{} cannot hold the peer scene: build it for an385 or an386",
+        machine.name
+    );
+    let scene = if peer { scenes::PEER } else { machine.scene };
+    let target = env::var("TARGET").expect("cargo sets TARGET");
 
     fs::copy(machine.memory, out.join("memory.x")).expect("copy memory.x");
     println!("cargo:rustc-link-search={}", out.display());
@@ -69,15 +108,14 @@ fn main() {
         Ok(v) => v
             .parse()
             .expect("GLISTEN_BAND_ROWS must be a number of rows"),
-        Err(_) => machine.scene.band_rows,
+        Err(_) => scene.band_rows,
     };
     let binned = match env::var("GLISTEN_BINNED").as_deref() {
         Ok("1") => true,
         Ok("0") => false,
         Ok(_) => panic!("GLISTEN_BINNED must be 0 or 1"),
-        Err(_) => machine.scene.binned,
+        Err(_) => scene.binned,
     };
-    let scene = machine.scene;
     assert!(
         scenes::SCENES.iter().any(|s| s.name == scene.name),
         "scene {} is not in SCENES, so the host test would not check it",
@@ -103,10 +141,18 @@ fn main() {
         })
         .collect();
 
-    let mesh = MeshData::generate(scene.mesh);
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("the firmware is a folder of the repository");
+    if let Some(file) = scene.mesh.file(root) {
+        println!("cargo:rerun-if-changed={}", file.display());
+    }
+    let mesh = MeshData::generate(scene.mesh, root)
+        .unwrap_or_else(|e| panic!("scene {}: {e}", scene.name));
+    let machine_name = core_name(machine, &target);
     fs::write(
         out.join("scene.rs"),
-        scene_source(&scene, &mesh, band_rows, binned, &crcs),
+        scene_source(&scene, &machine_name, &mesh, band_rows, binned, &crcs),
     )
     .expect("write scene.rs");
 }
@@ -115,6 +161,7 @@ fn main() {
 /// the expected CRCs.
 fn scene_source(
     scene: &SceneSpec,
+    machine: &str,
     mesh: &MeshData,
     band_rows: usize,
     binned: bool,
@@ -126,14 +173,26 @@ fn scene_source(
         w,
         "// Generated by build.rs from scenes.rs and expected-crc.txt."
     );
+    let _ = writeln!(w, "/// The machine and core this build is for.");
+    let _ = writeln!(w, "pub const MACHINE: &str = {machine:?};");
     let _ = writeln!(w, "/// Scene name, as in `expected-crc.txt`.");
     let _ = writeln!(w, "pub const NAME: &str = {:?};", scene.name);
     let _ = writeln!(w, "/// Viewport width, pixels.");
     let _ = writeln!(w, "pub const WIDTH: u16 = {};", scene.width);
     let _ = writeln!(w, "/// Viewport height, pixels.");
     let _ = writeln!(w, "pub const HEIGHT: u16 = {};", scene.height);
-    let _ = writeln!(w, "/// Turntable frame.");
+    let _ = writeln!(w, "/// Camera, lights, material and turntable.");
+    let _ = writeln!(w, "pub const VIEW: View = View::{:?};", scene.view);
+    let _ = writeln!(
+        w,
+        "/// First turntable frame rendered (its CRC is checked)."
+    );
     let _ = writeln!(w, "pub const FRAME: u32 = {};", scene.frame);
+    let _ = writeln!(
+        w,
+        "/// Frames rendered from `FRAME` on (the figures are means)."
+    );
+    let _ = writeln!(w, "pub const FRAME_COUNT: u32 = {};", scene.frame_count);
     let _ = writeln!(w, "/// Turntable frames per turn.");
     let _ = writeln!(w, "pub const FRAMES: u32 = {};", scene.frames);
     let _ = writeln!(w, "/// Background colour, Rgb565 channel codes.");
@@ -142,10 +201,7 @@ fn scene_source(
     let _ = writeln!(w, "pub const BAND_ROWS: usize = {band_rows};");
     let _ = writeln!(w, "/// Render with `Frame::draw_binned`.");
     let _ = writeln!(w, "pub const BINNED: bool = {binned};");
-    let _ = writeln!(
-        w,
-        "/// Bytes of `draw_binned`'s bins (0 unless binned)."
-    );
+    let _ = writeln!(w, "/// Bytes of `draw_binned`'s bins (0 unless binned).");
     let bins = if binned { scene.bin_bytes } else { 0 };
     let _ = writeln!(w, "pub const BIN_BYTES: usize = {bins};");
     let _ = writeln!(w, "/// Mesh vertices.");

@@ -1,26 +1,33 @@
 //! The CRCs the firmware must print, computed on the host.
 //!
 //! Renders each scene of `firmware/scenes.rs` (the same file the firmware's
-//! build script bakes into flash) in each firmware mode with the same demo
-//! setup, checksums the frame with the firmware's own display
-//! (`firmware/src/crc.rs`), and asserts the values in
+//! build script bakes into flash) in each firmware mode with the same setup
+//! code (`firmware/src/setup.rs`), checksums the frame with the firmware's
+//! own display (`firmware/src/crc.rs`), and asserts the values in
 //! `firmware/expected-crc.txt`, which the firmware embeds and `firmware/run.sh`
 //! compares with what QEMU prints. The core is integer arithmetic, so the
-//! values are the same on every target.
+//! values are the same on every target. The peer scene's mesh is
+//! `../shared/meshes/teapot.obj` beside the repository: without it that
+//! scene is skipped (with a line saying so) and its lines in
+//! `expected-crc.txt` are kept as they are.
 //!
 //! After a change to the core's output: `GLISTEN_BLESS=1 cargo test --test
 //! firmware_crc` rewrites the file.
 
+use std::path::Path;
+
 use embedded_graphics::pixelcolor::Rgb565;
 use embedded_graphics::prelude::Size;
-use glisten::math::trig::Angle;
-use glisten::setup::{Budget, Material, demo};
+use glisten::setup::Budget;
 use glisten::{
     BandBuffer, Frame, Mesh, ProjectedVertex, RenderOptions, Scene, Shading, ShadingMode,
 };
 
 #[path = "../firmware/src/crc.rs"]
 mod crc;
+
+#[path = "../firmware/src/setup.rs"]
+mod setup;
 
 mod scenes {
     include!("../firmware/scenes.rs");
@@ -31,6 +38,11 @@ use scenes::{MeshData, SceneSpec};
 
 const EXPECTED_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/firmware/expected-crc.txt");
 
+/// The repository, beside which `../shared/meshes/` is looked for.
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
 /// The firmware's modes, in its order.
 const MODES: [ShadingMode; 4] = [
     ShadingMode::Blinn,
@@ -39,9 +51,9 @@ const MODES: [ShadingMode; 4] = [
     ShadingMode::Adaptive,
 ];
 
-/// CRC of `spec` rendered in `mode` in bands of `band_rows` rows (with
-/// `Frame::draw_binned` and that many bytes of bins if `bins` is given), and
-/// the number of shaded pixels.
+/// CRC of `spec`'s first frame rendered in `mode` in bands of `band_rows`
+/// rows (with `Frame::draw_binned` and that many bytes of bins if `bins` is
+/// given), and the number of shaded pixels.
 fn render(
     spec: &SceneSpec,
     data: &MeshData,
@@ -51,11 +63,11 @@ fn render(
 ) -> (u32, u32) {
     let mesh = Mesh::new(&data.positions, &data.normals, &data.triangles).expect("valid mesh");
     let viewport = glisten::Viewport::new(spec.width, spec.height).expect("viewport");
-    let camera = demo::camera(viewport, demo::DISTANCE).expect("camera");
-    let lighting = demo::lighting();
-    let shading =
-        Shading::<Rgb565>::new(&Material::PLASTIC, &lighting, Budget::default()).expect("shading");
-    let pose = demo::pose(&mesh, Angle::ZERO, spec.frame, spec.frames, demo::DISTANCE);
+    let camera = spec.view.camera(viewport).expect("camera");
+    let lighting = spec.view.lighting();
+    let shading = Shading::<Rgb565>::new(&spec.view.material(), &lighting, Budget::default())
+        .expect("shading");
+    let pose = spec.view.pose(&mesh, spec.frame, spec.frames);
     let scene = Scene {
         mesh,
         shading: &shading,
@@ -88,7 +100,20 @@ fn firmware_crcs_match_the_host() {
     let mut lines = Vec::new();
     let mut wrong = Vec::new();
     for spec in scenes::SCENES {
-        let data = MeshData::generate(spec.mesh);
+        if let Some(file) = spec.mesh.file(root()).filter(|f| !f.exists()) {
+            println!(
+                "skipped: scene {}: {} is absent (its expected CRCs are kept)",
+                spec.name,
+                file.display()
+            );
+            lines.extend(
+                text.lines()
+                    .filter(|l| l.split_whitespace().next() == Some(spec.name))
+                    .map(str::to_string),
+            );
+            continue;
+        }
+        let data = MeshData::generate(spec.mesh, root()).expect("mesh");
         for mode in MODES {
             let bins = spec.binned.then_some(spec.bin_bytes);
             let (crc, pixels) = render(&spec, &data, mode, spec.band_rows, bins);
@@ -124,10 +149,40 @@ fn firmware_crcs_match_the_host() {
     );
 }
 
+/// Every frame the firmware renders (`frame_count` frames from `frame` on)
+/// renders whole on the host too; prints the mean number of shaded pixels,
+/// which the firmware's mode lines give as `pixels=`.
+#[test]
+fn measured_frames_render_whole() {
+    for spec in scenes::SCENES {
+        if let Some(file) = spec.mesh.file(root()).filter(|f| !f.exists()) {
+            println!("skipped: scene {}: {} is absent", spec.name, file.display());
+            continue;
+        }
+        let data = MeshData::generate(spec.mesh, root()).expect("mesh");
+        let frames = spec.frame..spec.frame + spec.frame_count;
+        let pixels: u32 = frames
+            .clone()
+            .map(|frame| {
+                let spec = SceneSpec { frame, ..spec };
+                let bins = spec.binned.then_some(spec.bin_bytes);
+                render(&spec, &data, ShadingMode::Adaptive, spec.band_rows, bins).1
+            })
+            .sum();
+        println!(
+            "{}: frames {}..{}, {:.1} pixels shaded a frame",
+            spec.name,
+            frames.start,
+            frames.end - 1,
+            f64::from(pixels) / f64::from(spec.frame_count)
+        );
+    }
+}
+
 #[test]
 fn band_height_and_binning_do_not_change_the_pixels() {
     let spec = scenes::MAIN;
-    let data = MeshData::generate(spec.mesh);
+    let data = MeshData::generate(spec.mesh, root()).expect("mesh");
     let rows = usize::from(spec.height);
     let whole = render(&spec, &data, ShadingMode::Adaptive, rows, None);
     // No bins, the firmware's bins, and bins that cover several triangles.
