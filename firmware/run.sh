@@ -4,11 +4,19 @@
 # (the values the host test tests/firmware_crc.rs asserts) and prints the
 # memory figures.
 #
-#   firmware/run.sh            the three machines (what CI runs)
+#   firmware/run.sh            the demo scene on the three machines (and the
+#                              M3 as a thumbv7m build on mps2-an385), then the
+#                              peer scene (../shared/meshes/teapot.obj beside
+#                              the repository; skipped with a line saying so
+#                              when absent) on the M4F, the M3 (thumbv7m) and
+#                              the v6-M build (what CI runs)
 #   firmware/run.sh --bands    also the band-height table (1, 8, 16, 240 rows)
 #                              on mps2-an386 and mps2-an385
 #
-# Installs what it needs when it is missing: the two rustup targets, rustup's
+# Each scene is its own image (the peer scene with the `peer` feature), so
+# each build's RAM is that scene's alone.
+#
+# Installs what it needs when it is missing: the three rustup targets, rustup's
 # llvm-tools (for llvm-size), and Debian's qemu-system-arm, unpacked with
 # `apt-get download` + `dpkg -x` into .cache/qemu (git-ignored) rather than
 # installed, because installing it removes the preinstalled qemu-utils.
@@ -40,7 +48,7 @@ librdmacm1 libibverbs1 libnl-3-200 libnl-route-3-200 libslirp0 libvdeplug2"
 ensure_rust() {
     local installed
     installed=$(rustup target list --installed)
-    for t in thumbv6m-none-eabi thumbv7em-none-eabihf; do
+    for t in thumbv6m-none-eabi thumbv7m-none-eabi thumbv7em-none-eabihf; do
         grep -qx "$t" <<<"$installed" || rustup target add "$t"
     done
     rustup component list --installed | grep -q '^llvm-tools' ||
@@ -86,7 +94,8 @@ ensure_qemu() {
     "$QEMU" --version | head -n 1
 }
 
-# build TARGET FEATURE OUT [BAND_ROWS]: the firmware ELF for one machine.
+# build TARGET FEATURES OUT [BAND_ROWS]: the firmware ELF for one machine
+# (FEATURES: its machine feature, and `peer` for the peer scene).
 build() {
     local target=$1 feature=$2 out=$3 rows=${4:-}
     (
@@ -141,24 +150,62 @@ memory() {
         }'
 }
 
+# figures NAME LOG: the summary line of one build: its name, its scene and
+# the instructions per frame of each mode.
+figures() {
+    local name=$1 log=$2 scene
+    scene=$(sed -n 's/.*: scene \([^ ]*\) .*/\1/p' "$log" | head -n 1)
+    printf '  %-15s %-12s' "$name" "$scene"
+    sed -n 's/^mode=\([a-z]*\) .* instructions=\([0-9]*\) .*/ \1=\2/p' "$log" | tr -d '\n'
+}
+
 ensure_rust
 ensure_qemu
 out="$here/target/qemu"
 mkdir -p "$out"
 
+# The builds: machine, target, features, name of the ELF and log.
+builds=("mps2-an386 thumbv7em-none-eabihf an386 an386"
+    "mps2-an385 thumbv6m-none-eabi an385 an385"
+    "mps2-an385 thumbv7m-none-eabi an385 an385-v7m"
+    "microbit thumbv6m-none-eabi microbit microbit")
+peer_mesh="$root/../shared/meshes/teapot.obj"
+if [ -f "$peer_mesh" ]; then
+    builds+=("mps2-an386 thumbv7em-none-eabihf an386,peer an386-peer"
+        "mps2-an385 thumbv7m-none-eabi an385,peer an385-v7m-peer"
+        "mps2-an385 thumbv6m-none-eabi an385,peer an385-peer")
+else
+    echo "== skipping the peer scene: ../shared/meshes/teapot.obj is absent beside the repository"
+fi
+
 passed=0
 failed=0
+summary=()
 start=$SECONDS
-for spec in "mps2-an386 thumbv7em-none-eabihf an386" \
-    "mps2-an385 thumbv6m-none-eabi an385" \
-    "microbit thumbv6m-none-eabi microbit"; do
-    read -r machine target feature <<<"$spec"
-    elf="$out/glisten-$feature.elf"
-    log="$out/glisten-$feature.log"
-    echo "== $machine ($target)"
-    build "$target" "$feature" "$elf"
-    status=0
-    run "$machine" "$elf" "$log" || status=$?
+# Each QEMU run goes to the background while the next image builds (a build
+# and a run each keep one core busy; one run at a time, so the 300 s limit
+# stays far away); the results are read in build order.
+pids=()
+for spec in "${builds[@]}"; do
+    read -r machine target feature name <<<"$spec"
+    echo "== building for $machine ($target, features $feature)"
+    build "$target" "$feature" "$out/glisten-$name.elf"
+    rm -f "$out/glisten-$name.status"
+    [ "${#pids[@]}" -eq 0 ] || wait "${pids[-1]}" || true
+    (
+        status=0
+        run "$machine" "$out/glisten-$name.elf" "$out/glisten-$name.log" || status=$?
+        echo "$status" >"$out/glisten-$name.status"
+    ) &
+    pids+=($!)
+done
+for i in "${!builds[@]}"; do
+    read -r machine target feature name <<<"${builds[$i]}"
+    elf="$out/glisten-$name.elf"
+    log="$out/glisten-$name.log"
+    wait "${pids[$i]}" || true
+    status=$(cat "$out/glisten-$name.status" 2>/dev/null || echo 1)
+    echo "== $machine ($target, features $feature)"
     cat "$log"
     memory "$elf" "$log"
     if [ "$status" -ne 0 ]; then
@@ -174,7 +221,11 @@ for spec in "mps2-an386 thumbv7em-none-eabihf an386" \
     else
         passed=$((passed + 1))
     fi
+    summary+=("$(figures "$name" "$log")")
 done
+
+echo "== instructions per frame (vertex pass + bands, without output; peer-teapot: mean of frames 8..39)"
+printf '%s\n' "${summary[@]}"
 
 if $bands; then
     echo "== band heights: RAM and instructions per frame (vertex pass + bands, without output)"
