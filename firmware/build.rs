@@ -122,6 +122,11 @@ fn main() {
         scene.name
     );
     assert!(
+        scene.frame_count >= 1,
+        "scene {} renders no frame",
+        scene.name
+    );
+    assert!(
         (1..=usize::from(scene.height)).contains(&band_rows),
         "band height must be 1..={} rows",
         scene.height
