@@ -83,6 +83,7 @@ fn main() {
     println!("cargo:rerun-if-changed=memory");
     println!("cargo:rerun-if-env-changed=GLISTEN_BAND_ROWS");
     println!("cargo:rerun-if-env-changed=GLISTEN_BINNED");
+    println!("cargo:rerun-if-env-changed=GLISTEN_BIN_BYTES");
 
     let chosen: Vec<&Machine> = MACHINES
         .iter()
@@ -115,6 +116,14 @@ fn main() {
         Ok("0") => false,
         Ok(_) => panic!("GLISTEN_BINNED must be 0 or 1"),
         Err(_) => scene.binned,
+    };
+    let bin_bytes = match env::var("GLISTEN_BIN_BYTES") {
+        Ok(v) => v
+            .parse()
+            .ok()
+            .filter(|&b: &usize| b >= 2)
+            .expect("GLISTEN_BIN_BYTES must be a number of bytes, at least 2"),
+        Err(_) => scene.bin_bytes,
     };
     assert!(
         scenes::SCENES.iter().any(|s| s.name == scene.name),
@@ -157,7 +166,14 @@ fn main() {
     let machine_name = core_name(machine, &target);
     fs::write(
         out.join("scene.rs"),
-        scene_source(&scene, &machine_name, &mesh, band_rows, binned, &crcs),
+        scene_source(
+            &scene,
+            &machine_name,
+            &mesh,
+            band_rows,
+            binned.then_some(bin_bytes),
+            &crcs,
+        ),
     )
     .expect("write scene.rs");
 }
@@ -169,7 +185,7 @@ fn scene_source(
     machine: &str,
     mesh: &MeshData,
     band_rows: usize,
-    binned: bool,
+    bins: Option<usize>,
     crcs: &[u32],
 ) -> String {
     let mut s = String::new();
@@ -205,10 +221,9 @@ fn scene_source(
     let _ = writeln!(w, "/// Rows per band.");
     let _ = writeln!(w, "pub const BAND_ROWS: usize = {band_rows};");
     let _ = writeln!(w, "/// Render with `Frame::draw_binned`.");
-    let _ = writeln!(w, "pub const BINNED: bool = {binned};");
+    let _ = writeln!(w, "pub const BINNED: bool = {};", bins.is_some());
     let _ = writeln!(w, "/// Bytes of `draw_binned`'s bins (0 unless binned).");
-    let bins = if binned { scene.bin_bytes } else { 0 };
-    let _ = writeln!(w, "pub const BIN_BYTES: usize = {bins};");
+    let _ = writeln!(w, "pub const BIN_BYTES: usize = {};", bins.unwrap_or(0));
     let _ = writeln!(w, "/// Mesh vertices.");
     let _ = writeln!(w, "pub const VERTICES: usize = {};", mesh.positions.len());
     let _ = writeln!(w, "/// Expected CRC of each mode, in the order of `MODES`.");
