@@ -1,0 +1,212 @@
+//! A frame on both cores: core 0 renders the even bands, core 1 the odd
+//! ones, each with its own vertex pass, band and DMA buffer (one
+//! [`Worker`] each); bands leave for the panel in order through the shared
+//! DMA link ([`panel`]). Core 0 starts a frame by writing its number to the
+//! SIO FIFO; core 1 answers with its cycles and pixels.
+//!
+//! With the `emulator` feature (rp2040js models one core) the same two
+//! workers run on core 0, band by band in turn, each worker's cycles
+//! counted on its own: what each core would spend, without the cores'
+//! contention for the bus (see the README).
+
+use crate::clock::Cycles;
+use crate::render::{BAND_ROWS, Band, Error, Setup, Vertices, Worker};
+use crate::{FrameLine, panel};
+use rp2040_hal as hal;
+
+/// One core's share of a frame.
+#[derive(Clone, Copy, Debug, Default)]
+struct Share {
+    cycles: u32,
+    vertex_pass: u32,
+    output: u32,
+    pixels: u32,
+}
+
+/// Renders the bands of `parity` of frame `n` and sends each to the panel.
+#[cfg_attr(feature = "emulator", allow(dead_code))]
+fn share(
+    setup: &Setup,
+    n: u32,
+    parity: u16,
+    vertices: &mut Vertices,
+    band: &mut Band,
+) -> Result<Share, Error> {
+    let mut clock = Cycles::new();
+    let mut share = Share::default();
+    let mut worker = Worker::new(setup, n, parity, vertices, band)?;
+    share.vertex_pass = clock.lap();
+    let mut render = share.vertex_pass;
+    while let Some((row, colors)) = worker.next_band()? {
+        render += clock.lap();
+        if !panel::send_band(usize::from(parity), row, BAND_ROWS, colors.iter().copied()) {
+            return Err(Error("link"));
+        }
+        share.output += clock.lap();
+    }
+    share.cycles = render + share.output;
+    share.pixels = worker.stats().pixels_shaded;
+    Ok(share)
+}
+
+/// Core 1, running the odd bands.
+#[cfg(not(feature = "emulator"))]
+#[derive(Debug)]
+pub struct Core1<'f> {
+    fifo: &'f mut hal::sio::SioFifo,
+}
+
+/// Core 1's stack: 6 KB (the renderer's frames take about 5 KB).
+#[cfg(not(feature = "emulator"))]
+static CORE1_STACK: hal::multicore::Stack<1536> = hal::multicore::Stack::new();
+
+#[cfg(not(feature = "emulator"))]
+impl<'f> Core1<'f> {
+    /// Starts core 1 with its vertex buffer and band.
+    pub fn start(
+        psm: &mut hal::pac::PSM,
+        ppb: &mut hal::pac::PPB,
+        fifo: &'f mut hal::sio::SioFifo,
+        vertices: &'static mut Vertices,
+        band: &'static mut Band,
+    ) -> Self {
+        {
+            let mut mc = hal::multicore::Multicore::new(psm, ppb, fifo);
+            let Some(stack) = CORE1_STACK.take() else {
+                panic!("core 1 stack taken")
+            };
+            if mc.cores()[1]
+                .spawn(stack, move || core1_main(vertices, band))
+                .is_err()
+            {
+                panic!("core 1 did not start");
+            }
+        }
+        Self { fifo }
+    }
+
+    /// Frame `n` on both cores.
+    pub fn frame(
+        &mut self,
+        setup: &Setup,
+        n: u32,
+        vertices: &mut Vertices,
+        band: &mut Band,
+    ) -> Result<FrameLine, Error> {
+        self.fifo.write_blocking(n);
+        let mine = share(setup, n, 0, vertices, band)?;
+        let mut clock = Cycles::new();
+        let core1 = self.fifo.read_blocking();
+        let pixels1 = self.fifo.read_blocking();
+        if core1 == u32::MAX {
+            return Err(Error("core 1"));
+        }
+        panel::end_frame();
+        let drain = clock.lap();
+        Ok(FrameLine {
+            path: "dma-2core",
+            core0: mine.cycles + drain,
+            core1: Some(core1),
+            vertex_pass: mine.vertex_pass,
+            output: mine.output,
+            drain,
+            pixels: mine.pixels + pixels1,
+        })
+    }
+}
+
+/// Core 1's loop: a frame number in, its cycles and pixels out.
+#[cfg(not(feature = "emulator"))]
+fn core1_main(vertices: &'static mut Vertices, band: &'static mut Band) {
+    // SAFETY: core 1 needs its own handles to two per-core blocks: its end
+    // of the SIO FIFO pair (the same registers reach each core's own FIFOs)
+    // and its own SysTick. It touches no other peripheral through them;
+    // the rest it reaches only through the shared, locked DMA link.
+    #[allow(unsafe_code)]
+    let (pac, mut core) = unsafe {
+        (
+            hal::pac::Peripherals::steal(),
+            cortex_m::Peripherals::steal(),
+        )
+    };
+    let mut sio = hal::Sio::new(pac.SIO);
+    crate::clock::start(&mut core.SYST);
+    let setup = Setup::new();
+    loop {
+        let n = sio.fifo.read_blocking();
+        let result = match &setup {
+            Ok(setup) => share(setup, n, 1, vertices, band),
+            Err(e) => Err(*e),
+        };
+        let (cycles, pixels) = result.map_or((u32::MAX, 0), |s| (s.cycles, s.pixels));
+        sio.fifo.write_blocking(cycles);
+        sio.fifo.write_blocking(pixels);
+    }
+}
+
+/// Core 1's share, run on core 0 after each of core 0's bands (emulator).
+#[cfg(feature = "emulator")]
+#[derive(Debug)]
+pub struct Core1 {
+    vertices: &'static mut Vertices,
+    band: &'static mut Band,
+}
+
+#[cfg(feature = "emulator")]
+impl Core1 {
+    /// Keeps core 1's buffers; core 1 is not started.
+    pub fn start(
+        _: &mut hal::pac::PSM,
+        _: &mut hal::pac::PPB,
+        _: &mut hal::sio::SioFifo,
+        vertices: &'static mut Vertices,
+        band: &'static mut Band,
+    ) -> Self {
+        Self { vertices, band }
+    }
+
+    /// Frame `n` as the two cores would render it, interleaved on one.
+    pub fn frame(
+        &mut self,
+        setup: &Setup,
+        n: u32,
+        vertices: &mut Vertices,
+        band: &mut Band,
+    ) -> Result<FrameLine, Error> {
+        let mut clock = Cycles::new();
+        let mut shares = [Share::default(); 2];
+        let w0 = Worker::new(setup, n, 0, vertices, band)?;
+        shares[0].vertex_pass = clock.lap();
+        let w1 = Worker::new(setup, n, 1, self.vertices, self.band)?;
+        shares[1].vertex_pass = clock.lap();
+        for share in &mut shares {
+            share.cycles = share.vertex_pass;
+        }
+        let mut workers = [w0, w1];
+        for k in 0..crate::render::BANDS {
+            let owner = usize::from(k % 2);
+            let Some((row, colors)) = workers[owner].next_band()? else {
+                return Err(Error("band missing"));
+            };
+            shares[owner].cycles += clock.lap();
+            if !panel::send_band(owner, row, BAND_ROWS, colors.iter().copied()) {
+                return Err(Error("link"));
+            }
+            let output = clock.lap();
+            shares[owner].output += output;
+            shares[owner].cycles += output;
+        }
+        panel::end_frame();
+        let drain = clock.lap();
+        let [w0, w1] = &workers;
+        Ok(FrameLine {
+            path: "dma-2core-emulated",
+            core0: shares[0].cycles + drain,
+            core1: Some(shares[1].cycles),
+            vertex_pass: shares[0].vertex_pass,
+            output: shares[0].output,
+            drain,
+            pixels: w0.stats().pixels_shaded + w1.stats().pixels_shaded,
+        })
+    }
+}

@@ -1,0 +1,21 @@
+// The board's turntable, in one place for both sides: the firmware includes
+// this file (`src/render.rs`) and so does the host test
+// `tests/board_crc.rs`, which renders the same frames on the host and writes
+// their CRCs to `expected-crc.txt` for the emulator harness. Plain constants,
+// `no_std` and `std` alike.
+
+/// Frames per turn of the turntable (10 degrees of yaw a frame).
+pub const FRAMES: u32 = 36;
+
+/// Frames the host test computes CRCs for (the harness checks a prefix of
+/// the firmware's frames, each against its line of `expected-crc.txt`).
+pub const HOST_FRAMES: u32 = 8;
+
+/// Rows per band. Two colour-and-depth bands (one per core) and two
+/// byte-order DMA buffers of this height, with two vertex buffers and both
+/// stacks, fit in 64 KB of RAM; 8-row bands cost 5% more than 12-row ones.
+pub const BAND_ROWS: usize = 8;
+
+/// Bytes of bins for `Frame::draw_binned` (the value `firmware/` measured
+/// fastest for this mesh).
+pub const BIN_BYTES: usize = 512;
