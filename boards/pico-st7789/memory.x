@@ -1,10 +1,12 @@
 /* Raspberry Pi Pico: 2 MB of QSPI flash (the first 256 bytes are the
-   second-stage bootloader, boot2), 264 KB of SRAM of which this firmware
-   uses the 256 KB striped banks. */
+   second-stage bootloader, boot2) and 264 KB of SRAM. The firmware links
+   into the first 64 KB (its goal; the linker fails if the statics do not
+   fit, the firmware reports the stack it used): the other 200 KB are the
+   application's. */
 MEMORY {
     BOOT2 : ORIGIN = 0x10000000, LENGTH = 0x100
     FLASH : ORIGIN = 0x10000100, LENGTH = 2048K - 0x100
-    RAM   : ORIGIN = 0x20000000, LENGTH = 256K
+    RAM   : ORIGIN = 0x20000000, LENGTH = 64K
 }
 
 SECTIONS {

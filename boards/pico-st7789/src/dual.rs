@@ -56,9 +56,11 @@ pub struct Core1<'f> {
     fifo: &'f mut hal::sio::SioFifo,
 }
 
-/// Core 1's stack: 6 KB (the renderer's frames take about 5 KB).
+/// Core 1's stack: 7 KB (core 0 measures 6.6 KB in the emulator with both
+/// paths; core 1 runs only the banded one). The HAL puts an MPU guard
+/// region at its bottom, so an overflow faults instead of corrupting.
 #[cfg(not(feature = "emulator"))]
-static CORE1_STACK: hal::multicore::Stack<1536> = hal::multicore::Stack::new();
+static CORE1_STACK: hal::multicore::Stack<1792> = hal::multicore::Stack::new();
 
 #[cfg(not(feature = "emulator"))]
 impl<'f> Core1<'f> {

@@ -175,7 +175,7 @@ fn main() -> ! {
     {
         let Ok(device) = ExclusiveDevice::new_no_delay(&mut spi, &mut cs);
         let interface = SpiInterface::new(device, &mut dc, MIPIDSI_BUF);
-        let Ok(mut display) = mipidsi::Builder::new(ST7789, interface)
+        let Ok(display) = mipidsi::Builder::new(ST7789, interface)
             .display_size(WIDTH, HEIGHT)
             .invert_colors(ColorInversion::Inverted)
             .reset_pin(&mut rst)
@@ -183,18 +183,27 @@ fn main() -> ! {
         else {
             fail(&mut uart, render::Error("display init"))
         };
-        let mut cycles = Cycles::new();
+        let mut timed = Timed {
+            inner: display,
+            cycles: Cycles::new(),
+            render: 0,
+            output: 0,
+        };
         let mut vertex = 0;
-        let result = render::draw_frame(&setup, 0, vertices, band, BINS, &mut display, || {
-            vertex = cycles.lap()
+        let mut lap = Cycles::new();
+        let result = render::draw_frame(&setup, 0, vertices, band, BINS, &mut timed, || {
+            vertex = lap.lap()
         });
-        let total = vertex + cycles.lap();
+        let render = timed.render + timed.cycles.lap();
         match result {
             Ok(stats) => {
                 let _ = writeln!(
                     uart,
-                    "frame=0 pose=0 path=mipidsi cycles={} vertex_pass={} pixels={}",
-                    total, vertex, stats.pixels_shaded
+                    "frame=0 pose=0 path=mipidsi cycles_core0={} cycles_core1=- vertex_pass={} output={} drain=0 pixels={}",
+                    render + timed.output,
+                    vertex,
+                    timed.output,
+                    stats.pixels_shaded
                 );
             }
             Err(e) => fail(&mut uart, e),
@@ -219,6 +228,18 @@ fn main() -> ! {
                 let _ = writeln!(uart, "frame={} pose={} {}", n, n % turntable::FRAMES, line);
             }
             Err(e) => fail(&mut uart, e),
+        }
+        if n == 2 {
+            // Both paths have run: the stack has seen its deepest frames
+            // (on core 0; core 1's own stack is a static of 7 KB).
+            let untouched = cortex_m_stack::stack_painted();
+            let _ = writeln!(
+                uart,
+                "memory: ram 65536 B, stack {} B of which used {} B, {} B never touched",
+                cortex_m_stack::stack_size(),
+                cortex_m_stack::stack_size() - untouched,
+                untouched
+            );
         }
         n = n.wrapping_add(1);
     }
@@ -351,6 +372,46 @@ impl DrawTarget for DmaTarget {
         let sent = panel::send_band(owner, row, rows, colors);
         self.output += self.cycles.lap();
         if sent { Ok(()) } else { Err(NotABand) }
+    }
+}
+
+/// A display whose `fill_contiguous` calls are timed (each call is one
+/// band, so no lap comes near SysTick's wrap).
+#[derive(Debug)]
+struct Timed<D> {
+    inner: D,
+    cycles: Cycles,
+    /// Cycles outside the display (rendering).
+    render: u32,
+    /// Cycles in the display's `fill_contiguous`.
+    output: u32,
+}
+
+impl<D: OriginDimensions> OriginDimensions for Timed<D> {
+    fn size(&self) -> Size {
+        self.inner.size()
+    }
+}
+
+impl<D: DrawTarget<Color = Rgb565> + OriginDimensions> DrawTarget for Timed<D> {
+    type Color = Rgb565;
+    type Error = D::Error;
+
+    fn draw_iter<I>(&mut self, pixels: I) -> Result<(), D::Error>
+    where
+        I: IntoIterator<Item = Pixel<Rgb565>>,
+    {
+        self.inner.draw_iter(pixels)
+    }
+
+    fn fill_contiguous<I>(&mut self, area: &Rectangle, colors: I) -> Result<(), D::Error>
+    where
+        I: IntoIterator<Item = Rgb565>,
+    {
+        self.render += self.cycles.lap();
+        let result = self.inner.fill_contiguous(area, colors);
+        self.output += self.cycles.lap();
+        result
     }
 }
 

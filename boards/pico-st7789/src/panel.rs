@@ -193,7 +193,14 @@ pub fn end_frame() {
     {
         core::hint::spin_loop();
     }
-    with(|link| link.next_row = 0);
+    with(|link| {
+        // The last bytes out of the FIFO and the shift register, so that
+        // the frame is on the panel when this returns.
+        if let Some((_, spi)) = link.idle.as_mut() {
+            let _ = spi.flush();
+        }
+        link.next_row = 0;
+    });
 }
 
 #[interrupt]

@@ -36,7 +36,10 @@ pub const BAND_PIXELS: usize = WIDTH as usize * turntable::BAND_ROWS;
 /// Bands per frame.
 #[cfg_attr(not(feature = "emulator"), allow(dead_code))]
 pub const BANDS: u16 = HEIGHT / BAND_ROWS;
-const _: () = assert!(HEIGHT % BAND_ROWS == 0, "bands must tile the frame");
+const _: () = assert!(
+    HEIGHT.is_multiple_of(BAND_ROWS),
+    "bands must tile the frame"
+);
 
 /// The mesh, validated at compile time.
 pub const MESH: Mesh<'static> =

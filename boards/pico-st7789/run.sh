@@ -1,0 +1,108 @@
+#!/usr/bin/env bash
+# Builds the Pico + ST7789 firmware, boots it in the rp2040js RP2040
+# emulator under Node, and checks every frame it draws against the host.
+#
+#   bash boards/pico-st7789/run.sh        (what CI runs; about 30 s warm)
+#
+# 1. Installs what it needs when missing: the thumbv6m-none-eabi target and
+#    llvm-tools (rustup), Node and npm (apt, only if absent), and
+#    rp2040js@1.4.1 into boards/pico-st7789/.cache/npm (git-ignored).
+# 2. The host's CRCs: `cargo test --test board_crc` in the repository root
+#    renders the same turntable frames with the core and asserts
+#    expected-crc.txt.
+# 3. Builds the firmware twice: the board image (both cores) for its size,
+#    and the `emulator` build (rp2040js has one core: core 1's bands run on
+#    core 0, timed apart) that the harness boots.
+# 4. harness/run.mjs boots it, rebuilds each frame from the SPI0 stream
+#    (ST7789 CASET/RASET/RAMWR, pixel bytes; written by the CPU through
+#    mipidsi for frame 0, by DMA after), checks each against expected-crc.txt
+#    and counts the emulator's cycles; prints the firmware's per-core cycles
+#    beside them.
+#
+# Exits non-zero if a build fails, a frame is incomplete or differs from the
+# host, the firmware panics or stalls, or it exceeds the 64 KB RAM budget.
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+root=$(cd "$here/../.." && pwd)
+cache="$here/.cache/npm"
+FRAMES=${FRAMES:-5}
+RP2040JS=rp2040js@1.4.1
+ELF="$here/target/thumbv6m-none-eabi/release/glisten-pico-st7789"
+
+step() { printf '\n-- %s\n' "$*"; }
+
+step "toolchain"
+rustup target list --installed | grep -qx thumbv6m-none-eabi ||
+    rustup target add thumbv6m-none-eabi
+rustup component list --installed | grep -q '^llvm-tools' ||
+    rustup component add llvm-tools
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+    echo "installing Node and npm (apt)"
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -qq
+    apt-get install -y -qq nodejs npm >/dev/null
+fi
+node_major=$(node -p 'process.versions.node.split(".")[0]')
+if [ "$node_major" -lt 18 ]; then
+    echo "rp2040js needs Node 18 or later; this is $(node --version)" >&2
+    exit 1
+fi
+if [ ! -f "$cache/node_modules/rp2040js/package.json" ] ||
+    [ "$(node -p "require('$cache/node_modules/rp2040js/package.json').version")" != "${RP2040JS#*@}" ]; then
+    mkdir -p "$cache"
+    (cd "$cache" && npm install --no-audit --no-fund --no-save --silent "$RP2040JS")
+fi
+# Node resolves `rp2040js` from the importing file's directory upwards.
+cp "$here/harness/run.mjs" "$cache/run.mjs"
+llvm_size=$(find "$(rustc --print sysroot)" -name llvm-size -type f | head -n 1)
+
+step "host CRCs: cargo test --test board_crc"
+(cd "$root" && cargo test --quiet --test board_crc)
+
+cd "$here"
+step "board image (two cores): cargo build --release"
+cargo build --release --quiet
+read -r flash ram < <("$llvm_size" -A "$ELF" | awk '
+    /^\.(vector_table|boot2|text|rodata)/ { flash += $2 }
+    /^\.data/ { flash += $2; ram += $2 }
+    /^\.(bss|uninit)/ { ram += $2 }
+    END { print flash, ram }')
+echo "board image: flash $flash B, static RAM $ram B (of the 65,536 B the linker script allows; the rest is core 0's stack)"
+board_flash=$flash board_ram=$ram
+
+step "emulator build: cargo build --release --features emulator"
+cargo build --release --quiet --features emulator
+cp "$ELF" "$here/target/emulator.elf"
+read -r flash ram < <("$llvm_size" -A "$ELF" | awk '
+    /^\.(vector_table|boot2|text|rodata)/ { flash += $2 }
+    /^\.data/ { flash += $2; ram += $2 }
+    /^\.(bss|uninit)/ { ram += $2 }
+    END { print flash, ram }')
+echo "emulator build: flash $flash B, static RAM $ram B (no core 1 stack)"
+
+step "rp2040js: $FRAMES frames"
+log="$here/target/emulator.log"
+status=0
+node "$cache/run.mjs" "$here/target/emulator.elf" "$here/expected-crc.txt" "$FRAMES" emulator |
+    tee "$log" || status=$?
+if [ "$status" -ne 0 ]; then
+    echo "FAILED: the emulated firmware (see above)" >&2
+    exit "$status"
+fi
+
+step "summary (cycles per frame; fps at 133 MHz = 133e6 / cycles)"
+stack_used=$(sed -n 's/.*memory: .* used \([0-9]*\) B.*/\1/p' "$log")
+awk -v stack="${stack_used:-0}" -v bflash="$board_flash" -v bram="$board_ram" '
+    /^RESULT/ {
+        for (i = 3; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
+        c0 = f["firmware_core0"]; c1 = f["firmware_core1"]
+        frame = (c1 == "-" || c1 + 0 < c0 + 0) ? c0 : c1
+        printf "frame %s %-19s core0 %9d  core1 %9s  frame %9d cycles  %5.2f fps  (emulator, between log lines: %d)\n",
+            f["frame"], f["path"], c0, c1, frame, 133e6 / frame, f["emulator_between_lines"]
+    }
+    END {
+        printf "RAM (board image): %d B static + %d B of core 0 stack used = %d B (goal: under 65,536)\n", bram, stack, bram + stack
+        printf "flash (board image): %d B\n", bflash
+        if (stack == 0 || bram + stack >= 65536) exit 1
+    }' "$log"

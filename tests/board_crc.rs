@@ -1,0 +1,105 @@
+//! The CRCs of the board example's frames, computed on the host.
+//!
+//! `boards/pico-st7789` draws the demo turntable (`boards/pico-st7789/
+//! turntable.rs`: frames per turn, band height, bins) of the scene
+//! `firmware/scenes.rs` calls `MAIN`, with the same demo setup. This test
+//! renders its first frames here, checksums each with the firmware's own
+//! display (`firmware/src/crc.rs`) and asserts the values in
+//! `boards/pico-st7789/expected-crc.txt`, which the board's emulator harness
+//! (`boards/pico-st7789/run.sh`) compares with the frames it rebuilds from
+//! the SPI stream.
+//!
+//! After a change to the core's output: `GLISTEN_BLESS=1 cargo test --test
+//! board_crc` rewrites the file.
+
+use embedded_graphics::pixelcolor::Rgb565;
+use embedded_graphics::prelude::Size;
+use glisten::math::trig::Angle;
+use glisten::setup::{Budget, Material, demo};
+use glisten::{BandBuffer, Frame, Mesh, ProjectedVertex, RenderOptions, Scene, Shading};
+
+#[path = "../firmware/src/crc.rs"]
+#[allow(dead_code)]
+mod crc;
+
+#[allow(dead_code)]
+mod scenes {
+    include!("../firmware/scenes.rs");
+}
+
+#[allow(dead_code)]
+mod turntable {
+    include!("../boards/pico-st7789/turntable.rs");
+}
+
+const EXPECTED_PATH: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/boards/pico-st7789/expected-crc.txt"
+);
+
+const HEADER: &str = "\
+# CRC-32 (ISO-HDLC, pixels as big-endian Rgb565) of the first frames of the
+# board example's turntable: scene, turntable, frame, CRC. Written and
+# asserted by the host test tests/board_crc.rs; boards/pico-st7789/run.sh
+# compares the frames the emulated firmware draws with them. After a change
+# to the core's output: `GLISTEN_BLESS=1 cargo test --test board_crc`.
+";
+
+/// CRC of frame `n` of the board's turntable, rendered as the board does
+/// (`draw_binned`, its band height and bins).
+fn frame_crc(data: &scenes::MeshData, n: u32) -> u32 {
+    let spec = scenes::MAIN;
+    let mesh = Mesh::new(&data.positions, &data.normals, &data.triangles).expect("valid mesh");
+    let viewport = glisten::Viewport::new(spec.width, spec.height).expect("viewport");
+    let camera = demo::camera(viewport, demo::DISTANCE).expect("camera");
+    let shading = Shading::<Rgb565>::new(&Material::PLASTIC, &demo::lighting(), Budget::default())
+        .expect("shading");
+    let pose = demo::pose(&mesh, Angle::ZERO, n, turntable::FRAMES, demo::DISTANCE);
+    let scene = Scene {
+        mesh,
+        shading: &shading,
+        camera: &camera,
+    };
+    let [r, g, b] = spec.background;
+    let options = RenderOptions::new(Rgb565::new(r, g, b));
+    let mut vertices = vec![ProjectedVertex::default(); mesh.vertex_count()];
+    let pixels = usize::from(spec.width) * turntable::BAND_ROWS;
+    let mut colors = vec![Rgb565::new(0, 0, 0); pixels];
+    let mut depths = vec![0u16; pixels];
+    let mut band = BandBuffer::new(&mut colors, &mut depths, spec.width).expect("band");
+    let mut display = crc::CrcDisplay::new(Size::new(spec.width.into(), spec.height.into()));
+    let mut frame = Frame::new(&scene, &pose, options, &mut vertices).expect("frame");
+    frame
+        .draw_binned(
+            &mut band,
+            &mut vec![0u8; turntable::BIN_BYTES],
+            &mut display,
+        )
+        .expect("draw");
+    display.frame_crc().expect("whole frame written")
+}
+
+#[test]
+fn board_crcs_match_the_host() {
+    let text = std::fs::read_to_string(EXPECTED_PATH).unwrap_or_default();
+    let data = scenes::MeshData::generate(scenes::MAIN.mesh);
+    let name = format!("{} turntable{}", scenes::MAIN.name, turntable::FRAMES);
+    let lines: Vec<String> = (0..turntable::HOST_FRAMES)
+        .map(|n| format!("{name} {n} {:#010x}", frame_crc(&data, n)))
+        .collect();
+    let body = lines.join("\n") + "\n";
+    if std::env::var_os("GLISTEN_BLESS").is_some() {
+        std::fs::write(EXPECTED_PATH, format!("{HEADER}{body}")).expect("write");
+        return;
+    }
+    let recorded: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .collect();
+    assert_eq!(
+        recorded,
+        lines.iter().map(String::as_str).collect::<Vec<_>>(),
+        "boards/pico-st7789/expected-crc.txt is stale \
+         (after an intended change to the output: GLISTEN_BLESS=1 cargo test --test board_crc)"
+    );
+}
