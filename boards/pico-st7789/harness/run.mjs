@@ -155,6 +155,17 @@ function onData(byte) {
     panel.y1 = (a[2] << 8) | a[3];
   }
 }
+// Bytes DMA moved into SPI0's data register (any channel), to tell the
+// DMA frames from the CPU's.
+let dmaBytes = 0;
+const SSPDR0 = 0x4003c008;
+for (const ch of mcu.dma.channels) {
+  const plain = ch.transfer8;
+  ch.transfer8 = () => {
+    if (ch.writeAddr === SSPDR0) dmaBytes++;
+    plain();
+  };
+}
 spi.onTransmit = (value) => {
   const bits = spi.dataBits;
   if (bits !== 8) {
@@ -171,6 +182,7 @@ spi.onTransmit = (value) => {
 let line = '';
 let framesSeen = 0;
 let lastFrameCycles = 0;
+let dmaAtLastFrame = 0;
 const results = [];
 function checkFrame(text) {
   const fields = Object.fromEntries(
@@ -196,16 +208,24 @@ function checkFrame(text) {
   panel.writes.fill(0);
   const crc = crc32(pixels);
   const want = expected.get(pose);
+  const viaDma = dmaBytes - dmaAtLastFrame;
+  dmaAtLastFrame = dmaBytes;
   const emulated = cycles - lastFrameCycles;
   lastFrameCycles = cycles;
   let verdict;
   if (missing || twice) verdict = `INCOMPLETE (${missing} pixels not written, ${twice} more than once)`;
   else if (want === undefined) verdict = 'unchecked (no host CRC for this pose)';
   else verdict = crc === want ? 'ok' : `MISMATCH (host 0x${want.toString(16).padStart(8, '0')})`;
+  // The DMA paths must have sent every pixel byte through DMA; the
+  // mipidsi frame none.
+  const dmaWanted = String(fields.path).startsWith('dma') ? WIDTH * HEIGHT * 2 : 0;
+  if (verdict === 'ok' && viaDma !== dmaWanted) {
+    verdict = `WRONG PATH (${viaDma} bytes through DMA, expected ${dmaWanted})`;
+  }
   if (verdict !== 'ok') failed = true;
   results.push({ frame: Number(fields.frame), path: fields.path, crc, verdict, emulated, fields });
   console.log(
-    `  frame ${fields.frame} (pose ${pose}, ${fields.path}): crc 0x${crc.toString(16).padStart(8, '0')} ${verdict}; ` +
+    `  frame ${fields.frame} (pose ${pose}, ${fields.path}): crc 0x${crc.toString(16).padStart(8, '0')} ${verdict}; ${viaDma} bytes by DMA; ` +
       `emulator cycles since the previous frame line ${emulated}`,
   );
 }
