@@ -291,6 +291,7 @@ const cmds = [...panel.commands.entries()]
 console.log(
   `${label}: ${results.length} frames checked, ${results.filter((r) => r.verdict === 'ok').length} CRC-equal to the host; ` +
     `${panel.windows} windows, ${panel.pixelBytes} pixel bytes; commands ${cmds}; ` +
+    `SPI0 clock ${(spi.clockFrequency / 1e6).toFixed(2)} MHz, clk_sys ${(mcu.clkSys / 1e6).toFixed(0)} MHz; ` +
     `${(cycles / 1e6).toFixed(1)} M cycles emulated in ${seconds.toFixed(1)} s`,
 );
 for (const r of results) {

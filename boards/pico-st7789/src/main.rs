@@ -235,10 +235,11 @@ fn main() -> ! {
             let untouched = cortex_m_stack::stack_painted();
             let _ = writeln!(
                 uart,
-                "memory: ram 65536 B, stack {} B of which used {} B, {} B never touched",
+                "memory: ram 65536 B, stack {} B of which used {} B, {} B never touched; dma_irqs={}",
                 cortex_m_stack::stack_size(),
                 cortex_m_stack::stack_size() - untouched,
-                untouched
+                untouched,
+                panel::interrupts()
             );
         }
         n = n.wrapping_add(1);

@@ -15,6 +15,7 @@
 //! the wire.
 
 use core::cell::RefCell;
+use core::sync::atomic::{AtomicU32, Ordering};
 
 use critical_section::Mutex;
 use embedded_graphics::pixelcolor::{IntoStorage, Rgb565};
@@ -203,7 +204,21 @@ pub fn end_frame() {
     });
 }
 
+/// End-of-transfer interrupts taken (core 0 only writes it: the
+/// interrupt is unmasked there alone).
+static IRQS: AtomicU32 = AtomicU32::new(0);
+
+/// End-of-transfer interrupts taken so far.
+pub fn interrupts() -> u32 {
+    IRQS.load(Ordering::Relaxed)
+}
+
 #[interrupt]
 fn DMA_IRQ_0() {
+    // thumbv6m has no atomic read-modify-write; only this handler writes.
+    IRQS.store(
+        IRQS.load(Ordering::Relaxed).wrapping_add(1),
+        Ordering::Relaxed,
+    );
     with(Link::pump);
 }
