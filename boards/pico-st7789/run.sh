@@ -2,7 +2,8 @@
 # Builds the Pico + ST7789 firmware, boots it in the rp2040js RP2040
 # emulator under Node, and checks every frame it draws against the host.
 #
-#   bash boards/pico-st7789/run.sh        (what CI runs; about 30 s warm)
+#   bash boards/pico-st7789/run.sh        (what CI runs; about 10 s warm)
+#   FRAMES=8 bash boards/pico-st7789/run.sh   (more frames; default 5)
 #
 # 1. Installs what it needs when missing: the thumbv6m-none-eabi target and
 #    llvm-tools (rustup), Node and npm (apt, only if absent), and
@@ -26,7 +27,14 @@ set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$here/../.." && pwd)
 cache="$here/.cache/npm"
+# Frames to check: frame 0 (mipidsi), then one core and two in turn. At most
+# the number of frames expected-crc.txt has (turntable.rs: HOST_FRAMES).
 FRAMES=${FRAMES:-5}
+host_frames=$(grep -c '^teapot' "$here/expected-crc.txt")
+if [ "$FRAMES" -gt "$host_frames" ]; then
+    echo "FRAMES=$FRAMES: expected-crc.txt has CRCs for $host_frames frames" >&2
+    exit 2
+fi
 RP2040JS=rp2040js@1.4.1
 ELF="$here/target/thumbv6m-none-eabi/release/glisten-pico-st7789"
 
