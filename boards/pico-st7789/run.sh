@@ -11,9 +11,11 @@
 # 2. The host's CRCs: `cargo test --test board_crc` in the repository root
 #    renders the same turntable frames with the core and asserts
 #    expected-crc.txt.
-# 3. Builds the firmware twice: the board image (both cores) for its size,
-#    and the `emulator` build (rp2040js has one core: core 1's bands run on
-#    core 0, timed apart) that the harness boots.
+# 3. Builds the firmware twice: the board image (both cores), and the
+#    `emulator` build (rp2040js has one core: core 1's bands run on core 0,
+#    timed apart). The harness boots the board image up to its first
+#    two-core frame (frames 0 and 1), then the emulator build for FRAMES
+#    frames.
 # 4. harness/run.mjs boots it, rebuilds each frame from the SPI0 stream
 #    (ST7789 CASET/RASET/RAMWR, pixel bytes; written by the CPU through
 #    mipidsi for frame 0, by DMA after), checks each against expected-crc.txt
@@ -78,6 +80,7 @@ read -r flash ram < <("$llvm_size" -A "$ELF" | awk '
     END { print flash, ram }')
 echo "board image: flash $flash B, static RAM $ram B (of the 65,536 B the linker script allows; the rest is core 0's stack)"
 board_flash=$flash board_ram=$ram
+cp "$ELF" "$here/target/board.elf"
 
 step "emulator build: cargo build --release --features emulator"
 cargo build --release --quiet --features emulator
@@ -89,13 +92,24 @@ read -r flash ram < <("$llvm_size" -A "$ELF" | awk '
     END { print flash, ram }')
 echo "emulator build: flash $flash B, static RAM $ram B (no core 1 stack)"
 
-step "rp2040js: $FRAMES frames"
+# The board image itself, up to its first two-core frame (which would start
+# core 1, which rp2040js does not have): frame 0 through mipidsi, frame 1 on
+# one core through DMA.
+step "rp2040js: the board image, frames 0-1"
 log="$here/target/emulator.log"
 status=0
-node "$cache/run.mjs" "$here/target/emulator.elf" "$here/expected-crc.txt" "$FRAMES" emulator |
+node "$cache/run.mjs" "$here/target/board.elf" "$here/expected-crc.txt" 2 board |
     tee "$log" || status=$?
 if [ "$status" -ne 0 ]; then
-    echo "FAILED: the emulated firmware (see above)" >&2
+    echo "FAILED: the board image in rp2040js (see above)" >&2
+    exit "$status"
+fi
+
+step "rp2040js: the emulator build, $FRAMES frames"
+node "$cache/run.mjs" "$here/target/emulator.elf" "$here/expected-crc.txt" "$FRAMES" emulator |
+    tee -a "$log" || status=$?
+if [ "$status" -ne 0 ]; then
+    echo "FAILED: the emulator build in rp2040js (see above)" >&2
     exit "$status"
 fi
 
@@ -106,8 +120,8 @@ awk -v stack="${stack_used:-0}" -v bflash="$board_flash" -v bram="$board_ram" '
         for (i = 3; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
         c0 = f["firmware_core0"]; c1 = f["firmware_core1"]
         frame = (c1 == "-" || c1 + 0 < c0 + 0) ? c0 : c1
-        printf "frame %s %-19s core0 %9d  core1 %9s  frame %9d cycles  %5.2f fps  (emulator, between log lines: %d)\n",
-            f["frame"], f["path"], c0, c1, frame, 133e6 / frame, f["emulator_between_lines"]
+        printf "%-8s frame %s %-19s core0 %9d  core1 %9s  frame %9d cycles  %5.2f fps  (emulator, between log lines: %d)\n",
+            $2, f["frame"], f["path"], c0, c1, frame, 133e6 / frame, f["emulator_between_lines"]
     }
     END {
         printf "RAM (board image): %d B static + %d B of core 0 stack used = %d B (goal: under 65,536)\n", bram, stack, bram + stack

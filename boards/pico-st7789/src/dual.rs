@@ -49,11 +49,17 @@ fn share(
     Ok(share)
 }
 
-/// Core 1, running the odd bands.
+/// Core 1, running the odd bands; started at the first two-core frame
+/// (so that the board image's first frames, on core 0 alone, also run in
+/// rp2040js, which has no core 1).
 #[cfg(not(feature = "emulator"))]
 #[derive(Debug)]
 pub struct Core1<'f> {
+    psm: &'f mut hal::pac::PSM,
+    ppb: &'f mut hal::pac::PPB,
     fifo: &'f mut hal::sio::SioFifo,
+    /// Core 1's buffers, until it starts.
+    buffers: Option<(&'static mut Vertices, &'static mut Band)>,
 }
 
 /// Core 1's stack: 7 KB (core 0 measures 6.6 KB in the emulator with both
@@ -64,27 +70,32 @@ static CORE1_STACK: hal::multicore::Stack<1792> = hal::multicore::Stack::new();
 
 #[cfg(not(feature = "emulator"))]
 impl<'f> Core1<'f> {
-    /// Starts core 1 with its vertex buffer and band.
+    /// Keeps what core 1 needs: it starts with the first two-core frame.
     pub fn start(
-        psm: &mut hal::pac::PSM,
-        ppb: &mut hal::pac::PPB,
+        psm: &'f mut hal::pac::PSM,
+        ppb: &'f mut hal::pac::PPB,
         fifo: &'f mut hal::sio::SioFifo,
         vertices: &'static mut Vertices,
         band: &'static mut Band,
     ) -> Self {
-        {
-            let mut mc = hal::multicore::Multicore::new(psm, ppb, fifo);
-            let Some(stack) = CORE1_STACK.take() else {
-                panic!("core 1 stack taken")
-            };
-            if mc.cores()[1]
-                .spawn(stack, move || core1_main(vertices, band))
-                .is_err()
-            {
-                panic!("core 1 did not start");
-            }
+        Self {
+            psm,
+            ppb,
+            fifo,
+            buffers: Some((vertices, band)),
         }
-        Self { fifo }
+    }
+
+    /// Starts core 1 running [`core1_main`], the first time.
+    fn spawn(&mut self) -> Result<(), Error> {
+        let Some((vertices, band)) = self.buffers.take() else {
+            return Ok(());
+        };
+        let mut mc = hal::multicore::Multicore::new(self.psm, self.ppb, self.fifo);
+        let stack = CORE1_STACK.take().ok_or(Error("core 1 stack taken"))?;
+        mc.cores()[1]
+            .spawn(stack, move || core1_main(vertices, band))
+            .map_err(|_| Error("core 1 did not start"))
     }
 
     /// Frame `n` on both cores.
@@ -95,6 +106,7 @@ impl<'f> Core1<'f> {
         vertices: &mut Vertices,
         band: &mut Band,
     ) -> Result<FrameLine, Error> {
+        self.spawn()?;
         self.fifo.write_blocking(n);
         let mine = share(setup, n, 0, vertices, band)?;
         let mut clock = Cycles::new();
