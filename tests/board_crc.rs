@@ -22,6 +22,11 @@ use glisten::{BandBuffer, Frame, Mesh, ProjectedVertex, RenderOptions, Scene, Sh
 #[allow(dead_code)]
 mod crc;
 
+// `scenes.rs` names each scene's `setup::View`.
+#[path = "../firmware/src/setup.rs"]
+#[allow(dead_code)]
+mod setup;
+
 #[allow(dead_code)]
 mod scenes {
     include!("../firmware/scenes.rs");
@@ -82,7 +87,8 @@ fn frame_crc(data: &scenes::MeshData, n: u32) -> u32 {
 #[test]
 fn board_crcs_match_the_host() {
     let text = std::fs::read_to_string(EXPECTED_PATH).unwrap_or_default();
-    let data = scenes::MeshData::generate(scenes::MAIN.mesh);
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let data = scenes::MeshData::generate(scenes::MAIN.mesh, root).expect("the demo mesh");
     let name = format!("{} turntable{}", scenes::MAIN.name, turntable::FRAMES);
     let lines: Vec<String> = (0..turntable::HOST_FRAMES)
         .map(|n| format!("{name} {n} {:#010x}", frame_crc(&data, n)))
