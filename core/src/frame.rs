@@ -24,7 +24,7 @@ use crate::clip::clip_triangle;
 use crate::math::wide::mul_u32;
 use crate::math::{Normal, normalize_q15};
 use crate::mesh::{Mesh, Triangle};
-use crate::raster::{ScreenVertex, Setup, pixel_rows};
+use crate::raster::{EXACT_WEIGHTS_AREA2, Footprint, ScreenVertex, Setup};
 use crate::shade::{
     Cutoff, FrameLight, MAX_LIGHTS, PixelCounts, PixelShader, Shading, ShadingMode, SpecularPolicy,
 };
@@ -33,6 +33,11 @@ use crate::target::{BandBuffer, BufferError, OutputColor};
 use crate::transform::{
     Camera, Outcode, Pose, PoseError, ProjectedVertex, SUBPIXELS, Transform, Viewport,
 };
+
+/// In adaptive mode, the least doubled area (sub-pixels^2) of a triangle
+/// that is classified: 2 x 8 pixels^2, measured on the firmware's scenes
+/// (see `firmware/README.md`). Smaller ones use the per-pixel early-out.
+pub const CLASSIFY_MIN_AREA2: i32 = 2 * 8 * 256;
 
 /// What to render: a mesh, its shading and the camera.
 #[derive(Debug)]
@@ -478,7 +483,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             inv_w: i32::from(pv[k].inv_w),
             normal: normals[k].to_i32(),
         });
-        let Some(setup) = Setup::new(&sv, self.viewport) else {
+        let Some(mut setup) = Setup::new(&sv, self.viewport) else {
             return Outcome {
                 rasterized: false,
                 clipped: false,
@@ -487,7 +492,10 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             };
         };
         let inv_w = pv.map(|v| v.inv_w);
-        let classes = self.classify(normals, Some(inv_w), setup.exact_weights());
+        let classes = self.classify(normals, Some(inv_w), setup.area2());
+        if classes.gouraud.is_none() {
+            setup.set_normals(&sv);
+        }
         piece(&setup, classes);
         Outcome {
             rasterized: true,
@@ -519,10 +527,12 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             _ => band.y0 == 0,
         };
         // Clipped: the margin's bound on the normal length may not hold.
-        let classes = self.classify(normals, None, false);
+        let classes = self.classify(normals, None, 0);
         let mut rasterized = false;
         for i in 1..poly.len().saturating_sub(1) {
-            if let Some(setup) = Setup::new(&[poly[0], poly[i], poly[i + 1]], self.viewport) {
+            let piece_vertices = [poly[0], poly[i], poly[i + 1]];
+            if let Some(mut setup) = Setup::new(&piece_vertices, self.viewport) {
+                setup.set_normals(&piece_vertices);
                 rasterized = true;
                 piece(&setup, classes);
             }
@@ -661,19 +671,14 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                     (first, last) = (0, u8::MAX - 1);
                     continue;
                 }
-                let (ax, ay) = (i32::from(a.x), i32::from(a.y));
-                let (dx1, dy1) = (i32::from(b.x) - ax, i32::from(b.y) - ay);
-                let (dx2, dy2) = (i32::from(c.x) - ax, i32::from(c.y) - ay);
-                // The rasterizer's area test: back-facing or zero area.
-                if dy1 * dx2 - dx1 * dy2 <= 0 {
+                let screen = [a, b, c].map(|v| (i32::from(v.x), i32::from(v.y)));
+                let Some(footprint) = Footprint::new(screen, self.viewport) else {
                     self.stats.triangles_culled += 1;
                     continue;
-                }
-                let lo = i32::from(a.y.min(b.y).min(c.y));
-                let hi = i32::from(a.y.max(b.y).max(c.y));
-                let (top, bottom) = pixel_rows(lo, hi, height);
+                };
+                let (top, bottom) = (footprint.y_min, footprint.y_max);
                 first = first.min(band_of(top));
-                last = last.max(band_of(bottom.max(top)));
+                last = last.max(band_of(bottom));
             }
             span.copy_from_slice(&[first, last]);
         }
@@ -684,14 +689,14 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
     /// an unclipped triangle; `None` for a clipped one. A clipped triangle,
     /// or one whose depth ratio exceeds 5/4, is classed Blinn: the
     /// classifier's margin (`setup::lighting::DIRECTION_ERROR`) assumes
-    /// neither. `exact_weights`: its set-up can blend colours (see
-    /// [`Setup::exact_weights`]), a condition of the Gouraud tier.
-    fn classify(
-        &self,
-        normals: [Normal; 3],
-        inv_w: Option<[u16; 3]>,
-        exact_weights: bool,
-    ) -> Classes {
+    /// neither. `area2`: twice its area, sub-pixels^2.
+    ///
+    /// In adaptive mode a triangle of fewer than [`CLASSIFY_MIN_AREA2`]
+    /// sub-pixels^2 is not classified: like every triangle in cutoff mode,
+    /// its pixels run the per-pixel early-out, which on a few pixels costs
+    /// less than the per-triangle test and the Gouraud set-up would save.
+    /// Larger ones below [`EXACT_WEIGHTS_AREA2`] can be shaded Gouraud.
+    fn classify(&self, normals: [Normal; 3], inv_w: Option<[u16; 3]>, area2: i32) -> Classes {
         let lights = &self.shader.lights;
         let all = ((1u16 << lights.len()) - 1) as u8;
         let live = lights
@@ -727,11 +732,14 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             ),
             ShadingMode::Lambert => classes(0, None),
             ShadingMode::Cutoff => classes(live, None),
+            ShadingMode::Adaptive if inv_w.is_some() && area2 < CLASSIFY_MIN_AREA2 => {
+                classes(live, None)
+            }
             ShadingMode::Adaptive => {
                 let tri = TriangleNormals::new(normals);
                 let mask = run(&tri, Test::Exact);
                 let gouraud = match inv_w {
-                    Some(w) if mask == 0 && exact_weights => {
+                    Some(w) if mask == 0 && area2 < EXACT_WEIGHTS_AREA2 => {
                         self.shader.gouraud_codes(normals, tri.min_dot(), w)
                     }
                     _ => None,

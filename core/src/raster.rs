@@ -68,8 +68,57 @@ pub(crate) struct ScreenVertex {
     pub normal: [i32; 3],
 }
 
+/// Triangles of doubled area below this (2^16 sub-pixels^2, 256 pixels^2)
+/// have exactly affine barycentric weights: `2 area` is scaled up into
+/// `[2^15, 2^16)`, never down, so a [`Blend`] steps along a row with no loss.
+pub(crate) const EXACT_WEIGHTS_AREA2: i32 = 1 << 16;
+
 /// Fraction bits the depth plane carries beyond its Q14 fraction.
 const PLANE_FRACTION: u32 = 8;
+
+/// Where a triangle lands on the viewport: twice its area and the pixels
+/// whose centres its bounding box holds, clamped to the viewport.
+///
+/// This is the cull test of both the binning pass and the set-up, so the two
+/// agree on which triangles are drawn: a triangle is culled when it is
+/// back-facing, has zero area, or its box holds no pixel centre (a sliver
+/// between two rows or columns of centres: it covers no pixel).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Footprint {
+    /// Twice the signed area, positive (front-facing), sub-pixels^2.
+    pub area2: i32,
+    /// Inclusive pixel bounds, clamped to the viewport, not empty.
+    pub x_min: i32,
+    pub x_max: i32,
+    pub y_min: i32,
+    pub y_max: i32,
+}
+
+impl Footprint {
+    /// The footprint of a triangle with sub-pixel vertices `p` (within the
+    /// guard band), or `None` if it is culled.
+    #[inline(always)]
+    pub fn new(p: [(i32, i32); 3], viewport: Viewport) -> Option<Self> {
+        let [(x0, y0), (x1, y1), (x2, y2)] = p;
+        // Each product is below 2^30 (guard band): the difference fits.
+        let area2 = (y1 - y0) * (x2 - x0) - (x1 - x0) * (y2 - y0);
+        if area2 <= 0 {
+            return None;
+        }
+        let (w, h) = (i32::from(viewport.width()), i32::from(viewport.height()));
+        let (y_min, y_max) = pixel_rows(y0.min(y1).min(y2), y0.max(y1).max(y2), h);
+        let (y_min, y_max) = (y_min.max(0), y_max.min(h - 1));
+        let (x_min, x_max) = pixel_rows(x0.min(x1).min(x2), x0.max(x1).max(x2), w);
+        let (x_min, x_max) = (x_min.max(0), x_max.min(w - 1));
+        (x_min <= x_max && y_min <= y_max).then_some(Self {
+            area2,
+            x_min,
+            x_max,
+            y_min,
+            y_max,
+        })
+    }
+}
 
 /// A front-facing triangle ready to rasterize: its pixel bounding box, its
 /// edge functions, the weighted vertex normals and the depth plane.
@@ -89,10 +138,13 @@ pub(crate) struct Setup {
     /// What the fill-rule bias took off each edge function (0 or 1), added
     /// back for the barycentric weights.
     unbias: [i32; 3],
+    /// Twice the area, sub-pixels^2.
+    area2: i32,
     /// Shifts that bring `2 area` into `[2^15, 2^16)` (one of them is 0).
     weight_shl: u32,
     weight_shr: u32,
-    /// Vertex normals times their perspective weight, below 2^14.
+    /// Vertex normals times their perspective weight, below 2^14 (zero until
+    /// [`Self::set_normals`]).
     normals: [[i32; 3]; 3],
     /// 14 or 15: brings `sum_k w_k N_k` to Q15 with `|n| <= 2^15`.
     normal_shift: u32,
@@ -147,7 +199,7 @@ impl Varying for InterpolatedNormal {
 /// channel, where `w_k` are the scaled edge values (`sum_k w_k = 2 area`,
 /// scaled into `[2^15, 2^16)`), made by [`Setup::gouraud_blend`].
 ///
-/// For a triangle of at most 2^16 sub-pixels^2 ([`Setup::exact_weights`])
+/// For a triangle of doubled area below [`EXACT_WEIGHTS_AREA2`]
 /// the weights are the edge functions times a power of two, exactly affine
 /// in screen space, so `S` steps along a row by the constant `dx` with no
 /// loss: the walk evaluates it once per row and adds `dx` per pixel (three
@@ -251,24 +303,19 @@ pub(crate) fn pixel_rows(lo: i32, hi: i32, size: i32) -> (i32, i32) {
 impl Setup {
     /// Sets up a triangle for a `viewport`; `None` if it is back-facing or
     /// has zero area.
+    #[inline(always)]
     pub fn new(v: &[ScreenVertex; 3], viewport: Viewport) -> Option<Self> {
         let [v0, v1, v2] = v;
+        let Footprint {
+            area2,
+            x_min,
+            x_max,
+            y_min,
+            y_max,
+        } = Footprint::new(v.map(|v| (v.x, v.y)), viewport)?;
         let (dx1, dy1) = (v1.x - v0.x, v1.y - v0.y);
         let (dx2, dy2) = (v2.x - v0.x, v2.y - v0.y);
-        // Each product is below 2^30 (guard band): the difference fits.
-        let area2 = dy1 * dx2 - dx1 * dy2;
-        if area2 <= 0 {
-            return None;
-        }
         let (w, h) = (i32::from(viewport.width()), i32::from(viewport.height()));
-        let x_lo = v0.x.min(v1.x).min(v2.x);
-        let x_hi = v0.x.max(v1.x).max(v2.x);
-        let y_lo = v0.y.min(v1.y).min(v2.y);
-        let y_hi = v0.y.max(v1.y).max(v2.y);
-        let (x_min, x_max) = pixel_rows(x_lo, x_hi, w);
-        let (x_min, x_max) = (x_min.max(0), x_max.min(w - 1));
-        let (y_min, y_max) = pixel_rows(y_lo, y_hi, h);
-        let (y_min, y_max) = (y_min.max(0), y_max.min(h - 1));
         let cx = SUBPIXELS * x_min + 8 - 8 * w;
         let cy = SUBPIXELS * y_min + 8 - 8 * h;
 
@@ -304,18 +351,6 @@ impl Setup {
         } else {
             (16 - bits, 0)
         };
-        let f = perspective_factors([v0.inv_w, v1.inv_w, v2.inv_w]);
-        let f_max = f[0].max(f[1]).max(f[2]) as u32;
-        let normals =
-            [(v0, f[0]), (v1, f[1]), (v2, f[2])].map(|(v, fk)| v.normal.map(|c| (c * fk) >> 16));
-        // sum_k w_k |N_k| <= (2 area)' 2^14 f_max / 2^16: shift by 14 when
-        // that is below 2^29, else by 15, so |n| <= 2^15 and >= 2^14 |m|.
-        let scaled_area = (area2 as u32) << weight_shl >> weight_shr;
-        let normal_shift = if scaled_area * f_max < 1 << 31 {
-            14
-        } else {
-            15
-        };
         Some(Self {
             x_min,
             x_max,
@@ -325,10 +360,11 @@ impl Setup {
             e_dx,
             e_dy,
             unbias,
+            area2,
             weight_shl,
             weight_shr,
-            normals,
-            normal_shift,
+            normals: [[0; 3]; 3],
+            normal_shift: 14,
             z,
             z_dx: gx.wrapping_mul(i64::from(SUBPIXELS)),
             z_dy: gy.wrapping_mul(i64::from(SUBPIXELS)),
@@ -336,16 +372,32 @@ impl Setup {
         })
     }
 
-    /// Whether the barycentric weights are exactly affine (the triangle
-    /// covers at most 2^16 sub-pixels^2, 256 pixels^2), so a [`Blend`]
-    /// steps along a row with no loss.
-    pub fn exact_weights(&self) -> bool {
-        self.weight_shr == 0
+    /// Sets the vertex normals the Phong tiers interpolate (the Gouraud
+    /// tier does not need them): each premultiplied by its perspective
+    /// weight, and the shift that brings their blend to Q15.
+    #[inline(always)]
+    pub fn set_normals(&mut self, v: &[ScreenVertex; 3]) {
+        let f = perspective_factors(v.map(|v| v.inv_w));
+        let f_max = f[0].max(f[1]).max(f[2]) as u32;
+        self.normals = core::array::from_fn(|k| v[k].normal.map(|c| (c * f[k]) >> 16));
+        // sum_k w_k |N_k| <= (2 area)' 2^14 f_max / 2^16: shift by 14 when
+        // that is below 2^29, else by 15, so |n| <= 2^15 and >= 2^14 |m|.
+        let scaled_area = (self.area2 as u32) << self.weight_shl >> self.weight_shr;
+        self.normal_shift = if scaled_area * f_max < 1 << 31 {
+            14
+        } else {
+            15
+        };
+    }
+
+    /// Twice the triangle's area, sub-pixels^2.
+    pub fn area2(&self) -> i32 {
+        self.area2
     }
 
     /// The Gouraud tier's colour blend for vertex codes `codes[k][ch]` in
     /// fixed point with `shift` fraction bits (each below 2^30; the
-    /// triangle must have [`Self::exact_weights`]): the pixel's codes are
+    /// triangle's doubled area must be below [`EXACT_WEIGHTS_AREA2`]): the pixel's codes are
     /// `S >> shift`, the screen-space linear interpolation of the vertex
     /// codes, rounded to nearest.
     ///

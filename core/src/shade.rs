@@ -653,10 +653,11 @@ mod tests {
                 sv.swap(1, 2);
                 normals.swap(1, 2);
             }
-            let Some(setup) = Setup::new(&sv, viewport) else {
+            let Some(mut setup) = Setup::new(&sv, viewport) else {
                 continue;
             };
-            if !setup.exact_weights() {
+            setup.set_normals(&sv);
+            if setup.area2() >= crate::raster::EXACT_WEIGHTS_AREA2 {
                 continue;
             }
             let p_min = TriangleNormals::new(normals).min_dot();
