@@ -1,14 +1,64 @@
-//! Reciprocals without a 64-bit division, which a Cortex-M0 does in
-//! software at several hundred instructions: one 32-bit division and one
-//! Newton step.
+//! Reciprocals without a division: a Cortex-M0 has no divide instruction
+//! and its library routine costs dozens of instructions a call, once per
+//! vertex and once per triangle. A table look-up with linear interpolation
+//! and a one-step correction give the same 16-bit quotient a 32-bit
+//! division would, then one Newton step the full precision.
 
 use super::wide::{mul_i32, mul_u32};
+
+/// `ceil(2^31 / (2^15 + 128 i))` for `i` in `0..=256`: the quotient at the
+/// start of each of the 256 buckets of `[2^15, 2^16]`.
+#[cfg(any(test, all(target_arch = "arm", not(target_has_atomic = "32"))))]
+const QUOTIENTS: [u32; 257] = {
+    let mut t = [0u32; 257];
+    let mut i = 0;
+    while i < 257 {
+        t[i] = (1u32 << 31).div_ceil((1 << 15) + 128 * i as u32);
+        i += 1;
+    }
+    t
+};
+
+/// `floor(2^31 / d)` for `d` in `[2^15, 2^16)`: on ARMv6-M (recognised
+/// as in [`super::wide`]) by [`quotient_by_table`], elsewhere by the divide
+/// instruction, which is faster there. Both give the same quotient.
+#[inline]
+fn quotient_2_pow_31(d: u32) -> u32 {
+    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+    {
+        quotient_by_table(d)
+    }
+    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+    {
+        (1u32 << 31) / d
+    }
+}
+
+/// `floor(2^31 / d)` for `d` in `[2^15, 2^16)`, with no division.
+///
+/// The quotient falls by about 256 over a bucket of 128 divisors and its
+/// curvature moves the chord by less than 1, so interpolating between the
+/// bucket's ends (rounding the slope term down from the larger end) is at
+/// most 2 above the floor and never below it; a product compare per step
+/// then brings it down to the floor exactly (asserted over every `d` by the
+/// test below). Every product is below 2^32.
+#[inline]
+#[cfg(any(test, all(target_arch = "arm", not(target_has_atomic = "32"))))]
+fn quotient_by_table(d: u32) -> u32 {
+    let i = ((d >> 7) - 256) as usize; // 0..=255
+    let (hi, lo) = (QUOTIENTS[i], QUOTIENTS[i + 1]);
+    let mut q = hi - (((d & 127) * (hi - lo)) >> 7);
+    while q * d > 1 << 31 {
+        q -= 1;
+    }
+    q
+}
 
 /// `1 / d` for `d` in `1..2^31`, as `r / 2^(62 - s)` with `r` in
 /// `(2^30, 2^31)` and `s` the leading zeros of `d`.
 ///
 /// `d` is normalised to `m = d 2^(s-1)` in `[2^30, 2^31)`; `2^31 / (m >> 15)`
-/// (a 32-bit division) is `2^46 / m` to 16 bits, and one Newton step
+/// (found without dividing) is `2^46 / m` to 16 bits, and one Newton step
 /// `r += r (2^61 - m r) / 2^61` brings `r = 2^61 / m` to within 2^-28
 /// (asserted by the test below over every octave). `r` is kept below 2^31
 /// (it would reach it only for `m = 2^30`, at a cost of 2^-31) so that it
@@ -26,7 +76,7 @@ impl Reciprocal {
         let d = d.clamp(1, (1 << 31) - 1);
         let s = d.leading_zeros(); // 1..=31
         let m = d << (s - 1);
-        let q = (1u32 << 31) / (m >> 15); // in (2^15, 2^16]
+        let q = quotient_2_pow_31(m >> 15); // in (2^15, 2^16]
         // e = 2^61 - m r0 with r0 = q 2^15: |e| < 2^47.
         let e = (1i64 << 61) - (mul_u32(m, q) << 15) as i64;
         // r0 (e >> 16) / 2^45 = q (e >> 16) / 2^30, with |e >> 16| < 2^31.
@@ -60,6 +110,13 @@ impl Reciprocal {
 #[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_quotient_is_the_division_for_every_divisor() {
+        for d in 1u32 << 15..1 << 16 {
+            assert_eq!(quotient_by_table(d), (1u32 << 31) / d, "{d}");
+        }
+    }
 
     #[test]
     fn within_2_pow_minus_28_over_every_octave() {
