@@ -75,25 +75,25 @@ pub struct RenderArgs {
     #[arg(long, value_name = "MODE", default_value = "adaptive", value_parser = parse_mode)]
     pub mode: ShadingMode,
     /// Image size in pixels.
-    #[arg(long, value_name = "WxH", default_value = "240x240", value_parser = parse_size)]
+    #[arg(long, value_name = "WxH", default_value = "240x240", value_parser = parse_size, allow_hyphen_values = true)]
     pub size: (u16, u16),
     /// Output colour format.
     #[arg(long, value_enum, default_value_t = Format::Rgb565)]
     pub format: Format,
     /// Render in bands of H rows (default: the whole frame at once).
-    #[arg(long, value_name = "H", value_parser = clap::value_parser!(u16).range(1..))]
+    #[arg(long, value_name = "H", value_parser = parse_band, allow_hyphen_values = true)]
     pub band: Option<u16>,
     /// Material shininess n (1..=2048; default 64).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = parse_shininess, allow_hyphen_values = true)]
     pub shininess: Option<u16>,
     /// Material specular coefficient ks.
-    #[arg(long, value_name = "F", value_parser = parse_finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "F", value_parser = parse_finite, allow_hyphen_values = true)]
     pub ks: Option<f32>,
     /// Material diffuse coefficient kd.
-    #[arg(long, value_name = "F", value_parser = parse_finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "F", value_parser = parse_finite, allow_hyphen_values = true)]
     pub kd: Option<f32>,
     /// Material ambient coefficient ka.
-    #[arg(long, value_name = "F", value_parser = parse_finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "F", value_parser = parse_finite, allow_hyphen_values = true)]
     pub ka: Option<f32>,
     /// Material colour, linear RGB, each channel in 0..=1.
     #[arg(long, value_name = "R,G,B", value_parser = parse_triple, allow_hyphen_values = true)]
@@ -104,28 +104,28 @@ pub struct RenderArgs {
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)]
     pub light: Vec<[f32; 3]>,
     /// Intensity of every light (1.0 = full scale).
-    #[arg(long, value_name = "F", value_parser = parse_finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "F", value_parser = parse_finite, allow_hyphen_values = true)]
     pub light_intensity: Option<f32>,
     /// Yaw of the model (degrees, about the vertical axis), or where the
     /// turntable starts.
-    #[arg(long, value_name = "DEG", default_value_t = 0.0, value_parser = parse_finite_f64, allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", default_value_t = 0.0, value_parser = parse_finite_f64, allow_hyphen_values = true)]
     pub yaw: f64,
     /// Tilt of the turntable towards the camera (degrees; default 15).
-    #[arg(long, value_name = "DEG", value_parser = parse_finite_f64, allow_negative_numbers = true)]
+    #[arg(long, value_name = "DEG", value_parser = parse_finite_f64, allow_hyphen_values = true)]
     pub pitch: Option<f64>,
     /// Camera distance from the model's centre; the model is fitted to the
     /// unit sphere (default 3.3).
-    #[arg(long, value_name = "D", value_parser = parse_finite, allow_negative_numbers = true)]
+    #[arg(long, value_name = "D", value_parser = parse_finite, allow_hyphen_values = true)]
     pub distance: Option<f32>,
     /// Render a turntable of N frames over 360 degrees of yaw; the counters
     /// are summed over the frames.
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = parse_frames, allow_hyphen_values = true)]
     pub frames: u32,
     /// PNG of the last frame (default: glisten.png).
     #[arg(long, value_name = "FILE.png")]
     pub out: Option<PathBuf>,
     /// Enlarge the PNG K times (1..=16).
-    #[arg(long, value_name = "K", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=16))]
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = parse_scale, allow_hyphen_values = true)]
     pub scale: u32,
     /// Write the counters, summed over the frames, as a JSON object.
     #[arg(long, value_name = "FILE")]
@@ -162,6 +162,42 @@ fn parse_size(s: &str) -> Result<(u16, u16), String> {
         (Some(w), Some(h)) => Ok((w, h)),
         _ => Err(bad()),
     }
+}
+
+/// A whole number in `min..=max`; `what` says what it counts.
+fn parse_whole(s: &str, min: u64, max: u64, what: &str) -> Result<u64, String> {
+    let bad = || {
+        if max == u64::from(u32::MAX) || max == u64::from(u16::MAX) {
+            format!("expected a whole number of {what}, at least {min}")
+        } else {
+            format!("expected a whole number of {what} in {min}..={max}")
+        }
+    };
+    let v: u64 = s.trim().parse().map_err(|_| bad())?;
+    if (min..=max).contains(&v) {
+        Ok(v)
+    } else {
+        Err(bad())
+    }
+}
+
+fn parse_band(s: &str) -> Result<u16, String> {
+    parse_whole(s, 1, u16::MAX.into(), "rows").map(|v| v as u16)
+}
+
+fn parse_frames(s: &str) -> Result<u32, String> {
+    parse_whole(s, 1, u32::MAX.into(), "frames").map(|v| v as u32)
+}
+
+fn parse_scale(s: &str) -> Result<u32, String> {
+    parse_whole(s, 1, 16, "times").map(|v| v as u32)
+}
+
+fn parse_shininess(s: &str) -> Result<u16, String> {
+    let max = glisten::math::pow::MAX_SHININESS;
+    parse_whole(s, 1, max.into(), "")
+        .map(|v| v as u16)
+        .map_err(|_| format!("shininess must be within 1..={max} (a whole number)"))
 }
 
 fn parse_finite(s: &str) -> Result<f32, String> {

@@ -38,6 +38,9 @@ pub enum Error {
     Input(String),
     /// Something that valid input cannot cause (a bug). Exit status 1.
     Internal(String),
+    /// SIGINT or SIGTERM arrived; nothing was written. The exit status is
+    /// the shell's, 128 plus the signal number.
+    Interrupted(u8),
 }
 
 impl Error {
@@ -51,6 +54,7 @@ impl Error {
         match self {
             Self::Input(_) => 2,
             Self::Internal(_) => 1,
+            Self::Interrupted(code) => *code,
         }
     }
 }
@@ -60,6 +64,7 @@ impl fmt::Display for Error {
         match self {
             Self::Input(message) => f.write_str(message),
             Self::Internal(message) => write!(f, "internal error: {message}"),
+            Self::Interrupted(_) => f.write_str("interrupted: no output written"),
         }
     }
 }

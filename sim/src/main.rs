@@ -45,41 +45,74 @@ fn main() -> ExitCode {
 }
 
 /// Prints help and version as clap does; any other clap error as one line
-/// (with clap's tip, if it has one), exit status 2.
+/// (see [`one_line`]), exit status 2.
 fn usage_error(e: &clap::Error) -> ExitCode {
     if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
         let _ = e.print();
         return ExitCode::SUCCESS;
     }
-    let text = e.to_string();
-    let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
-    let mut line = lines
-        .next()
-        .unwrap_or("error: bad command line")
-        .to_string();
-    if let Some(tip) = lines.find(|l| l.starts_with("tip:")) {
-        line = format!("{line} ({tip})");
-    }
-    eprintln!("{line}");
+    eprintln!("{}", one_line(&e.to_string()));
     ExitCode::from(2)
 }
 
+/// Clap's message as one line: its lines up to the usage, joined, so that a
+/// list under "...:" (missing arguments, conflicting options, possible
+/// values) and a tip stay in it.
+fn one_line(text: &str) -> String {
+    let mut line = String::new();
+    for part in text.lines().map(str::trim).filter(|l| !l.is_empty()) {
+        if part.starts_with("Usage:") || part.starts_with("For more information") {
+            break;
+        }
+        if line.is_empty() {
+            line.push_str(part);
+        } else if line.ends_with(':') {
+            line.push(' ');
+            line.push_str(part);
+        } else if part.starts_with("tip:") {
+            line.push_str(&format!(" ({part})"));
+        } else if part.starts_with('[') {
+            line.push(' ');
+            line.push_str(part);
+        } else {
+            line.push_str(", ");
+            line.push_str(part);
+        }
+    }
+    if line.is_empty() {
+        line.push_str("error: bad command line");
+    }
+    line
+}
+
 fn run_convert(args: &ConvertArgs) -> Result<(), Error> {
-    let mesh = meshes::load_obj(&args.input)?;
+    let interrupts = output::Interrupts::install()?;
+    let mut outputs = match &args.out {
+        Some(out) => Some(output::Outputs::prepare(&[out], &[&args.input])?),
+        None => None,
+    };
+    let loaded = meshes::load_obj_with_warnings(&args.input)?;
+    warn(&loaded.warnings);
+    let mesh = loaded.mesh;
     let source_name = args.input.file_name().map_or_else(
         || args.input.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
     let source = convert::rust_source(&mesh, &source_name);
-    match &args.out {
-        Some(out) => {
-            output::write_atomic(out, source.as_bytes())?;
-            eprintln!(
-                "wrote {} ({} vertices, {} triangles)",
-                out.display(),
-                mesh.positions.len(),
-                mesh.triangles.len()
-            );
+    match outputs.take() {
+        Some(mut outputs) => {
+            outputs.write(0, source.as_bytes())?;
+            if let Some(code) = interrupts.received() {
+                return Err(Error::Interrupted(code));
+            }
+            for out in outputs.commit()? {
+                eprintln!(
+                    "wrote {} ({} vertices, {} triangles)",
+                    out.display(),
+                    mesh.positions.len(),
+                    mesh.triangles.len()
+                );
+            }
             Ok(())
         }
         None => std::io::stdout()
@@ -88,21 +121,65 @@ fn run_convert(args: &ConvertArgs) -> Result<(), Error> {
     }
 }
 
+/// Prints the loader's warnings, one line each.
+fn warn(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+}
+
+/// The image format `--out` must name: PNG, the only one written.
+fn check_png_name(out: &std::path::Path) -> Result<(), Error> {
+    match out.extension() {
+        Some(ext) if ext.eq_ignore_ascii_case("png") => Ok(()),
+        _ => Err(Error::input(format!(
+            "--out {}: the image is written as PNG, so the name must end in .png",
+            out.display()
+        ))),
+    }
+}
+
 fn run_render<C>(args: &RenderArgs) -> Result<(), Error>
 where
     C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
 {
     let scene = SceneConfig::from_args(args)?;
-    let owned = meshes::load(&args.mesh)?;
-    let mesh = owned.mesh()?;
     if args.window {
+        let loaded = meshes::load_with_warnings(&args.mesh)?;
+        warn(&loaded.warnings);
+        let owned = loaded.mesh;
+        let mesh = owned.mesh()?;
         #[cfg(feature = "window")]
         return glisten_sim::window::run::<C>(mesh, &scene, args);
         #[cfg(not(feature = "window"))]
-        return Err(Error::input(
-            "--window needs the `window` feature: cargo run --release -p glisten-sim --features window -- --window (needs libsdl2-dev)",
-        ));
+        {
+            let _ = mesh;
+            return Err(Error::input(
+                "--window needs the `window` feature: cargo run --release -p glisten-sim --features window -- --window (needs libsdl2-dev)",
+            ));
+        }
     }
+    let interrupts = output::Interrupts::install()?;
+
+    // Every destination is checked before the mesh is loaded or anything
+    // rendered; nothing is written until every file is encoded.
+    let out: PathBuf = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_OUT));
+    check_png_name(&out)?;
+    let diff_out = (args.compare && args.out.is_some()).then(|| output::diff_path(&out));
+    let mut destinations: Vec<&std::path::Path> = vec![&out];
+    destinations.extend(diff_out.as_deref());
+    destinations.extend(args.stats_json.as_deref());
+    let input = meshes::input_path(&args.mesh);
+    let inputs: Vec<&std::path::Path> = input.as_deref().into_iter().collect();
+    let mut outputs = output::Outputs::prepare(&destinations, &inputs)?;
+
+    let loaded = meshes::load_with_warnings(&args.mesh)?;
+    warn(&loaded.warnings);
+    let owned = loaded.mesh;
+    let mesh = owned.mesh()?;
     let settings = RenderSettings {
         mode: args.mode,
         band: args.band,
@@ -111,28 +188,38 @@ where
     let show_progress = scene.frames >= PROGRESS_MIN_FRAMES && std::io::stderr().is_terminal();
     let start = Instant::now();
     let outcome = render_turntable::<C>(mesh, &scene, settings, |done| {
+        // No temporary file exists yet: an interrupt can end the process.
+        if let Some(code) = interrupts.received() {
+            eprintln!("error: {}", Error::Interrupted(code));
+            std::process::exit(i32::from(code));
+        }
         if show_progress {
             progress(done, scene.frames);
         }
     })?;
     let elapsed = start.elapsed();
 
-    let out: PathBuf = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(DEFAULT_OUT));
-    output::save_png(&outcome.image, args.scale, &out)?;
-    let mut written = vec![out.clone()];
-    if let (Some(diff), Some(_)) = (&outcome.diff, &args.out) {
-        let path = output::diff_path(&out);
-        output::save_png(diff, args.scale, &path)?;
-        written.push(path);
+    let check = |interrupts: &output::Interrupts| match interrupts.received() {
+        Some(code) => Err(Error::Interrupted(code)),
+        None => Ok(()),
+    };
+    let mut index = 0;
+    outputs.write(index, &output::png_bytes(&outcome.image, args.scale)?)?;
+    check(&interrupts)?;
+    if diff_out.is_some()
+        && let Some(diff) = &outcome.diff
+    {
+        index += 1;
+        outputs.write(index, &output::png_bytes(diff, args.scale)?)?;
+        check(&interrupts)?;
     }
-    if let Some(path) = &args.stats_json {
+    if args.stats_json.is_some() {
+        index += 1;
         let json = report::json(&outcome.totals, outcome.comparison.as_ref());
-        output::write_atomic(path, json.as_bytes())?;
-        written.push(path.clone());
+        outputs.write(index, json.as_bytes())?;
+        check(&interrupts)?;
     }
+    let written = outputs.commit()?;
 
     let lights = scene.lighting.lights().len();
     let mut text = format!(

@@ -3,23 +3,34 @@
 //!
 //! An OBJ file is read as follows:
 //!
-//! 1. `tobj` parses it and triangulates its polygons (texture coordinates and
-//!    materials are ignored; every object and group goes into one mesh);
-//! 2. every position must be finite, and there must be at least one face;
-//! 3. the positions are fitted to the unit sphere in `f64`: centred on the
+//! 1. only a regular file is read (a directory, device, FIFO or socket is
+//!    refused before it is opened for reading, and opening cannot block), of
+//!    at most [`MAX_OBJ_BYTES`] bytes, and it must be UTF-8 text (an error
+//!    names the line and column of the first bad byte);
+//! 2. material lines are dropped before parsing, since materials are
+//!    ignored: `mtllib` never opens a file, and a `usemtl` without a name
+//!    gives a warning, not an error;
+//! 3. `tobj` parses the rest and triangulates its polygons (texture
+//!    coordinates are ignored; every object and group goes into one mesh);
+//!    a file where some faces give normals and others do not is refused;
+//! 4. every position must be finite and within [`MAX_OBJ_COORDINATE`], and
+//!    there must be at least one face;
+//! 5. the positions are fitted to the unit sphere in `f64`: centred on the
 //!    middle of their bounding box (as `Mesh::bounding_sphere` does) and
-//!    scaled so the farthest is 1 away, then rounded to 16.16;
-//! 4. a vertex is a distinct pair of rounded position and Q1.14 normal: with
+//!    scaled so the farthest is 1 away, then rounded to 16.16; the mesh
+//!    must be at least [`MIN_OBJ_EXTENT`] across;
+//! 6. a vertex is a distinct pair of rounded position and Q1.14 normal: with
 //!    the file's normals, a position whose faces give it different normals
 //!    is split into one vertex per normal; without normals, faces that share
 //!    a position share the vertex (OBJ files often repeat the vertices along
 //!    seams) and smooth normals are computed from the faces around it;
-//! 5. the mesh must have at most [`MAX_VERTICES`] vertices after splitting
+//! 7. the mesh must have at most [`MAX_VERTICES`] vertices after splitting
 //!    (the core's indices are `u16`).
 
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
-use std::path::Path;
+use std::io::Read;
+use std::path::{Path, PathBuf};
 
 use glisten::Mesh;
 use glisten::math::{Normal, Vec3};
@@ -39,6 +50,27 @@ pub const DEFAULT_RESOLUTIONS: [&str; 4] = ["6", "32x16", "8", "48x24"];
 /// Tube radius of the built-in torus (the core's torus touches the unit
 /// sphere).
 pub const TORUS_MINOR_RADIUS: f32 = 0.3;
+
+/// The largest OBJ file read, in bytes (256 MiB: several times a mesh of
+/// 65,536 vertices with hundreds of thousands of triangles).
+pub const MAX_OBJ_BYTES: u64 = 256 << 20;
+
+/// The largest magnitude of an OBJ coordinate (larger ones are refused, so
+/// that fitting in `f64` cannot overflow).
+pub const MAX_OBJ_COORDINATE: f64 = 1e300;
+
+/// The smallest extent of an OBJ mesh along its widest axis (smaller ones
+/// are refused, so that fitting in `f64` keeps its precision).
+pub const MIN_OBJ_EXTENT: f64 = 1e-300;
+
+/// A loaded mesh and the loader's warnings (one line each).
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The mesh.
+    pub mesh: OwnedMesh,
+    /// Lines of the file that were ignored, and why.
+    pub warnings: Vec<String>,
+}
 
 /// A mesh that owns its data, for meshes built or loaded at run time.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -64,20 +96,38 @@ impl OwnedMesh {
 /// The mesh `--mesh` names: a built-in one ([`built_in`]), or else an OBJ
 /// file.
 pub fn load(name_or_path: &str) -> Result<OwnedMesh, Error> {
+    load_with_warnings(name_or_path).map(|l| l.mesh)
+}
+
+/// Whether `--mesh` names a built-in mesh.
+fn is_built_in(name_or_path: &str) -> bool {
     let base = name_or_path
         .split_once(':')
         .map_or(name_or_path, |(b, _)| b);
-    if BUILT_IN.contains(&base) {
-        return built_in(name_or_path);
+    BUILT_IN.contains(&base)
+}
+
+/// The file `--mesh` reads, if it names one.
+pub fn input_path(name_or_path: &str) -> Option<PathBuf> {
+    (!is_built_in(name_or_path)).then(|| PathBuf::from(name_or_path))
+}
+
+/// [`load`], with the loader's warnings.
+pub fn load_with_warnings(name_or_path: &str) -> Result<Loaded, Error> {
+    if is_built_in(name_or_path) {
+        return built_in(name_or_path).map(|mesh| Loaded {
+            mesh,
+            warnings: Vec::new(),
+        });
     }
     let path = Path::new(name_or_path);
-    if !path.exists() && path.extension().is_none() {
+    if !path.exists() && path.symlink_metadata().is_err() && path.extension().is_none() {
         return Err(Error::input(format!(
             "unknown mesh '{name_or_path}': expected {} or the path of an OBJ file",
             BUILT_IN.join(", ")
         )));
     }
-    load_obj(path)
+    load_obj_with_warnings(path)
 }
 
 /// A built-in mesh of the core's `setup` module by name, with an optional
@@ -113,7 +163,9 @@ pub fn built_in(spec: &str) -> Result<OwnedMesh, Error> {
         0 => {
             let cells = one("CELLS, e.g. teapot:6")?;
             let size = teapot::teapot_size(cells);
-            let mut scratch = vec![[0.0f32; 3]; size.0];
+            // The generator checks the size before it uses the scratch; do
+            // not allocate for sizes beyond the vertex limit.
+            let mut scratch = vec![[0.0f32; 3]; size.0.min(MAX_VERTICES + 1)];
             build(spec, size, |b| teapot::teapot(b, cells, &mut scratch))
         }
         1 => {
@@ -166,25 +218,144 @@ fn build(
 
 /// Loads, fits and quantises an OBJ file (see the module documentation).
 pub fn load_obj(path: &Path) -> Result<OwnedMesh, Error> {
+    load_obj_with_warnings(path).map(|l| l.mesh)
+}
+
+/// [`load_obj`], with the loader's warnings.
+pub fn load_obj_with_warnings(path: &Path) -> Result<Loaded, Error> {
+    let bytes = read_input(path)?;
+    let name = path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    parse_obj(&bytes, name).map_err(|e| Error::input(format!("{}: {e}", path.display())))
+}
+
+/// The bytes of an input file: a regular file of at most
+/// [`MAX_OBJ_BYTES`], opened so that it cannot block.
+pub fn read_input(path: &Path) -> Result<Vec<u8>, Error> {
     let shown = path.display();
-    if let Err(e) = std::fs::metadata(path) {
-        return Err(Error::input(format!("cannot read {shown}: {e}")));
+    let refuse = |why: String| Error::input(format!("cannot read {shown}: {why}"));
+    let meta = std::fs::metadata(path).map_err(|e| refuse(e.to_string()))?;
+    check_input_kind(&meta).map_err(refuse)?;
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        // A FIFO swapped in after the check above must not block the open.
+        options.custom_flags(libc::O_NONBLOCK);
     }
+    let file = options.open(path).map_err(|e| refuse(e.to_string()))?;
+    let meta = file.metadata().map_err(|e| refuse(e.to_string()))?;
+    check_input_kind(&meta).map_err(refuse)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_OBJ_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| refuse(e.to_string()))?;
+    if bytes.len() as u64 > MAX_OBJ_BYTES {
+        return Err(refuse(too_big()));
+    }
+    Ok(bytes)
+}
+
+fn too_big() -> String {
+    format!(
+        "it is larger than {} MiB, the largest OBJ file read",
+        MAX_OBJ_BYTES >> 20
+    )
+}
+
+/// Only a regular file of at most [`MAX_OBJ_BYTES`] is read.
+fn check_input_kind(meta: &std::fs::Metadata) -> Result<(), String> {
+    let t = meta.file_type();
+    if t.is_dir() {
+        return Err("it is a directory, not an OBJ file".into());
+    }
+    if !t.is_file() {
+        return Err("it is not a regular file (a device, FIFO or socket)".into());
+    }
+    if meta.len() > MAX_OBJ_BYTES {
+        return Err(too_big());
+    }
+    Ok(())
+}
+
+/// Parses, fits and quantises the text of an OBJ file named `name` (see the
+/// module documentation, from step 1's UTF-8 check). The error is one line,
+/// without the file name.
+pub fn parse_obj(bytes: &[u8], name: String) -> Result<Loaded, String> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let at = e.valid_up_to();
+        let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        let start = bytes[..at]
+            .iter()
+            .rposition(|&b| b == b'\n')
+            .map_or(0, |p| p + 1);
+        format!(
+            "line {line}, column {}: invalid UTF-8 (byte 0x{:02X}); an OBJ file is text",
+            at - start + 1,
+            bytes[at]
+        )
+    })?;
+    let (text, warnings) = without_materials(text)?;
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
     };
-    // Materials are ignored, so a missing or broken .mtl file is not an error.
-    let (models, _materials) = tobj::load_obj(path, &options)
-        .map_err(|e| Error::input(format!("{shown}: {}", describe(e))))?;
+    // Material lines are gone, so the loader is never asked for a file.
+    let (models, _materials) =
+        tobj::load_obj_buf(&mut std::io::Cursor::new(text.as_bytes()), &options, |_| {
+            Err(tobj::LoadError::OpenFileFailed)
+        })
+        .map_err(describe)?;
     let soup = Soup::from_models(&models);
-    let name = path
-        .file_name()
-        .map_or_else(|| shown.to_string(), |n| n.to_string_lossy().into_owned());
-    soup.into_mesh(name)
-        .map_err(|e| Error::input(format!("{shown}: {e}")))
+    let mesh = soup.into_mesh(name)?;
+    Ok(Loaded { mesh, warnings })
+}
+
+/// The text without its material lines (`mtllib`, `usemtl`: materials are
+/// ignored), warnings for the unusable ones, and a check that either every
+/// face gives normals or none does.
+fn without_materials(text: &str) -> Result<(String, Vec<String>), String> {
+    let mut out = String::with_capacity(text.len());
+    let mut warnings = Vec::new();
+    // The first face line with normals and the first without.
+    let (mut with, mut without) = (None, None);
+    for (k, line) in text.split('\n').enumerate() {
+        let mut tokens = line.split_whitespace();
+        match tokens.next() {
+            Some("mtllib") => {}
+            Some("usemtl") => {
+                if tokens.next().is_none() {
+                    warnings.push(format!(
+                        "line {}: 'usemtl' without a material name, ignored",
+                        k + 1
+                    ));
+                }
+            }
+            first => {
+                if first == Some("f") {
+                    for corner in tokens {
+                        let has_normal = corner.split('/').nth(2).is_some_and(|n| !n.is_empty());
+                        let slot = if has_normal { &mut with } else { &mut without };
+                        slot.get_or_insert(k + 1);
+                    }
+                }
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+    }
+    if let (Some(a), Some(b)) = (with, without) {
+        return Err(format!(
+            "some faces give vertex normals (line {a}) and some do not (line {b}): \
+             give every face normals ('f v//vn') or none, for smooth normals"
+        ));
+    }
+    Ok((out, warnings))
 }
 
 /// A clear message for each of tobj's errors.
@@ -328,31 +499,45 @@ impl Soup {
 }
 
 /// The positions centred on their bounding box and scaled to the unit
-/// sphere, rounded to 16.16 bits.
+/// sphere, rounded to 16.16 bits. The radius is computed on positions
+/// scaled by a power of two (exactly), so that neither a huge nor a tiny mesh
+/// overflows or underflows.
 fn fit(positions: &[[f64; 3]]) -> Result<Vec<[i32; 3]>, String> {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
-    for p in positions {
+    for (v, p) in positions.iter().enumerate() {
+        if let Some(c) = p.iter().find(|c| c.abs() > MAX_OBJ_COORDINATE) {
+            return Err(format!(
+                "vertex {} has the coordinate {c:e}, beyond the limit of +-{MAX_OBJ_COORDINATE:e}",
+                v + 1
+            ));
+        }
         for k in 0..3 {
             lo[k] = lo[k].min(p[k]);
             hi[k] = hi[k].max(p[k]);
         }
     }
     let centre: [f64; 3] = std::array::from_fn(|k| lo[k] + (hi[k] - lo[k]) / 2.0);
-    let radius = positions
-        .iter()
-        .map(|p| {
-            let d: [f64; 3] = std::array::from_fn(|k| p[k] - centre[k]);
-            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
-        })
-        .fold(0.0, f64::max);
-    if !(radius.is_finite() && radius > 0.0) {
-        return Err(if radius == 0.0 {
-            "the mesh has zero size (all its vertices are at one point)".into()
-        } else {
-            "the mesh is too large to fit (coordinates overflow)".into()
-        });
+    let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    if extent == 0.0 {
+        return Err("the mesh has zero size (all its vertices are at one point)".into());
     }
+    if extent < MIN_OBJ_EXTENT {
+        return Err(format!(
+            "the mesh is only {extent:e} across, below the smallest size that is fitted \
+             ({MIN_OBJ_EXTENT:e})"
+        ));
+    }
+    // A power of two near the extent (a normal number: its exponent alone).
+    let unit = f64::from_bits(extent.to_bits() & 0x7FF0_0000_0000_0000);
+    let radius = unit
+        * positions
+            .iter()
+            .map(|p| {
+                let d: [f64; 3] = std::array::from_fn(|k| (p[k] - centre[k]) / unit);
+                (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+            })
+            .fold(0.0, f64::max);
     Ok(positions
         .iter()
         .map(|p| std::array::from_fn(|k| ((p[k] - centre[k]) / radius * 65536.0).round() as i32))

@@ -104,3 +104,82 @@ pub fn int(stats: &serde_json::Map<String, serde_json::Value>, key: &str) -> u64
         .as_u64()
         .unwrap_or_else(|| panic!("{key} is not an integer: {}", stats[key]))
 }
+
+/// Runs the binary with `args` in `dir`, under a 2 GB address-space limit
+/// (so a runaway allocation fails fast instead of swapping the machine), and
+/// kills it after `seconds`; `None` if it had to be killed.
+pub fn run_limited(dir: &Path, args: &[&str], seconds: u64) -> Option<Output> {
+    use std::io::Read;
+    use std::process::Stdio;
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 2000000 2>/dev/null; exec \"$0\" \"$@\"")
+        .arg(BIN)
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(seconds);
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut stdout = Vec::new();
+            let mut stderr = Vec::new();
+            child
+                .stdout
+                .take()
+                .unwrap()
+                .read_to_end(&mut stdout)
+                .unwrap();
+            child
+                .stderr
+                .take()
+                .unwrap()
+                .read_to_end(&mut stderr)
+                .unwrap();
+            return Some(Output {
+                status,
+                stdout,
+                stderr,
+            });
+        }
+        if std::time::Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            return None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
+
+/// Checks a refusal: exit status 2 and one line on standard error that
+/// contains `message`, no panic.
+pub fn assert_refused(out: &Output, what: &str, message: &str) {
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{what}: {err}");
+    assert_eq!(err.lines().count(), 1, "{what}: one line: {err}");
+    assert!(
+        err.contains(message),
+        "{what}: expected '{message}' in: {err}"
+    );
+    assert!(!err.contains("panicked"), "{what}: {err}");
+}
+
+/// Makes a special file with a system command (`mkfifo NAME`, `mknod NAME c
+/// 1 7`); false, after saying so on standard error, if it cannot.
+pub fn make_special(dir: &Path, command: &str, args: &[&str]) -> bool {
+    let ok = Command::new(command)
+        .args(args)
+        .current_dir(dir)
+        .status()
+        .is_ok_and(|s| s.success());
+    if !ok {
+        eprintln!(
+            "SKIPPED part of this test: `{command} {}` failed (needs root or a filesystem that allows it)",
+            args.join(" ")
+        );
+    }
+    ok
+}

@@ -1,0 +1,239 @@
+//! The simulator never hangs and never misleads on its inputs: special and
+//! huge files, sizes checked before allocation, complete error lines, clear
+//! messages for odd OBJ files, material lines, mixed normals and `convert`
+//! with a hostile file name (issue 10, items 6 to 11).
+
+mod common;
+
+use std::fs;
+
+use common::{TempDir, assert_refused, int, make_special, run_in, run_limited, stats};
+
+const TRIANGLE: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
+/// `--mesh` with `mesh` plus a small render, under the time and memory
+/// limits of [`run_limited`].
+fn render(dir: &std::path::Path, mesh: &str) -> std::process::Output {
+    run_limited(
+        dir,
+        &["--mesh", mesh, "--size", "24x24", "--out", "o.png"],
+        60,
+    )
+    .unwrap_or_else(|| panic!("--mesh {mesh} hangs"))
+}
+
+#[test]
+fn only_regular_files_are_read_and_never_block() {
+    let dir = TempDir::new("special-inputs");
+    let out = render(dir.path(), "/dev/zero");
+    assert_refused(&out, "/dev/zero", "not a regular file");
+    fs::create_dir(dir.join("meshes")).unwrap();
+    let out = render(dir.path(), "meshes");
+    assert_refused(&out, "a directory", "cannot read meshes: it is a directory");
+    let mut material_files = vec!["/dev/zero"];
+    if make_special(dir.path(), "mkfifo", &["fifo.obj"]) {
+        let out = render(dir.path(), "fifo.obj");
+        assert_refused(&out, "a FIFO", "not a regular file");
+        material_files.push("fifo.obj");
+    }
+    // Materials are ignored: the material file is never opened.
+    for mtl in material_files {
+        fs::write(dir.join("m.obj"), format!("mtllib {mtl}\n{TRIANGLE}")).unwrap();
+        let out = render(dir.path(), "m.obj");
+        assert!(
+            out.status.success(),
+            "mtllib {mtl}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    assert!(!dir.path().join("m.obj.tmp").exists());
+}
+
+#[test]
+fn a_file_past_the_size_limit_is_refused_before_it_is_parsed() {
+    let dir = TempDir::new("huge-input");
+    // Sparse: no disk space used.
+    let f = fs::File::create(dir.join("huge.obj")).unwrap();
+    f.set_len(glisten_sim::meshes::MAX_OBJ_BYTES + 1).unwrap();
+    let out = render(dir.path(), "huge.obj");
+    assert_refused(
+        &out,
+        "huge",
+        "larger than 256 MiB, the largest OBJ file read",
+    );
+    let out = run_limited(dir.path(), &["convert", "huge.obj"], 60).unwrap();
+    assert_refused(&out, "convert huge", "larger than 256 MiB");
+}
+
+#[test]
+fn built_in_sizes_are_checked_before_allocating() {
+    let dir = TempDir::new("alloc");
+    for spec in ["teapot:10000", "teapot:8000", "teapot:46"] {
+        let out = render(dir.path(), spec);
+        assert_refused(&out, spec, "teapot subdivisions must be 2..=45");
+    }
+    for spec in ["sphere:60000x60000", "icosphere:60000", "torus:60000x60000"] {
+        let out = render(dir.path(), spec);
+        assert_refused(&out, spec, spec);
+    }
+    assert!(dir.files().is_empty());
+}
+
+#[test]
+fn usage_errors_are_one_complete_line() {
+    let dir = TempDir::new("usage");
+    let cases: &[(&[&str], &[&str])] = &[
+        (
+            &["convert"],
+            &["required arguments were not provided", "<FILE.obj>"],
+        ),
+        (
+            &["--window", "--out", "x.png", "--compare"],
+            &["'--window' cannot be used with", "--out", "--compare"],
+        ),
+        (&["--size", "-1x5"], &["'-1x5' for '--size", "expected WxH"]),
+        (
+            &["--shininess", "-1"],
+            &["'-1' for '--shininess", "1..=2048"],
+        ),
+        (
+            &["--band", "-1"],
+            &["'-1' for '--band", "whole number of rows"],
+        ),
+        (&["--scale", "-1"], &["'-1' for '--scale", "1..=16"]),
+        (&["--frames", "-1"], &["'-1' for '--frames", "at least 1"]),
+        (&["--frames", "0"], &["'0' for '--frames", "at least 1"]),
+        (
+            &["--pitch", "-inf"],
+            &["'-inf' for '--pitch", "finite number"],
+        ),
+        (&["--yaw", "-inf"], &["'-inf' for '--yaw", "finite number"]),
+        (
+            &["--format", "rgb666"],
+            &["'rgb666' for '--format", "rgb565", "rgb888"],
+        ),
+    ];
+    for (args, parts) in cases {
+        let out = run_in(dir.path(), args);
+        assert_refused(&out, &format!("{args:?}"), parts[0]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        for part in *parts {
+            assert!(err.contains(part), "{args:?}: expected '{part}' in: {err}");
+        }
+    }
+    // Negative angles parse.
+    let s = stats(
+        dir.path(),
+        &[
+            "--mesh",
+            "sphere:12x6",
+            "--size",
+            "16x16",
+            "--pitch",
+            "-30",
+            "--yaw",
+            "-45.5",
+        ],
+    );
+    assert!(int(&s, "pixels_shaded") > 0);
+}
+
+fn load(dir: &std::path::Path, obj: &str) -> std::process::Output {
+    fs::write(dir.join("m.obj"), obj).unwrap();
+    render(dir, "m.obj")
+}
+
+#[test]
+fn odd_obj_files_get_accurate_messages() {
+    let dir = TempDir::new("messages");
+    let mut bad = b"v 0 0 0\nv 1 \xff 0\n".to_vec();
+    bad.extend_from_slice(b"v 0 1 0\nf 1 2 3\n");
+    fs::write(dir.join("m.obj"), &bad).unwrap();
+    let out = render(dir.path(), "m.obj");
+    assert_refused(
+        &out,
+        "invalid UTF-8",
+        "m.obj: line 2, column 5: invalid UTF-8 (byte 0xFF)",
+    );
+    // Tiny and huge meshes have a size: they are fitted.
+    for scale in ["1e-170", "1e160", "1e-290"] {
+        let obj = format!("v 0 0 0\nv {scale} 0 0\nv 0 {scale} 0\nf 1 2 3\n");
+        let out = load(dir.path(), &obj);
+        assert!(
+            out.status.success(),
+            "{scale}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let out = load(dir.path(), "v 0 0 0\nv 1e-310 0 0\nv 0 1e-310 0\nf 1 2 3\n");
+    assert_refused(
+        &out,
+        "subnormal",
+        "only 1e-310 across, below the smallest size",
+    );
+    let out = load(dir.path(), "v 0 0 0\nv 1e305 0 0\nv 0 1 0\nf 1 2 3\n");
+    assert_refused(
+        &out,
+        "beyond the limit",
+        "vertex 2 has the coordinate 1e305, beyond the limit of +-1e300",
+    );
+}
+
+#[test]
+fn material_lines_warn_and_mixed_normals_are_refused() {
+    let dir = TempDir::new("materials");
+    for line in [
+        "usemtl",
+        "usemtl   ",
+        "usemtl\tred",
+        "mtllib",
+        "mtllib\tnone.mtl",
+    ] {
+        let out = load(dir.path(), &format!("{line}\n{TRIANGLE}"));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{line:?}: {err}");
+        if line.trim() == "usemtl" {
+            assert!(
+                err.contains("warning: line 1: 'usemtl' without a material name, ignored"),
+                "{line:?}: {err}"
+            );
+        } else {
+            assert!(err.is_empty(), "{line:?}: {err}");
+        }
+    }
+    let mixed = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\n\
+                 f 1//1 2//1 3//1\nf 2 4 3\n";
+    let out = load(dir.path(), mixed);
+    assert_refused(
+        &out,
+        "mixed normals",
+        "some faces give vertex normals (line 6) and some do not (line 7)",
+    );
+    let out = run_in(dir.path(), &["convert", "m.obj"]);
+    assert_refused(
+        &out,
+        "convert mixed normals",
+        "some faces give vertex normals",
+    );
+}
+
+#[test]
+fn convert_escapes_the_file_name() {
+    let dir = TempDir::new("convert-name");
+    let name = "evil\npub fn injected() {}\n.obj";
+    fs::write(dir.join(name), TRIANGLE).unwrap();
+    let out = run_in(dir.path(), &["convert", name]);
+    assert!(out.status.success(), "{out:?}");
+    let source = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        !source
+            .lines()
+            .any(|l| l.trim_start().starts_with("pub fn injected")),
+        "{source}"
+    );
+    let header = source.lines().next().unwrap();
+    assert!(
+        header.contains(r#""evil\npub fn injected() {}\n.obj""#),
+        "{header}"
+    );
+}
