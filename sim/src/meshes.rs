@@ -316,6 +316,36 @@ pub fn parse_obj(bytes: &[u8], name: String) -> Result<Loaded, String> {
     Ok(Loaded { mesh, warnings })
 }
 
+/// Checks the indices of one face corner (`v`, `v/vt`, `v//vn`,
+/// `v/vt/vn`) that tobj would otherwise compute with an overflow: zero, or
+/// a relative (negative) index before the first element of its kind. Other
+/// malformed corners are left to tobj's messages.
+fn check_corner(corner: &str, counts: &[u64; 3]) -> Result<(), String> {
+    const KINDS: [&str; 3] = ["vertex", "texture coordinate", "normal"];
+    for (kind, part) in corner.split('/').enumerate().take(3) {
+        if part.is_empty() {
+            continue;
+        }
+        let Ok(index) = part.parse::<i64>() else {
+            continue;
+        };
+        let so_far = counts[kind];
+        if index == 0 {
+            return Err(format!(
+                "a face has the {} index 0 (OBJ indices start at 1)",
+                KINDS[kind]
+            ));
+        }
+        if index < 0 && index.unsigned_abs() > so_far {
+            return Err(format!(
+                "a face refers to {} {index}, but only {so_far} come before it",
+                KINDS[kind]
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The text without its material lines (`mtllib`, `usemtl`: materials are
 /// ignored), warnings for the unusable ones, and a check that either every
 /// face gives normals or none does.
@@ -324,6 +354,8 @@ fn without_materials(text: &str) -> Result<(String, Vec<String>), String> {
     let mut warnings = Vec::new();
     // The first face line with normals and the first without.
     let (mut with, mut without) = (None, None);
+    // Positions, texture coordinates and normals so far.
+    let mut counts = [0u64; 3];
     for (k, line) in text.split('\n').enumerate() {
         let mut tokens = line.split_whitespace();
         match tokens.next() {
@@ -337,11 +369,22 @@ fn without_materials(text: &str) -> Result<(String, Vec<String>), String> {
                 }
             }
             first => {
-                if first == Some("f") {
+                match first {
+                    Some("v") => counts[0] += 1,
+                    Some("vt") => counts[1] += 1,
+                    Some("vn") => counts[2] += 1,
+                    _ => {}
+                }
+                if matches!(first, Some("f" | "l" | "p")) {
                     for corner in tokens {
-                        let has_normal = corner.split('/').nth(2).is_some_and(|n| !n.is_empty());
-                        let slot = if has_normal { &mut with } else { &mut without };
-                        slot.get_or_insert(k + 1);
+                        check_corner(corner, &counts)
+                            .map_err(|e| format!("line {}: {e}", k + 1))?;
+                        if first == Some("f") {
+                            let has_normal =
+                                corner.split('/').nth(2).is_some_and(|n| !n.is_empty());
+                            let slot = if has_normal { &mut with } else { &mut without };
+                            slot.get_or_insert(k + 1);
+                        }
                     }
                 }
                 out.push_str(line);

@@ -180,6 +180,33 @@ fn odd_obj_files_get_accurate_messages() {
 }
 
 #[test]
+fn relative_indices_out_of_range_are_refused_without_overflow() {
+    // Found by `glisten-fuzz obj`: tobj computed the index with an overflow.
+    let dir = TempDir::new("relative");
+    let cases = [
+        (
+            "vn 0 0 1\nf 1//1 2//1 3//-12\n",
+            "line 5: a face refers to normal -12, but only 1 come before it",
+        ),
+        (
+            "f 1 2 -4\n",
+            "line 4: a face refers to vertex -4, but only 3 come before it",
+        ),
+        (
+            "vt 0 0\nf 1/-2 2/1 3/1\n",
+            "refers to texture coordinate -2",
+        ),
+        ("f 1 0 2\n", "the vertex index 0"),
+    ];
+    for (tail, message) in cases {
+        let out = load(dir.path(), &format!("v 0 0 0\nv 1 0 0\nv 0 1 0\n{tail}"));
+        assert_refused(&out, tail, message);
+    }
+    let out = load(dir.path(), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n");
+    assert!(out.status.success(), "{out:?}");
+}
+
+#[test]
 fn material_lines_warn_and_mixed_normals_are_refused() {
     let dir = TempDir::new("materials");
     for line in [
