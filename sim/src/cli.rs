@@ -134,10 +134,9 @@ pub struct RenderArgs {
     /// difference; with --out, also write FILE.diff.png.
     #[arg(long)]
     pub compare: bool,
-    /// Show a live window instead (needs the `window` cargo feature). Keys:
-    /// 1-5 mode, +/- shininess, arrows move the light, o overlay of the
-    /// triangles classed Blinn, d difference against blinn, space pause,
-    /// q quit.
+    /// Show a live window instead (needs the `window` cargo feature); see
+    /// --help for the keys.
+    #[arg(long_help = crate::live::window_help())]
     #[arg(long, conflicts_with_all = ["out", "stats_json", "compare", "frames", "scale"])]
     pub window: bool,
 }

@@ -13,6 +13,8 @@
 //! - [`report`]: the counter table and the `--stats-json` object;
 //! - [`output`]: PNG files, written atomically;
 //! - [`convert`]: the `convert` subcommand (an OBJ as Rust `const` data);
+//! - [`live`]: what the live window shows (its frames, status lines and
+//!   key legend), testable without a display;
 //! - `window` (cargo feature `window`): the live SDL2 window.
 
 #![forbid(unsafe_code)]
@@ -22,6 +24,7 @@ use std::fmt;
 
 pub mod cli;
 pub mod convert;
+pub mod live;
 pub mod meshes;
 pub mod output;
 pub mod report;

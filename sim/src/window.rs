@@ -1,7 +1,8 @@
 //! The live window (cargo feature `window`, SDL2): a turntable of the model
-//! with the counters and the frame time on screen.
+//! with the counters, the frame time and a key legend on screen (the frame
+//! and the lines come from [`crate::live`]).
 //!
-//! Keys:
+//! Keys (the table [`crate::live::KEYS`]):
 //!
 //! | key | does |
 //! |---|---|
@@ -9,7 +10,7 @@
 //! | `+` / `-` (also `]` / `[`) | shininess times 2 / divided by 2 (1..=2048) |
 //! | arrows | move the (first) light: left/right about the vertical axis, up/down towards or away from it, 15 degrees a press |
 //! | `o` | overlay: tint the triangles classed Blinn |
-//! | `d` | diff view: the differences against blinn mode, amplified (`run::diff_image`) |
+//! | `d` | diff view: the differences of the shaded image (never the overlay) against blinn mode, amplified (`run::diff_image`) |
 //! | space | pause or resume the turntable |
 //! | `q`, Escape | quit |
 
@@ -26,17 +27,20 @@ use embedded_graphics_simulator::{
 };
 use glisten::math::pow::MAX_SHININESS;
 use glisten::setup::{Budget, DirectionalLight, Lighting, Material};
-use glisten::{Mesh, OutputColor, Shading, ShadingMode, Stats};
+use glisten::{Mesh, OutputColor, Shading, ShadingMode};
 
 use crate::Error;
 use crate::cli::RenderArgs;
-use crate::run::{Renderer, compare, diff_image, new_display};
+use crate::live::{STATUS_COLUMNS, View, render_frame, status_lines};
+use crate::run::{Renderer, new_display};
 use crate::scene::SceneConfig;
 
 /// Frames per turn of the turntable.
 const TURN_FRAMES: u32 = 180;
-/// Height of the status panel under the image, pixels.
-const PANEL: u32 = 34;
+/// Lines of the status panel under the image.
+const LINES: usize = 6;
+/// Height of the status panel, pixels (11 per line of the 6x10 font).
+const PANEL: u32 = 11 * LINES as u32 + 4;
 /// The colour the overlay blends the triangles classed Blinn with.
 const OVERLAY_TINT: Rgb888 = Rgb888::new(40, 220, 255);
 
@@ -85,27 +89,34 @@ where
         u32::from(scene.viewport.width()),
         u32::from(scene.viewport.height()),
     );
-    let mut screen = SimulatorDisplay::<Rgb888>::new(Size::new(w, h + PANEL));
+    // Wide enough for the status lines under a small image.
+    let width = w.max(6 * STATUS_COLUMNS as u32 + 4);
+    let mut screen = SimulatorDisplay::<Rgb888>::new(Size::new(width, h + PANEL));
     let scale = if w <= 400 && h <= 300 { 2 } else { 1 };
     let settings = OutputSettingsBuilder::new().scale(scale).build();
     let mut window = Window::new("glisten", &settings);
     loop {
         let pose = scene.pose(&mesh, state.frame);
         let start = Instant::now();
-        let tint = state.overlay.then(|| C::from(OVERLAY_TINT));
-        let stats = renderer.render(&pose, state.mode, tint, &mut image)?;
+        let view = View {
+            mode: state.mode,
+            shininess: state.shininess,
+            overlay: state.overlay,
+            diff: state.diff,
+        };
+        let frame = render_frame(
+            &mut renderer,
+            &pose,
+            view,
+            C::from(OVERLAY_TINT),
+            &mut image,
+            &mut reference,
+        )?;
         let elapsed = start.elapsed();
-        let mut view = to_rgb888(&image);
-        let mut max_diff = None;
-        if state.diff {
-            renderer.render(&pose, ShadingMode::Blinn, None, &mut reference)?;
-            max_diff = Some(compare(&image, &reference).0);
-            view = diff_image(&image, &reference);
-        }
         compose(
             &mut screen,
-            &view,
-            &status(&state, &stats, elapsed.as_secs_f64(), max_diff),
+            &frame.view,
+            &status_lines(view, &frame, elapsed.as_secs_f64()),
         );
         window.update(&screen);
         let mut changed_shading = false;
@@ -167,7 +178,7 @@ fn handle_key(state: &mut State, key: Keycode) -> Key {
         return Key::View;
     }
     match key {
-        Keycode::Q => Key::Quit,
+        Keycode::Q | Keycode::Escape => Key::Quit,
         Keycode::O => {
             state.overlay = !state.overlay;
             Key::View
@@ -225,54 +236,11 @@ fn tilt(d: [f32; 3], angle: f32) -> [f32; 3] {
     [c * az_s, s, c * az_c]
 }
 
-/// The image in Rgb888.
-fn to_rgb888<C: RgbColor + Into<Rgb888>>(image: &SimulatorDisplay<C>) -> SimulatorDisplay<Rgb888> {
-    let size = image.size();
-    let mut out = SimulatorDisplay::with_default_color(size, Rgb888::BLACK);
-    let pixels = (0..size.height as i32)
-        .flat_map(|y| (0..size.width as i32).map(move |x| Point::new(x, y)))
-        .map(|p| embedded_graphics::Pixel(p, image.get_pixel(p).into()));
-    // Inside the display's bounds: cannot fail.
-    let _ = out.draw_iter(pixels);
-    out
-}
-
-/// The status lines: mode and settings; specular evaluations; triangles and
-/// frame time.
-fn status(state: &State, stats: &Stats, seconds: f64, max_diff: Option<u32>) -> [String; 3] {
-    let pairs = stats.specular_evaluated + stats.specular_skipped;
-    let skipped = if pairs > 0 {
-        100.0 * f64::from(stats.specular_skipped) / f64::from(pairs)
-    } else {
-        0.0
-    };
-    let mut first = format!("{} n={}", state.mode.name(), state.shininess);
-    if let Some(d) = max_diff {
-        first.push_str(&format!(" diff<={d}"));
-    }
-    if state.overlay {
-        first.push_str(" overlay");
-    }
-    [
-        first,
-        format!(
-            "spec {} done {} skip {skipped:.1}%",
-            stats.specular_evaluated, stats.specular_skipped
-        ),
-        format!(
-            "tri B {} L {}  {:.2} ms",
-            stats.triangles_blinn,
-            stats.triangles_lambert,
-            seconds * 1000.0
-        ),
-    ]
-}
-
 /// The image above the status panel.
 fn compose(
     screen: &mut SimulatorDisplay<Rgb888>,
     view: &SimulatorDisplay<Rgb888>,
-    lines: &[String; 3],
+    lines: &[String; LINES],
 ) {
     let _ = screen.clear(Rgb888::new(24, 24, 32));
     let size = view.size();
