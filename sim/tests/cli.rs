@@ -380,3 +380,115 @@ fn shared_meshes_load_and_render() {
         assert!(int(&s, "pixels_shaded") > 3 * 300, "{name} covers the view");
     }
 }
+
+#[test]
+fn cargo_run_at_the_root_runs_the_simulator() {
+    // `cargo run` picks the one binary of the workspace's default members:
+    // it must be glisten-sim's (the root package, a default member too, so
+    // that `cargo bench` at the root still sees it, has none).
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = std::process::Command::new(cargo)
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
+        .current_dir(common::package_dir().join(".."))
+        .output()
+        .expect("cargo metadata runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let defaults: Vec<&str> = meta["workspace_default_members"]
+        .as_array()
+        .expect("cargo reports the default members")
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
+    let mut binaries = Vec::new();
+    for package in meta["packages"].as_array().unwrap() {
+        if !defaults.contains(&package["id"].as_str().unwrap()) {
+            continue;
+        }
+        for target in package["targets"].as_array().unwrap() {
+            if target["kind"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|k| k == "bin")
+            {
+                binaries.push(target["name"].as_str().unwrap().to_string());
+            }
+        }
+    }
+    assert_eq!(binaries, ["glisten-sim"], "default members: {defaults:?}");
+}
+#[test]
+fn the_readme_command_shows_paper_missing_the_highlight() {
+    // The README gives the command (the light through a face centre, as
+    // computed above) and the figures it prints; both must stay true.
+    let readme = std::fs::read_to_string(common::package_dir().join("../README.md")).unwrap();
+    let start = readme
+        .find("<!-- paper-command -->")
+        .expect("README marks the paper command");
+    let end = readme[start..]
+        .find("<!-- end paper-command -->")
+        .expect("and its end")
+        + start;
+    let block = &readme[start..end];
+    let command: String = block
+        .lines()
+        .skip_while(|l| !l.starts_with("cargo run --release --"))
+        .take_while(|l| !l.starts_with("```"))
+        .map(|l| l.trim_end_matches('\\').trim())
+        .collect::<Vec<_>>()
+        .join(" ");
+    let args: Vec<&str> = command
+        .strip_prefix("cargo run --release --")
+        .expect("a cargo run command")
+        .split_whitespace()
+        .filter(|a| !a.starts_with("--out") && !a.ends_with(".png"))
+        .collect();
+    let light = light_through_face_centre();
+    assert!(
+        args.contains(&light.as_str()),
+        "README light {args:?} != {light}"
+    );
+    let dir = TempDir::new("readme-paper");
+    let s = stats(dir.path(), &args);
+    check(&s, ShadingMode::Paper, 1, true);
+    let figures: Vec<(&str, u64)> = block
+        .lines()
+        .skip_while(|l| !l.starts_with("```text"))
+        .skip(1)
+        .take_while(|l| !l.starts_with("```"))
+        .filter_map(|l| {
+            let mut parts = l.split_whitespace();
+            Some((parts.next()?, parts.next()?.parse().ok()?))
+        })
+        .collect();
+    assert!(figures.len() >= 4, "README lists the figures: {figures:?}");
+    for (key, value) in figures {
+        assert_eq!(int(&s, key), value, "README figure {key}");
+    }
+    assert!(int(&s, "max_diff") >= 10, "paper misses the highlight");
+}
+
+#[test]
+fn help_lists_every_key_of_the_window() {
+    let dir = TempDir::new("help");
+    let help = run_ok(dir.path(), &["--help"]);
+    let flat = help.split_whitespace().collect::<Vec<_>>().join(" ");
+    for (keys, what) in glisten_sim::live::KEYS {
+        assert!(flat.contains(keys), "--help lists {keys}:\n{help}");
+        assert!(flat.contains(what), "--help says what {keys} does:\n{help}");
+    }
+    for key in ["b l c a p", "] [", "Escape", "space"] {
+        assert!(flat.contains(key), "{key}");
+    }
+}

@@ -287,3 +287,15 @@ fn a_long_legal_name_can_be_written() {
     );
     assert_eq!(dir.files(), [name]);
 }
+
+#[test]
+fn the_image_name_must_say_png() {
+    let dir = TempDir::new("jpg");
+    for name in ["foo.jpg", "foo", "foo.png.txt"] {
+        let out = run_in(dir.path(), &with_small(&["--out", name]));
+        assert_refused(&out, name, "the name must end in .png");
+    }
+    assert!(dir.files().is_empty());
+    let out = run_in(dir.path(), &with_small(&["--out", "FOO.PNG"]));
+    assert!(out.status.success());
+}
