@@ -138,9 +138,9 @@ type Case = fn(&mut Rng, &Corpus) -> CaseResult;
 struct CaseResult {
     /// The input, saved if the case panics.
     input: Vec<u8>,
-    /// The case's check, run inside `catch_unwind`: whether the case reached
-    /// the renderer, or what failed.
-    check: Box<dyn FnOnce() -> Result<bool, String>>,
+    /// The case's check, run inside `catch_unwind`: the pixels shaded if the
+    /// case reached the renderer, or what failed.
+    check: Box<dyn FnOnce() -> Result<Option<u64>, String>>,
 }
 
 /// The committed corpus (`fuzz/corpus/obj/*.obj`).
@@ -176,7 +176,7 @@ fn run_loop(options: &Options, case: Case) -> Result<String, String> {
     let corpus = load_corpus()?;
     let start = Instant::now();
     let budget = Duration::from_secs_f64(options.seconds);
-    let (mut cases, mut rendered) = (0u64, 0u64);
+    let (mut cases, mut rendered, mut pixels) = (0u64, 0u64, 0u64);
     // Quiet panics, unless replaying one case: the failure is reported
     // below, with the case.
     let hook = std::panic::take_hook();
@@ -190,7 +190,10 @@ fn run_loop(options: &Options, case: Case) -> Result<String, String> {
         let outcome = catch_unwind(AssertUnwindSafe(check));
         let failure = match outcome {
             Ok(Ok(r)) => {
-                rendered += u64::from(r);
+                if let Some(p) = r {
+                    rendered += 1;
+                    pixels += p;
+                }
                 None
             }
             Ok(Err(e)) => Some(e),
@@ -218,7 +221,7 @@ fn run_loop(options: &Options, case: Case) -> Result<String, String> {
     }
     std::panic::set_hook(hook);
     Ok(format!(
-        "{cases} cases ({rendered} rendered) in {:.1} s, seed {}, no failure",
+        "{cases} cases ({rendered} rendered, {pixels} pixels shaded) in {:.1} s, seed {}, no failure",
         start.elapsed().as_secs_f64(),
         options.seed
     ))
@@ -359,7 +362,7 @@ fn obj_case(rng: &mut Rng, corpus: &Corpus) -> CaseResult {
         input,
         check: Box::new(move || {
             let Ok(loaded) = meshes::parse_obj(&bytes, "fuzz.obj".into()) else {
-                return Ok(false);
+                return Ok(None);
             };
             let mesh = &loaded.mesh;
             let core = mesh
@@ -380,8 +383,7 @@ fn obj_case(rng: &mut Rng, corpus: &Corpus) -> CaseResult {
             if !source.contains(&format!("[glisten::math::Vec3; {}]", mesh.positions.len())) {
                 return Err("convert output does not declare the positions".into());
             }
-            render_random(&mut render_rng, core)?;
-            Ok(true)
+            render_random(&mut render_rng, core)
         }),
     }
 }
@@ -442,7 +444,7 @@ fn geometry_case(rng: &mut Rng, _corpus: &Corpus) -> CaseResult {
         input,
         check: Box::new(move || {
             let Ok(core) = mesh.mesh() else {
-                return Ok(false);
+                return Ok(None);
             };
             render_random(&mut render_rng, core)
         }),
@@ -454,7 +456,7 @@ fn geometry_case(rng: &mut Rng, _corpus: &Corpus) -> CaseResult {
 /// into targets that panic on a pixel out of bounds or written twice, and
 /// checks that both renders give every pixel once, the same image and the
 /// same counters, and that the counters add up.
-fn render_random(rng: &mut Rng, mesh: Mesh<'_>) -> Result<bool, String> {
+fn render_random(rng: &mut Rng, mesh: Mesh<'_>) -> Result<Option<u64>, String> {
     if rng.chance(50) {
         render_random_in::<Rgb565>(rng, mesh)
     } else {
@@ -465,7 +467,7 @@ fn render_random(rng: &mut Rng, mesh: Mesh<'_>) -> Result<bool, String> {
 fn render_random_in<C: OutputColor + embedded_graphics::pixelcolor::RgbColor>(
     rng: &mut Rng,
     mesh: Mesh<'_>,
-) -> Result<bool, String> {
+) -> Result<Option<u64>, String> {
     let (w, h) = if rng.chance(5) {
         (*rng.pick(&[1u16, 2046]), *rng.pick(&[1u16, 3]))
     } else {
@@ -476,7 +478,7 @@ fn render_random_in<C: OutputColor + embedded_graphics::pixelcolor::RgbColor>(
     let far = near * rng.float(1.01, 4000.0);
     let Ok(camera) = Camera::perspective(viewport, rng.float(1.0, 170.0), near, far.min(32767.0))
     else {
-        return Ok(false);
+        return Ok(None);
     };
     let material = Material::new(
         [
@@ -498,11 +500,11 @@ fn render_random_in<C: OutputColor + embedded_graphics::pixelcolor::RgbColor>(
         ];
         lighting = match lighting.with_light(DirectionalLight::white(d, rng.float(0.0, 2.0))) {
             Ok(l) => l,
-            Err(_) => return Ok(false),
+            Err(_) => return Ok(None),
         };
     }
     let Ok(shading) = Shading::<C>::new(&material, &lighting, Budget::default()) else {
-        return Ok(false);
+        return Ok(None);
     };
     let yaw = Angle(rng.next() as u16);
     let pitch = Angle(rng.next() as u16);
@@ -534,7 +536,7 @@ fn render_random_in<C: OutputColor + embedded_graphics::pixelcolor::RgbColor>(
     // At least a pair of bytes (fewer is a documented refusal).
     let bins = rng.range(2, 2 * mesh.triangle_count() as i64 + 2) as usize;
     let Some(whole) = strict::render(&scene, &pose, options, h, None)? else {
-        return Ok(false);
+        return Ok(None);
     };
     let Some(banded) = strict::render(&scene, &pose, options, rows, Some(bins))? else {
         return Err("the pose rendered whole but not in bands".into());
@@ -563,7 +565,7 @@ fn render_random_in<C: OutputColor + embedded_graphics::pixelcolor::RgbColor>(
             mode.name()
         ));
     }
-    Ok(true)
+    Ok(Some(u64::from(s.pixels_shaded)))
 }
 
 // ---------------------------------------------------------------- convert

@@ -177,6 +177,9 @@ where
     let mut outputs = output::Outputs::prepare(&destinations, &inputs)?;
 
     let loaded = meshes::load_with_warnings(&args.mesh)?;
+    if let Some(code) = interrupts.received() {
+        return Err(Error::Interrupted(code));
+    }
     warn(&loaded.warnings);
     let owned = loaded.mesh;
     let mesh = owned.mesh()?;
