@@ -20,8 +20,8 @@ start=$(date +%s)
 cargo build --quiet -p glisten-fuzz -p glisten-fuzz-convert-check
 fuzz=target/debug/glisten-fuzz
 
-"$fuzz" obj --seconds "$seconds" --seed "$seed"
-"$fuzz" geometry --seconds "$seconds" --seed "$seed"
+"$fuzz" obj --seconds "$seconds" --seed "$seed" --audit
+"$fuzz" geometry --seconds "$seconds" --seed "$seed" --audit
 # A sample of conversions, each compiled into fuzz/convert-check and
 # rendered against the simulator: two rounds of four meshes.
 "$fuzz" convert --seed "$seed"

@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! glisten-fuzz obj      [--seconds S] [--seed N]   OBJ loader: mutated corpus files
-//! glisten-fuzz geometry [--seconds S] [--seed N]   random meshes, poses, cameras
+//! glisten-fuzz geometry [--seconds S] [--seed N] [--audit]   random meshes, poses, cameras
 //! glisten-fuzz convert  [--seed N]                 convert: compile and render a sample
 //! ```
 //!
@@ -81,6 +81,10 @@ struct Options {
     case: Option<u64>,
 }
 
+/// `--audit`: in blinn mode, also run the core's classifier audit and fail
+/// if it calls a triangle Lambert that has a significant specular term.
+static AUDIT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 fn parse_args() -> Result<Options, String> {
     let mut args = std::env::args().skip(1);
     let target = args
@@ -93,6 +97,10 @@ fn parse_args() -> Result<Options, String> {
         case: None,
     };
     while let Some(flag) = args.next() {
+        if flag == "--audit" {
+            AUDIT.store(true, std::sync::atomic::Ordering::Relaxed);
+            continue;
+        }
         let value = args.next().ok_or(format!("{flag} needs a value"))?;
         let bad = || format!("bad value '{value}' for {flag}");
         match flag.as_str() {
@@ -527,6 +535,7 @@ fn render_random_in<C: OutputColor + embedded_graphics::pixelcolor::RgbColor>(
     if rng.chance(20) {
         options.blinn_tint = Some(C::WHITE);
     }
+    options.audit = mode == ShadingMode::Blinn && AUDIT.load(std::sync::atomic::Ordering::Relaxed);
     let scene = Scene {
         mesh,
         shading: &shading,
@@ -559,6 +568,11 @@ fn render_random_in<C: OutputColor + embedded_graphics::pixelcolor::RgbColor>(
         && s.triangles_clipped <= s.triangles_rasterized
         && u64::from(s.specular_evaluated) + u64::from(s.specular_skipped)
             == u64::from(s.pixels_shaded) * lights;
+    if options.audit && s.specular_missed != Some(0) {
+        return Err(format!(
+            "the classifier audit found significant terms in triangles it calls Lambert: {s:?}"
+        ));
+    }
     if !ok {
         return Err(format!(
             "the counters do not add up ({lights} lights, mode {}): {s:?}",
