@@ -38,11 +38,16 @@ pub fn window_help() -> String {
     )
 }
 
-/// The on-screen legend, two short lines.
-pub const LEGEND: [&str; 2] = [
-    "keys: 1-5/b l c a p mode, + - ] [ shininess",
-    "arrows light, o tint, d diff, space pause, q quit",
-];
+/// The on-screen key legend: one line, drawn in the 4x6 font so that it
+/// fits [`LEGEND_PIXELS`].
+pub const LEGEND: &str = "keys: 1-5/b l c a p mode, + - ] [ shininess, arrows light, o tint, d diff, space pause, q quit";
+
+/// The least width of the status panel, pixels: the status lines in the
+/// 6x10 font ([`STATUS_COLUMNS`] characters) and the legend in the 4x6 one.
+pub const LEGEND_PIXELS: usize = {
+    let (status, legend) = (6 * STATUS_COLUMNS + 4, 4 * LEGEND.len() + 4);
+    if status > legend { status } else { legend }
+};
 
 /// What the keys select.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -116,9 +121,9 @@ pub fn to_rgb888<C: RgbColor + Into<Rgb888>>(
 }
 
 /// The status lines under the image: mode and view; the specular terms,
-/// each number named; the triangles by class; the frame time; then the key
-/// legend.
-pub fn status_lines(view: View, frame: &LiveFrame, seconds: f64) -> [String; 6] {
+/// each number named; the triangles by class; the frame time. The
+/// [`LEGEND`] goes under them.
+pub fn status_lines(view: View, frame: &LiveFrame, seconds: f64) -> [String; 4] {
     let s = &frame.stats;
     let pairs = s.specular_evaluated + s.specular_skipped;
     let skipped = if pairs > 0 {
@@ -148,8 +153,6 @@ pub fn status_lines(view: View, frame: &LiveFrame, seconds: f64) -> [String; 6] 
             s.triangles_blinn, s.triangles_lambert
         ),
         format!("frame time: {:.2} ms", seconds * 1000.0),
-        LEGEND[0].to_string(),
-        LEGEND[1].to_string(),
     ]
 }
 
@@ -243,7 +246,11 @@ mod tests {
             assert!(line.len() <= STATUS_COLUMNS, "{line}");
         }
         // The legend names every key of the table.
-        let legend = LEGEND.join(" ");
+        assert!(
+            4 * LEGEND.len() + 4 <= LEGEND_PIXELS,
+            "the legend fits the panel"
+        );
+        let legend = LEGEND;
         for token in [
             "1-5",
             "b l c a p",

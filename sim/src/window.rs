@@ -17,7 +17,7 @@
 use std::time::Instant;
 
 use embedded_graphics::mono_font::MonoTextStyle;
-use embedded_graphics::mono_font::ascii::FONT_6X10;
+use embedded_graphics::mono_font::ascii::{FONT_4X6, FONT_6X10};
 use embedded_graphics::pixelcolor::{Rgb888, RgbColor};
 use embedded_graphics::prelude::{DrawTarget, Drawable, OriginDimensions, Point, Size};
 use embedded_graphics::text::{Baseline, Text};
@@ -31,16 +31,16 @@ use glisten::{Mesh, OutputColor, Shading, ShadingMode};
 
 use crate::Error;
 use crate::cli::RenderArgs;
-use crate::live::{STATUS_COLUMNS, View, render_frame, status_lines};
+use crate::live::{LEGEND, LEGEND_PIXELS, View, render_frame, status_lines};
 use crate::run::{Renderer, new_display};
 use crate::scene::SceneConfig;
 
 /// Frames per turn of the turntable.
 const TURN_FRAMES: u32 = 180;
-/// Lines of the status panel under the image.
-const LINES: usize = 6;
-/// Height of the status panel, pixels (11 per line of the 6x10 font).
-const PANEL: u32 = 11 * LINES as u32 + 4;
+/// Status lines under the image (the 6x10 font), then the key legend (4x6).
+const LINES: usize = 4;
+/// Height of the status panel, pixels.
+const PANEL: u32 = 11 * LINES as u32 + 8 + 4;
 /// The colour the overlay blends the triangles classed Blinn with.
 const OVERLAY_TINT: Rgb888 = Rgb888::new(40, 220, 255);
 
@@ -90,7 +90,7 @@ where
         u32::from(scene.viewport.height()),
     );
     // Wide enough for the status lines under a small image.
-    let width = w.max(6 * STATUS_COLUMNS as u32 + 4);
+    let width = w.max(LEGEND_PIXELS as u32);
     let mut screen = SimulatorDisplay::<Rgb888>::new(Size::new(width, h + PANEL));
     let scale = if w <= 400 && h <= 300 { 2 } else { 1 };
     let settings = OutputSettingsBuilder::new().scale(scale).build();
@@ -253,4 +253,7 @@ fn compose(
         let y = size.height as i32 + 2 + 11 * k as i32;
         let _ = Text::with_baseline(line, Point::new(2, y), style, Baseline::Top).draw(screen);
     }
+    let small = MonoTextStyle::new(&FONT_4X6, Rgb888::new(170, 170, 190));
+    let y = size.height as i32 + 4 + 11 * LINES as i32;
+    let _ = Text::with_baseline(LEGEND, Point::new(2, y), small, Baseline::Top).draw(screen);
 }
