@@ -176,8 +176,12 @@ pub fn make_special(dir: &Path, command: &str, args: &[&str]) -> bool {
         .status()
         .is_ok_and(|s| s.success());
     if !ok {
-        eprintln!(
-            "SKIPPED part of this test: `{command} {}` failed (needs root or a filesystem that allows it)",
+        // Straight to the process's standard error, past the test harness's
+        // capture of `eprintln!`, so the skip shows in a normal run.
+        use std::io::Write;
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED part of a test: `{command} {}` failed (needs root or a filesystem that allows it)",
             args.join(" ")
         );
     }
