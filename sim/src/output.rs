@@ -14,8 +14,9 @@
 //! - [`Outputs::commit`] renames the temporary files over their
 //!   destinations. A failure before the renames removes every temporary
 //!   file and leaves every destination as it was; a failed rename (which
-//!   within one directory needs a concurrent change of it) removes the new
-//!   files the run had already created.
+//!   within one directory needs a concurrent change of it) puts back the
+//!   files the run had already replaced (kept as hard links until the end)
+//!   and removes the ones it created.
 //! - [`Interrupts`] turns SIGINT and SIGTERM into a flag the command line
 //!   polls between frames and between files; dropping an [`Outputs`] (as
 //!   the process does on an interrupt or an error) removes its temporary
@@ -193,11 +194,7 @@ impl Outputs {
     /// [`Self::prepare`]) into its temporary file.
     pub fn write(&mut self, index: usize, bytes: &[u8]) -> Result<(), Error> {
         let d = &mut self.files[index];
-        let dir = match d.target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        let temp = temp_path(&dir);
+        let temp = temp_path(&dir_of(&d.target));
         let result = fs::OpenOptions::new()
             .write(true)
             .create_new(true)
@@ -211,30 +208,63 @@ impl Outputs {
     }
 
     /// Renames every written file over its destination and returns the
-    /// destinations as given.
+    /// destinations as given. An existing destination is first kept as a
+    /// hard link beside it, so that a failed rename puts back every file the
+    /// run had already replaced (and removes the ones it created).
     pub fn commit(mut self) -> Result<Vec<PathBuf>, Error> {
-        for k in 0..self.files.len() {
-            let d = &self.files[k];
-            let Some(temp) = &d.temp else {
-                return Err(Error::Internal(format!(
-                    "{} was never written",
-                    d.shown.display()
-                )));
-            };
-            if let Err(e) = fs::rename(temp, &d.target) {
-                let message = format!("cannot write {}: {e}", d.shown.display());
-                // Undo what can be undone: the files this run created.
-                for done in &mut self.files[..k] {
-                    done.temp = None;
-                    if !done.existed {
-                        let _ = fs::remove_file(&done.target);
-                    }
-                }
-                return Err(Error::input(message));
+        if let Some(d) = self.files.iter().find(|d| d.temp.is_none()) {
+            return Err(Error::Internal(format!(
+                "{} was never written",
+                d.shown.display()
+            )));
+        }
+        let mut backups: Vec<Option<PathBuf>> = Vec::with_capacity(self.files.len());
+        for d in &self.files {
+            let backup = d.existed.then(|| temp_path(&dir_of(&d.target)));
+            let kept = backup.filter(|b| fs::hard_link(&d.target, b).is_ok());
+            backups.push(kept);
+        }
+        let mut failure = None;
+        let mut renamed = 0;
+        for d in &mut self.files {
+            let temp = d.temp.take().unwrap_or_default();
+            if let Err(e) = fs::rename(&temp, &d.target) {
+                d.temp = Some(temp);
+                failure = Some(format!("cannot write {}: {e}", d.shown.display()));
+                break;
             }
-            self.files[k].temp = None;
+            renamed += 1;
+        }
+        if let Some(message) = failure {
+            // Undo: put back what was replaced, remove what was created.
+            for (d, backup) in self.files[..renamed].iter().zip(&backups) {
+                match backup {
+                    Some(b) => {
+                        let _ = fs::rename(b, &d.target);
+                    }
+                    None if !d.existed => {
+                        let _ = fs::remove_file(&d.target);
+                    }
+                    None => {}
+                }
+            }
+            for b in backups[renamed..].iter().flatten() {
+                let _ = fs::remove_file(b);
+            }
+            return Err(Error::input(message));
+        }
+        for b in backups.iter().flatten() {
+            let _ = fs::remove_file(b);
         }
         Ok(self.files.iter().map(|d| d.shown.clone()).collect())
+    }
+}
+
+/// The directory a file is in (`.` for a bare name).
+fn dir_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
     }
 }
 
@@ -350,6 +380,31 @@ mod tests {
         assert!(e.to_string().starts_with("cannot write"), "{e}");
         let left: Vec<_> = fs::read_dir(&dir).unwrap().collect();
         assert_eq!(left.len(), 1);
+        fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_failed_rename_puts_back_what_the_run_replaced() {
+        let dir = std::env::temp_dir().join(format!("glisten-sim-undo-{}", std::process::id()));
+        let sub = dir.join("sub");
+        fs::create_dir_all(&sub).unwrap();
+        let (a, b, c) = (dir.join("a.png"), dir.join("new.json"), sub.join("c.json"));
+        fs::write(&a, "old").unwrap();
+        let mut outputs = Outputs::prepare(&[&a, &b, &c], &[]).unwrap();
+        for k in 0..3 {
+            outputs.write(k, b"new").unwrap();
+        }
+        // The last rename fails: its directory (and temporary file) is gone.
+        fs::remove_dir_all(&sub).unwrap();
+        let e = outputs.commit().unwrap_err();
+        assert!(e.to_string().starts_with("cannot write"), "{e}");
+        assert_eq!(fs::read_to_string(&a).unwrap(), "old", "a is put back");
+        let mut left: Vec<String> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["a.png"], "no new file, temporary file or backup");
         fs::remove_dir_all(&dir).unwrap();
     }
 
