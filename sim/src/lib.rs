@@ -13,6 +13,8 @@
 //! - [`report`]: the counter table and the `--stats-json` object;
 //! - [`output`]: PNG files, written atomically;
 //! - [`convert`]: the `convert` subcommand (an OBJ as Rust `const` data);
+//! - [`live`]: what the live window shows (its frames, status lines and
+//!   key legend), testable without a display;
 //! - `window` (cargo feature `window`): the live SDL2 window.
 
 #![forbid(unsafe_code)]
@@ -22,6 +24,7 @@ use std::fmt;
 
 pub mod cli;
 pub mod convert;
+pub mod live;
 pub mod meshes;
 pub mod output;
 pub mod report;
@@ -38,6 +41,9 @@ pub enum Error {
     Input(String),
     /// Something that valid input cannot cause (a bug). Exit status 1.
     Internal(String),
+    /// SIGINT or SIGTERM arrived; nothing was written. The exit status is
+    /// the shell's, 128 plus the signal number.
+    Interrupted(u8),
 }
 
 impl Error {
@@ -51,6 +57,7 @@ impl Error {
         match self {
             Self::Input(_) => 2,
             Self::Internal(_) => 1,
+            Self::Interrupted(code) => *code,
         }
     }
 }
@@ -60,6 +67,7 @@ impl fmt::Display for Error {
         match self {
             Self::Input(message) => f.write_str(message),
             Self::Internal(message) => write!(f, "internal error: {message}"),
+            Self::Interrupted(_) => f.write_str("interrupted: no output written"),
         }
     }
 }
