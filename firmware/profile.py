@@ -43,7 +43,7 @@ STAGES = [
     ("vertex pass", r"frame::Frame<.*>::new|project_vertex"),
     ("shading", r"shade\.rs|rsqrt\.rs|pow\.rs|from_codes|PixelShader"),
     ("rasterization (span loop)", r"Setup::walk|Setup::rasterize|Frame<.*>::rasterize"),
-    ("triangle setup", r"Setup::new|Reciprocal|perspective_factors|pixel_rows"),
+    ("triangle setup", r"Setup::new|Setup::set_normals|Footprint|Reciprocal|perspective_factors|pixel_rows|gouraud"),
     ("classification", r"classify"),
     ("clipping", r"clip\.rs|prepare_clipped|frame::fan"),
     ("band clear", r"BandBuffer.*clear"),

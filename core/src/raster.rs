@@ -49,7 +49,7 @@
 //! modulo 2^32 of an in-range value.
 
 use crate::math::recip::Reciprocal;
-use crate::math::wide::mul_i32;
+use crate::math::wide::{mul_i32, mul_i64_i32_wrapping};
 use crate::target::{BandBuffer, OutputColor};
 use crate::transform::{SUBPIXELS, Viewport};
 
@@ -271,7 +271,7 @@ impl AreaScale {
     /// 32 x 32 products of its 24-bit halves (each below 2^55).
     fn scale(self, v: i64) -> i64 {
         let (hi, lo) = ((v >> 24) as i32, (v & 0xFF_FFFF) as i32);
-        let shift = self.shift as i64;
+        let shift = self.shift;
         if shift >= 24 {
             (mul_i32(hi, self.r) >> (shift - 24)) + (mul_i32(lo, self.r) >> shift)
         } else {
@@ -341,8 +341,8 @@ impl Setup {
         let gx = scale.scale((i64::from(dy1 * dz2) - i64::from(dy2 * dz1)) << 14);
         let gy = scale.scale((i64::from(dx2 * dz1) - i64::from(dx1 * dz2)) << 14);
         let z = (i64::from(v0.depth) << (14 + PLANE_FRACTION))
-            .wrapping_add(gx.wrapping_mul(i64::from(cx - v0.x)))
-            .wrapping_add(gy.wrapping_mul(i64::from(cy - v0.y)));
+            .wrapping_add(mul_i64_i32_wrapping(gx, cx - v0.x))
+            .wrapping_add(mul_i64_i32_wrapping(gy, cy - v0.y));
 
         // Barycentric weights: 2 area scaled into [2^15, 2^16).
         let bits = 32 - (area2 as u32).leading_zeros();
@@ -406,8 +406,11 @@ impl Setup {
     /// from the exact interpolation `sum_k b_k c_k` by less than `W <= 2^16`
     /// units: `2^(16 - shift)` of a code.
     pub fn gouraud_blend(&self, codes: [[i32; 3]; 3], shift: u32) -> Blend {
-        let (r, exp) = (self.area_scale.r, self.area_scale.shift + PLANE_FRACTION);
-        let a = codes.map(|c| c.map(|v| (mul_i32(v, r) >> (exp + self.weight_shl)) as i32));
+        // 1 / W = r / 2^(exponent + shl), and W in [2^15, 2^16) makes that
+        // exponent 46 whatever the area: a shift by a constant.
+        debug_assert_eq!(self.area_scale.shift + PLANE_FRACTION + self.weight_shl, 46);
+        let r = self.area_scale.r;
+        let a = codes.map(|c| c.map(|v| (mul_i32(v, r) >> 46) as i32));
         let mut blend = Blend {
             a,
             bias: 0,
@@ -451,9 +454,7 @@ impl Setup {
         let mut e_row: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * first);
         // The plane advances exactly (integers) from row to row, so the depth
         // at a pixel does not depend on the band the walk starts in.
-        let mut z_row = self
-            .z
-            .wrapping_add(self.z_dy.wrapping_mul(i64::from(first)));
+        let mut z_row = self.z.wrapping_add(mul_i64_i32_wrapping(self.z_dy, first));
         for y in y_from..=y_to {
             let mut e = e_row;
             let mut x = self.x_min;

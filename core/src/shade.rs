@@ -44,6 +44,7 @@ use heapless::Vec;
 use crate::classify::HighlightCone;
 use crate::math::pow::pow_q30;
 use crate::math::rsqrt::InvLength;
+use crate::math::wide::mul_u32;
 use crate::math::{I16F16, Normal, Q30_ONE};
 use crate::target::OutputColor;
 
@@ -266,21 +267,25 @@ impl<C: OutputColor> Shading<C> {
 /// Saturation is monotone and 1-Lipschitz, and the tier asks every vertex
 /// to be below full scale, so the interpolated intensity never saturates.
 /// A triangle is shaded Gouraud when terms 1 and 2 add up to at most the
-/// share less term 3, in integers:
+/// share less term 3. With the tier's floor `p >= 0.85`, `x <= 0.101`, so
+/// `x / (2 - x) <= x / 1.899`; in integers, with `A' = A / 1.899`:
 ///
 /// ```text
-/// A x f_min + (f_max - f_min)(max I - min I)(2 - x)  <=  share (2 - x) f_min
+/// A' x f_min + (f_max - f_min)(max I - min I)  <=  share f_min
 /// ```
+///
+/// three 32 x 32 -> 64-bit products (four 16-bit ones on a Cortex-M0).
 ///
 /// Its skipped specular terms stay below their own share (it is classed
 /// Lambert), so the two approximations add up to less than the budget and
 /// no code moves by more than 1 LSB from full per-pixel Blinn shading.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct GouraudBound {
-    /// `A` in units of `2^-12` LSB.
-    pub diffuse_q12: u32,
-    /// The share less the rounding, in units of `2^-12` LSB.
-    pub share_q12: u32,
+    /// `A' = A / (2 - 0.101)` in units of `2^-4` LSB, rounded up (below
+    /// 2^18).
+    pub diffuse: u32,
+    /// The share less the rounding, in units of `2^-20` LSB.
+    pub share: u32,
     /// Fraction bits of the interpolated codes: `30 - bits` of the widest
     /// channel, so a code times `2^shift` stays below 2^30.
     pub shift: u32,
@@ -306,10 +311,10 @@ impl GouraudBound {
         let rounding = a / 1024.0
             + 2.0 * (lights.len() as f32 + 1.0) * widest as f32 / 65536.0
             + (1u32 << 16) as f32 / (1u32 << shift) as f32;
-        let share_q12 = crate::setup::round((share.min(16.0) - rounding) * 4096.0 - 1.0);
-        (share_q12 > 0).then_some(Self {
-            diffuse_q12,
-            share_q12: share_q12 as u32,
+        let share = crate::setup::round((share.min(16.0) - rounding) * (1u32 << 20) as f32 - 1.0);
+        (share > 0).then_some(Self {
+            diffuse: crate::setup::round(a * 16.0 / (2.0 - 0.101) + 1.0) as u32,
+            share: share as u32,
             shift,
         })
     }
@@ -323,16 +328,14 @@ impl GouraudBound {
         if p_min < GOURAUD_MIN_DOT_Q28 {
             return false;
         }
-        // x in Q16, rounded up: 2/3 of 1 - p (43691 / 2^16 > 2/3), plus 2^-11.
+        // x in Q16, rounded up: 2/3 of 1 - p (43691 / 2^16 > 2/3), plus 2^-11;
+        // at most 6,620 (0.101) above the floor on p.
         let one_minus_p = (1u32 << 28).saturating_sub(p_min as u32).div_ceil(1 << 12); // < 2^14
         let x = ((one_minus_p * 43_691) >> 16) + 1 + (1 << 5);
-        let two_minus_x = u64::from((1u32 << 17) - x);
-        let unit = 1u32 << (self.shift - 12);
-        let spread_q12 = u64::from(spread.div_ceil(unit));
-        let (f_lo, f_hi) = (u64::from(f_lo), u64::from(f_hi));
-        let lhs = u64::from(self.diffuse_q12) * u64::from(x) * f_lo
-            + (f_hi - f_lo) * spread_q12 * two_minus_x;
-        lhs <= u64::from(self.share_q12) * two_minus_x * f_lo
+        // In units of 2^-20 LSB: A' x below 2^18 2^13, the spread below 2^28.
+        let spread = spread.div_ceil(1 << (self.shift - 20));
+        let lhs = mul_u32(self.diffuse * x, f_lo) + mul_u32(f_hi - f_lo, spread);
+        lhs <= mul_u32(self.share, f_lo)
     }
 }
 

@@ -1,4 +1,4 @@
-//! 32 x 32 -> 64-bit multiplies.
+//! 32 x 32 -> 64-bit multiplies, and 64-bit shifts by a variable amount.
 //!
 //! A Cortex-M0 (ARMv6-M) has only a 32 x 32 -> 32 multiply, and the
 //! compiler's 64-bit multiply is a library call of about 40 instructions.
@@ -32,6 +32,48 @@ pub fn mul_u32(a: u32, b: u32) -> u64 {
     {
         u64::from(a) * u64::from(b)
     }
+}
+
+/// `v >> shift` (arithmetic, `shift < 64`). On ARMv6-M a 64-bit shift by a
+/// variable amount is a library call; there it is built from 32-bit shifts
+/// of the two words (a few instructions). The same result everywhere.
+#[inline(always)]
+pub fn shr_i64(v: i64, shift: u32) -> i64 {
+    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+    {
+        shr_i64_split(v, shift)
+    }
+    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+    {
+        v >> shift
+    }
+}
+
+/// [`shr_i64`] from 32-bit words.
+#[inline(always)]
+pub fn shr_i64_split(v: i64, shift: u32) -> i64 {
+    let (hi, lo) = ((v >> 32) as i32, v as u32);
+    if shift >= 32 {
+        i64::from(hi >> (shift - 32))
+    } else if shift == 0 {
+        v
+    } else {
+        let low = (lo >> shift) | ((hi as u32) << (32 - shift));
+        (i64::from(hi >> shift) << 32) | i64::from(low)
+    }
+}
+
+/// `a * b` modulo 2^64 (wrapping), for an `i64` plane value times a small
+/// step count: the low word's product exactly ([`mul_u32`]) plus the high
+/// word's, shifted, so no 64 x 64 multiply (a library call on a Cortex-M0).
+#[inline(always)]
+pub fn mul_i64_i32_wrapping(a: i64, b: i32) -> i64 {
+    let lo = mul_u32(a as u32, b as u32) as i64;
+    // (a_lo + 2^32 a_hi) b = a_lo b + 2^32 (a_hi b), where `b as u32` is
+    // `b + 2^32` for negative b: that adds 2^32 a_lo, removed below.
+    let hi = ((a >> 32) as i32).wrapping_mul(b);
+    let fix = if b < 0 { a as u32 } else { 0 };
+    lo.wrapping_add(i64::from(hi.wrapping_sub(fix as i32)) << 32)
 }
 
 /// `a * b` from 16-bit halves: with `a = ah 2^16 + al` (`ah` signed, `al`
@@ -86,6 +128,28 @@ mod tests {
                 assert_eq!(mul_i32_split(a, b), i64::from(a) * i64::from(b), "{a} {b}");
                 let (ua, ub) = (a as u32, b as u32);
                 assert_eq!(mul_u32_split(ua, ub), u64::from(ua) * u64::from(ub));
+            }
+        }
+        for _ in 0..1_000_000 {
+            let v = next() as i64;
+            let shift = (next() % 64) as u32;
+            assert_eq!(shr_i64_split(v, shift), v >> shift, "{v} >> {shift}");
+        }
+        for _ in 0..1_000_000 {
+            let (a, b) = (next() as i64, next() as i32);
+            assert_eq!(
+                mul_i64_i32_wrapping(a, b),
+                a.wrapping_mul(i64::from(b)),
+                "{a} {b}"
+            );
+        }
+        for &a in &edges {
+            for &b in &edges {
+                let wide = i64::from(a) << 17 | 0x1234;
+                assert_eq!(
+                    mul_i64_i32_wrapping(wide, b),
+                    wide.wrapping_mul(i64::from(b))
+                );
             }
         }
         for _ in 0..1_000_000 {
