@@ -293,9 +293,10 @@ pub(crate) struct ClipVertex {
 /// The per-frame transform: pose and camera combined.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Transform {
-    /// `scale * R` in Q24.
-    m: [[i64; 3]; 3],
-    pivot: [i64; 3],
+    /// `scale * R` in Q24, below 2^31 (scale below 128).
+    m: [[i32; 3]; 3],
+    /// 16.16 bits, within the coordinate range (validated with the pose).
+    pivot: [i32; 3],
     position: [i64; 3],
     camera: Camera,
     /// Bits of `K` in Q8: `(K r) >> k_shift` is in `[2^29, 2^31)` for a
@@ -310,8 +311,8 @@ impl Transform {
             m: pose
                 .rotation
                 .0
-                .map(|row| row.map(|r| (s * i64::from(r)) >> 22)),
-            pivot: pose.pivot.to_bits().map(i64::from),
+                .map(|row| row.map(|r| ((s * i64::from(r)) >> 22) as i32)),
+            pivot: pose.pivot.to_bits(),
             position: pose.position.to_bits().map(i64::from),
             camera: *camera,
             k_shift: 64 - camera.focal_q8.max(1).leading_zeros(),
@@ -323,16 +324,12 @@ impl Transform {
     /// `scale R` in Q24 below 2^31), each product is a 32 x 32 multiply and the
     /// sums fit an `i64`; view coordinates saturate at +-32768 units.
     pub(crate) fn clip_coords(&self, p: Vec3) -> ClipVertex {
-        let d = p.to_bits().map(i64::from);
-        let d = [
-            d[0] - self.pivot[0],
-            d[1] - self.pivot[1],
-            d[2] - self.pivot[2],
-        ];
+        // Both below 2^28 in magnitude: the difference fits an i32.
+        let p = p.to_bits();
+        let d: [i32; 3] = core::array::from_fn(|k| p[k] - self.pivot[k]);
         // |m| < 2^31 (scale below 128) and |d| < 2^29: 32 x 32 products.
-        let d = d.map(|c| c as i32);
         let view: [i64; 3] = core::array::from_fn(|i| {
-            let r = self.m[i].map(|c| c as i32);
+            let r = self.m[i];
             let sum = mul_i32(r[0], d[0]) + mul_i32(r[1], d[1]) + mul_i32(r[2], d[2]);
             ((sum >> 24) + self.position[i]).clamp(i64::from(i32::MIN), i64::from(i32::MAX))
         });
