@@ -603,7 +603,8 @@ mod tests {
     /// Random small triangles with nearby normals under random lights: at
     /// every pixel of every triangle the Gouraud tier accepts, its
     /// interpolated codes (before rounding) are within the Gouraud share of
-    /// the per-pixel Phong diffuse the renderer computes there. Returns how
+    /// the per-pixel Phong diffuse the renderer computes there, and of the
+    /// exact (f64) per-pixel Phong diffuse. Returns how
     /// many triangles were accepted, and the largest difference seen as a
     /// fraction of the share.
     fn gouraud_within_its_share<C: OutputColor>(seed: u64, share: f32) -> (u32, f64) {
@@ -677,18 +678,51 @@ mod tests {
                 gouraud[count] = s.map(|c| (f64::from(c) - bias) / f64::from(1u32 << shift));
                 count += 1;
             });
+            // The exact per-pixel Phong diffuse, in f64: perspective-correct
+            // barycentric weights at the pixel centre, the quantised vertex
+            // normals and lights, no rounding.
+            let exact_phong = |x: i32, y: i32| -> [f64; 3] {
+                let (px, py) = (
+                    f64::from(16 * x + 8 - 8 * 64),
+                    f64::from(16 * y + 8 - 8 * 64),
+                );
+                let p = sv.map(|v| (f64::from(v.x), f64::from(v.y)));
+                let edge = |a: (f64, f64), b: (f64, f64)| {
+                    (b.1 - a.1) * (px - a.0) - (b.0 - a.0) * (py - a.1)
+                };
+                let b = [edge(p[1], p[2]), edge(p[2], p[0]), edge(p[0], p[1])];
+                let f: [f64; 3] = core::array::from_fn(|k| b[k] * f64::from(sv[k].inv_w));
+                let m: [f64; 3] = core::array::from_fn(|c| {
+                    (0..3)
+                        .map(|k| f[k] * f64::from(sv[k].normal[c]))
+                        .sum::<f64>()
+                });
+                let len = m.iter().map(|c| c * c).sum::<f64>().sqrt();
+                core::array::from_fn(|ch| {
+                    let mut i = f64::from(shader.ambient[ch]) / 65536.0;
+                    for light in &shader.lights {
+                        let cos = (0..3).map(|c| m[c] * f64::from(light.l[c])).sum::<f64>()
+                            / len
+                            / 32768.0;
+                        i += cos.max(0.0) * f64::from(light.diffuse[ch]) / 4096.0;
+                    }
+                    i.min(1.0) * f64::from(C::MAX_CODE[ch])
+                })
+            };
             let mut index = 0;
-            setup.walk(0, 63, |_, _, _, n| {
+            setup.walk(0, 63, |x, y, _, n| {
                 let acc = shader.diffuse(n).0;
+                let exact = exact_phong(x, y);
                 for ch in 0..3 {
                     let phong = f64::from(acc[ch].min(1 << 16) * C::MAX_CODE[ch]) / 65536.0;
-                    let diff = (phong - gouraud[index][ch]).abs();
+                    let g = gouraud[index][ch];
+                    let (diff, diff_exact) = ((phong - g).abs(), (exact[ch] - g).abs());
                     assert!(
-                        diff < f64::from(share),
-                        "pixel {index} channel {ch}: Phong {phong}, Gouraud {}",
-                        gouraud[index][ch]
+                        diff < f64::from(share) && diff_exact < f64::from(share),
+                        "pixel {index} channel {ch}: Phong {phong}, exact {}, Gouraud {g}",
+                        exact[ch]
                     );
-                    worst = worst.max(diff / f64::from(share));
+                    worst = worst.max(diff.max(diff_exact) / f64::from(share));
                 }
                 index += 1;
             });
