@@ -201,6 +201,10 @@ impl<C: OutputColor> Shading<C> {
     /// [`pow_q30`]: the smallest Q30 cosine whose term, computed exactly as
     /// the shader does, is significant. `q` of the closed form
     /// `2^(-q/n)` is computed alongside with `micromath` for reference.
+    ///
+    /// Not inlined: it runs once, and inlined into a firmware's `main` its
+    /// float temporaries would stay on the stack for the whole program.
+    #[inline(never)]
     pub fn new(
         material: &Material,
         lighting: &Lighting,

@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# The ablation table: instructions per frame of each core commit given on
+# the command line, all measured with the firmware of the current checkout
+# (so only the core differs between rows), on the M4F (mps2-an386), the M3
+# (thumbv7m on mps2-an385) and the v6-M build (thumbv6m on mps2-an385), for
+# the demo scene and the peer scene (mean of frames 8..39; needs
+# ../shared/meshes/teapot.obj beside the repository).
+#
+#   firmware/ablation.sh COMMIT...      e.g. firmware/ablation.sh 83f482b HEAD
+#
+# Each commit's core/ is exported with `git archive` into a scratch folder
+# beside this checkout's firmware/, built and run under QEMU with exact
+# instruction counting. A commit whose core no longer builds with this
+# firmware is reported as such. run.sh must have run once (QEMU, targets).
+# Prints one Markdown row per commit: adaptive (cutoff) per build and scene.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+root=$(dirname "$here")
+cache="$root/.cache/qemu"
+export LD_LIBRARY_PATH="$cache/root/usr/lib/x86_64-linux-gnu:$cache/root/lib/x86_64-linux-gnu"
+QEMU="$cache/root/usr/bin/qemu-system-arm"
+[ -x "$QEMU" ] || {
+    echo "run firmware/run.sh once first (it unpacks QEMU into .cache/qemu)" >&2
+    exit 1
+}
+[ $# -gt 0 ] || {
+    echo "usage: $0 COMMIT..." >&2
+    exit 2
+}
+scratch="$root/.cache/ablation"
+mkdir -p "$scratch"
+# The peer scene reads ../shared/meshes beside the tree it is built in.
+[ -e "$scratch/shared" ] || ln -s "$(cd "$root/.." && pwd)/shared" "$scratch/shared"
+export CARGO_TARGET_DIR="$scratch/target"
+
+# figures LOG: "adaptive (cutoff)" in millions, from the mode lines.
+figures() {
+    awk '/^mode=/ {
+            for (i = 1; i <= NF; i++) if ($i ~ /^instructions=/) { split($i, kv, "="); n = kv[2] }
+            split($1, m, "="); v[m[2]] = n
+        }
+        END { printf "%.2f M (%.2f)", v["adaptive"] / 1e6, v["cutoff"] / 1e6 }' "$1"
+}
+
+echo "| core commit | demo M4F | demo v6-M | peer M4F | peer M3 | peer v6-M |"
+echo "|---|--:|--:|--:|--:|--:|"
+for commit in "$@"; do
+    sha=$(git -C "$root" rev-parse --short "$commit")
+    tree="$scratch/$sha"
+    rm -rf "$tree"
+    mkdir -p "$tree"
+    # The core of these commits takes its crate doc from the root README.
+    git -C "$root" archive "$sha" core README.md | tar -x -C "$tree"
+    git -C "$root" archive HEAD firmware | tar -x -C "$tree"
+    row="| $sha"
+    for spec in "mps2-an386 thumbv7em-none-eabihf an386" "mps2-an385 thumbv6m-none-eabi an385" \
+        "mps2-an386 thumbv7em-none-eabihf an386,peer" "mps2-an385 thumbv7m-none-eabi an385,peer" \
+        "mps2-an385 thumbv6m-none-eabi an385,peer"; do
+        read -r machine target features <<<"$spec"
+        log="$tree/${target}-${features/,/-}.log"
+        if ! (cd "$tree/firmware" && cargo build --quiet --release --target "$target" \
+            --features "$features") 2>"$log.build"; then
+            row="$row | does not build"
+            continue
+        fi
+        # A CRC mismatch (an older core's pixels) makes the firmware exit 1.
+        timeout 300 "$QEMU" -M "$machine" -nographic -semihosting-config enable=on,target=native \
+            -icount shift=0,align=off,sleep=off \
+            -kernel "$CARGO_TARGET_DIR/$target/release/glisten-firmware" >"$log" 2>&1 || true
+        row="$row | $(figures "$log")"
+    done
+    echo "$row |"
+done
