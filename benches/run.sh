@@ -12,6 +12,10 @@
 # fails (BENCHMARKS.md is still written, listing the failures). Also
 # rewrites README.md's benchmark section (between its markers), which quotes
 # the headline.
+#
+# The benchmarks and their crates (criterion, gungraun, euc, serde_json) sit
+# behind the root package's `bench` feature, so `cargo test --workspace`
+# never builds them; every cargo command here passes `--features bench`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CARGO_TERM_COLOR=never
@@ -38,25 +42,25 @@ if [ "$(gungraun-runner --version 2>/dev/null || true)" != "gungraun-runner $ver
 fi
 
 step "build"
-cargo bench --no-run
+cargo bench --features bench --no-run
 
 # Old results must not stand in for a benchmark that failed to run.
 rm -rf "$target/gungraun/glisten-tests/instructions" "$target/criterion/teapot"
 
 step "instruction counts (callgrind)"
-cargo bench --bench instructions -- --save-summary=json
+cargo bench --features bench --bench instructions -- --save-summary=json
 
 # Five short passes over all the time benchmarks, saved as criterion
 # baselines pass1..5: the report takes each benchmark's fastest pass, so a
 # burst of load from other work spoils one pass of a benchmark, not its row.
 for pass in 1 2 3 4 5; do
     step "time (criterion), pass $pass of 5"
-    cargo bench --bench time -- --save-baseline "pass$pass" --warm-up-time 1 --measurement-time 2
+    cargo bench --features bench --bench time -- --save-baseline "pass$pass" --warm-up-time 1 --measurement-time 2
 done
 
 step "op counts, check, and BENCHMARKS.md"
 status=0
-cargo bench --bench ops -- --report "$PWD/BENCHMARKS.md" \
+cargo bench --features bench --bench ops -- --report "$PWD/BENCHMARKS.md" \
     --readme "$PWD/README.md" || status=$?
 
 elapsed=$(($(date +%s) - BENCH_STARTED))
