@@ -2,7 +2,9 @@
 //! Blinn shading, on every test mesh, over many poses and light directions,
 //! for n in {1, 8, 64, 512, 2048}, in Rgb565 and Rgb888; and in Blinn mode
 //! no significant specular term ever falls in a triangle the classifier
-//! calls Lambert. Reads `../shared/meshes/` (skipped when absent).
+//! calls Lambert. `shared_meshes` reads `../shared/meshes/` beside the
+//! clone and is ignored by default: `cargo test --workspace -- --ignored`
+//! runs it (CI does).
 
 use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
 use glisten::math::trig::Angle;
@@ -118,6 +120,7 @@ fn teapot() {
 }
 
 #[test]
+#[ignore = "needs ../shared/meshes"]
 fn shared_meshes() {
     for file in ["teapot.obj", "suzanne.obj", "spot.obj"] {
         if let Some(mesh) = OwnedMesh::shared_obj(file) {

@@ -1,6 +1,8 @@
 //! Fidelity of the built-in Utah teapot (`glisten::setup::teapot`) against
 //! an independent tessellation of the same surface, `teapot.obj` in the
-//! shared meshes folder (skipped, with a message, when the file is absent).
+//! shared meshes folder beside the clone. The tests that read it are ignored
+//! by default (`cargo test --workspace -- --ignored` runs them; CI does) and
+//! still pass with a message when the file is absent.
 //!
 //! Both meshes are normalised alike before comparing: moved so the centre of
 //! their vertices' bounding box is the origin and scaled so the largest side
@@ -79,6 +81,7 @@ fn farthest_vertex(points: &ObjMesh, surface: &ObjMesh, reach: f64) -> (f64, [f6
 }
 
 #[test]
+#[ignore = "needs ../shared/meshes"]
 fn every_obj_vertex_is_within_one_percent_of_the_tessellated_surface() {
     let Some(reference) = reference() else { return };
     let ours = ours(DEFAULT_SUBDIVISIONS);
@@ -95,6 +98,7 @@ fn every_obj_vertex_is_within_one_percent_of_the_tessellated_surface() {
 /// The other way round, which would catch a wrong control point as well as
 /// a part the reference lacks.
 #[test]
+#[ignore = "needs ../shared/meshes"]
 fn every_tessellated_vertex_is_within_one_percent_of_the_obj_surface() {
     let Some(reference) = reference() else { return };
     let ours = ours(DEFAULT_SUBDIVISIONS);
@@ -111,6 +115,7 @@ fn every_tessellated_vertex_is_within_one_percent_of_the_obj_surface() {
 /// The reference is the same surface: at its own resolution the two meshes
 /// agree to rounding, which checks every control point of the built-in data.
 #[test]
+#[ignore = "needs ../shared/meshes"]
 fn teapot_obj_is_the_same_surface_at_ten_subdivisions() {
     let Some(reference) = reference() else { return };
     let ours = ours(10);

@@ -351,6 +351,7 @@ fn meshes_up_to_the_vertex_limit_work_and_beyond_it_fail_clearly() {
 }
 
 #[test]
+#[ignore = "needs ../shared/meshes"]
 fn shared_meshes_load_and_render() {
     // Reads ../shared/meshes/ (teapot.obj without normals, suzanne.obj with
     // quads and normals, spot.obj with texture coordinates); skipped when the
