@@ -1,5 +1,6 @@
 //! Output: colour formats, band buffers (colour plus 16-bit depth), and
-//! writing a band to any `embedded-graphics` [`DrawTarget`] with one
+//! writing a band to any `embedded-graphics`
+//! [`DrawTarget`](embedded_graphics::draw_target::DrawTarget) with one
 //! `fill_contiguous` call.
 //!
 //! A 240x240 Rgb565 frame rendered in bands of 16 rows needs

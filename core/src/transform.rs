@@ -22,8 +22,8 @@
 //! Screen coordinates are kept inside a guard band of +-1023 pixels
 //! ([`GUARD`]) around the viewport centre, so the rasterizer's edge functions
 //! fit an `i32`; vertices outside it, behind the near plane or beyond the far
-//! plane are flagged in their [`Outcode`] and their triangles are clipped in
-//! [`crate::clip`].
+//! plane are flagged in their [`Outcode`] and their triangles are clipped by
+//! the private `clip` module.
 //!
 //! Lighting is done in model space: the light and half vectors are rotated
 //! into the model once per frame ([`Pose::to_model`]), so the mesh normals are

@@ -24,3 +24,10 @@ pub fn shared_mesh(name: &str) -> Option<std::path::PathBuf> {
         None
     }
 }
+
+/// The top-level README's code, compiled and run as a doctest of this
+/// library (the crate documentation of `glisten` is `core/README.md`, which
+/// has its own copy of the example).
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;
