@@ -716,7 +716,7 @@ fn closing(rows: &[Row], ins: &Instructions, s2: &InstructionSection, t: &TimeSe
         let _ = writeln!(
             s,
             "- The paper's edges-only test evaluates fewer terms than the floor, i.e. drops \
-             visible highlight pixels, on: {}. That is its documented bug (method.md section 3), \
+             visible highlight pixels, on: {}. That is its documented bug (docs/method.md section 3), \
              not a failure of the check.",
             short.join("; ")
         );
@@ -784,7 +784,7 @@ fn closing(rows: &[Row], ins: &Instructions, s2: &InstructionSection, t: &TimeSe
         None => {}
     }
     s.push_str(
-        "\nWhy (method.md section 5): the per-triangle test saves the per-pixel cosine tests of \
+        "\nWhy (docs/method.md section 5): the per-triangle test saves the per-pixel cosine tests of \
          the triangles it classes Lambert, but it is paid for every rasterized (triangle, light) \
          in every band the triangle is set up in, Lambert or not, while the per-pixel early-out \
          costs only a dot product, a scaling and a compare a pixel, because the renormalisation \
@@ -797,7 +797,7 @@ fn closing(rows: &[Row], ins: &Instructions, s2: &InstructionSection, t: &TimeSe
             s,
             " Here one exact classification of a (triangle, light) costs about {c:.0} x86-64 \
              instructions (table 2c: the per-light test plus `TriangleNormals::new`), against \
-             method.md's estimate of 27 multiplies.",
+             docs/method.md's estimate of 27 multiplies.",
         );
     }
     let max_loss = s2
@@ -972,8 +972,8 @@ pub fn write(
          Modes (`glisten::ShadingMode`): **blinn** evaluates the specular term on every (pixel, \
          light) pair: the reference. **lambert** never does: the cost floor, not within the \
          budget. **cutoff** tests every pair's cosine against the cut-off per pixel (the early \
-         out of method.md section 5) and evaluates only where it reaches it. **adaptive** first \
-         classifies each (triangle, light) with the exact test (method.md section 4) and runs \
+         out of docs/method.md section 5) and evaluates only where it reaches it. **adaptive** first \
+         classifies each (triangle, light) with the exact test (docs/method.md section 4) and runs \
          the per-pixel test only inside triangles classed Blinn. **paper** is adaptive with the \
          seed paper's edges-only test, which misses highlights inside triangles.\n\n\
          Counters (`glisten::Stats`), as (pixel, light) pairs:\n\n\
@@ -989,7 +989,7 @@ pub fn write(
          adaptive only those in triangles classed Blinn. Adaptive and cutoff differ here and in \
          the per-triangle classification they pay for it, not in what they evaluate.\n\
          - **f_L**: share of rasterized triangles adaptive classes Lambert for every light. \
-         method.md section 5 puts the break-even of the per-triangle test at about 9 / f_L \
+         docs/method.md section 5 puts the break-even of the per-triangle test at about 9 / f_L \
          pixels per triangle: with fewer, the per-pixel early-out alone (cutoff) should be \
          cheaper.\n\n\
          The op-count check (CI: `cargo bench --bench ops`) fails if, on any frame of any scene, \

@@ -1,7 +1,7 @@
 //! The seed paper's edges-only test misses highlights inside triangles: on
 //! a coarse 12x6 sphere with H through the centre of a face and n = 1000,
 //! `Paper` loses the highlight while `Adaptive` matches `Blinn` within
-//! 1 LSB (method.md, section 3).
+//! 1 LSB (docs/method.md, section 3).
 
 use embedded_graphics::pixelcolor::Rgb888;
 use glisten::ShadingMode;
