@@ -1,7 +1,7 @@
 //! The highlight test: can any pixel of a triangle have a specular term
 //! above the error budget? A pure function of the three vertex normals, the
 //! half vector `H` and the cut-off `c`; this is the method of the seed paper,
-//! corrected (see `method.md`, sections 3 and 4).
+//! corrected (see `docs/method.md` in the repository, sections 3 and 4).
 //!
 //! # Why it is exact
 //!
