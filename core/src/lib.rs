@@ -21,7 +21,7 @@ pub mod stats;
 pub mod target;
 pub mod transform;
 
-pub use frame::{Frame, RenderError, RenderOptions, Scene, render};
+pub use frame::{Bins, Frame, RenderBuffers, RenderError, RenderOptions, RenderStorage, Scene};
 pub use mesh::{Mesh, MeshError};
 pub use setup::SetupError;
 pub use shade::{Shading, ShadingMode};

@@ -1,0 +1,281 @@
+//! Band geometry, the home-band counting rule, and the binning pass.
+//!
+//! A band is `rows` consecutive frame rows from `y0`. Each triangle is
+//! counted in exactly one band, its *home band*: the band that holds its
+//! first row of pixel centres, clamped to the frame (a triangle wholly
+//! outside the view, or one whose clipped polygon is empty, is at home in
+//! the band at the top). So the counters are the same for every band
+//! height, as long as the bands cover the frame once each.
+//!
+//! The binning pass runs once per frame, before the bands: it takes the
+//! triangles in chunks of consecutive ones and records in a pair of bytes
+//! per chunk the first and last band the chunk's triangles reach, so a band
+//! skips every chunk outside it with two compares. Band indices are bytes:
+//! a frame of more than [`MAX_BINNED_BANDS`] bands is drawn unbinned.
+
+use crate::math::wide::mul_u32;
+use crate::mesh::Triangle;
+use crate::raster::Footprint;
+use crate::stats::Stats;
+use crate::transform::{ProjectedVertex, SUBPIXELS, Viewport};
+
+use super::triangle::{Reach, reach};
+
+/// The most bands a binned frame has (band indices are bytes, and 255 marks
+/// a chunk with nothing to draw).
+pub const MAX_BINNED_BANDS: u32 = 250;
+
+/// The rows of one band, in the forms the per-triangle tests need.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct BandRange {
+    pub y0: i32,
+    /// Rows of the band inside the frame (0 past the bottom).
+    pub rows: i32,
+    /// Sub-pixel `y` of the centres of the band's first and last rows.
+    pub centre_lo: i32,
+    pub centre_hi: i32,
+    /// A triangle's home band is this one when its smallest `y` is in
+    /// `(home_lo, home_hi]`: its first row of pixel centres, clamped to the
+    /// frame, is in the band.
+    home_lo: i32,
+    home_hi: i32,
+}
+
+impl BandRange {
+    /// Rows `y0 .. y0 + rows` (at least one) of a frame `height` rows high.
+    /// Row `j` has its centre at sub-pixel `y = 16 j + 8 - 8 height`.
+    pub fn new(y0: i32, rows: i32, height: i32) -> Self {
+        let centre = |row: i32| SUBPIXELS * row + 8 - 8 * height;
+        let (centre_lo, centre_hi) = (centre(y0), centre(y0 + rows - 1));
+        Self {
+            y0,
+            rows,
+            centre_lo,
+            centre_hi,
+            home_lo: if y0 == 0 {
+                i32::MIN
+            } else {
+                centre_lo - SUBPIXELS
+            },
+            home_hi: if y0 + rows >= height {
+                i32::MAX
+            } else {
+                centre_hi
+            },
+        }
+    }
+
+    /// The same range with `rows` rows recorded (the tests above still use
+    /// at least one row).
+    pub fn with_rows(mut self, rows: i32) -> Self {
+        self.rows = rows;
+        self
+    }
+
+    /// Whether a triangle whose smallest sub-pixel `y` is `y` (or the frame's
+    /// top, for one outside the view) is counted in this band.
+    pub fn is_home(&self, y: i32) -> bool {
+        y > self.home_lo && y <= self.home_hi
+    }
+}
+
+/// The band that holds a frame row, for bands of `rows` rows:
+/// `floor(row / rows) = (row M) >> 24` with `M = 2^24 / rows + 1`, exact for
+/// `row * rows < 2^24` (rows and row are below 2047), rows clamped to the
+/// frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct BandIndex {
+    m: u32,
+    height: i32,
+}
+
+impl BandIndex {
+    /// Bands of `rows` rows (at least 1) in a frame `height` rows high.
+    pub fn new(rows: u32, height: i32) -> Self {
+        Self {
+            m: (1u32 << 24) / rows + 1,
+            height,
+        }
+    }
+
+    /// The band of frame row `row`, clamped to the frame.
+    #[inline(always)]
+    pub fn of(&self, row: i32) -> u8 {
+        (mul_u32(row.clamp(0, self.height - 1) as u32, self.m) >> 24) as u8
+    }
+}
+
+/// The outcome of [`super::Frame::bin`]: which bands each chunk of
+/// consecutive triangles reaches, for [`super::Frame::render_band_binned`].
+///
+/// Without a binning pass (no bins, or more than [`MAX_BINNED_BANDS`]
+/// bands) every triangle is in one chunk that every band walks, and each
+/// band counts its own rejected and back-facing triangles.
+#[derive(Clone, Copy, Debug)]
+pub struct Bins<'b> {
+    /// `(first, last)` band of each chunk.
+    pub(super) spans: &'b [u8],
+    /// Triangles per chunk (at least 1).
+    pub(super) chunk: usize,
+    /// The band height the spans are in, if the pass ran.
+    pub(super) index: Option<BandIndex>,
+}
+
+/// The span of the single chunk of an unbinned frame: every band.
+const EVERY_BAND: [u8; 2] = [0, u8::MAX];
+
+impl Bins<'static> {
+    /// One chunk of `triangles` triangles that every band walks, with no
+    /// pass before the bands.
+    pub(super) fn unbinned(triangles: usize) -> Self {
+        Self {
+            spans: &EVERY_BAND,
+            chunk: triangles.max(1),
+            index: None,
+        }
+    }
+}
+
+impl Bins<'_> {
+    /// Whether the binning pass ran (and counted the rejected and
+    /// back-facing unclipped triangles).
+    pub fn is_binned(&self) -> bool {
+        self.index.is_some()
+    }
+
+    /// The first and last band index of `range`'s rows (0 and 0 unbinned:
+    /// the single chunk spans every band).
+    #[inline(always)]
+    pub(super) fn bands_of(&self, range: &BandRange) -> (u8, u8) {
+        match self.index {
+            Some(index) => (
+                index.of(range.y0),
+                index.of(range.y0 + range.rows.max(1) - 1),
+            ),
+            None => (0, 0),
+        }
+    }
+}
+
+/// The binning pass: counts the rejected and back-facing triangles in
+/// `stats`, and stores in each pair of `spans` the first and last band
+/// (from `index`) that the other triangles of its `chunk` reach: all bands
+/// for one that needs clipping, and `(255, 0)`, which no band is in, for a
+/// chunk with nothing to draw. The cull test is [`reach`] and
+/// [`Footprint`], as in the band walk, so the two agree on what is drawn.
+pub(super) fn bin(
+    triangles: &[Triangle],
+    vertices: &[ProjectedVertex],
+    viewport: Viewport,
+    stats: &mut Stats,
+    spans: &mut [u8],
+    chunk: usize,
+    index: BandIndex,
+) {
+    for (tris, span) in triangles.chunks(chunk).zip(spans.chunks_exact_mut(2)) {
+        let (mut first, mut last) = (u8::MAX, 0u8);
+        for tri in tris {
+            let [a, b, c] = tri.map(|i| &vertices[usize::from(i)]);
+            match reach(a, b, c) {
+                Reach::Outside => {
+                    stats.triangles_culled += 1;
+                    continue;
+                }
+                Reach::Clip(_) => {
+                    (first, last) = (0, u8::MAX - 1);
+                    continue;
+                }
+                Reach::Inside => {}
+            }
+            let screen = [a, b, c].map(|v| (i32::from(v.x), i32::from(v.y)));
+            let Some(footprint) = Footprint::new(screen, viewport) else {
+                stats.triangles_culled += 1;
+                continue;
+            };
+            first = first.min(index.of(footprint.y_min));
+            last = last.max(index.of(footprint.y_max));
+        }
+        span.copy_from_slice(&[first, last]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Sub-pixel `y` of the centre of row `j` in a frame `h` rows high.
+    fn centre(j: i32, h: i32) -> i32 {
+        16 * j + 8 - 8 * h
+    }
+
+    #[test]
+    fn band_centres() {
+        let r = BandRange::new(8, 4, 32);
+        assert_eq!((r.centre_lo, r.centre_hi), (centre(8, 32), centre(11, 32)));
+        assert_eq!(BandRange::new(8, 1, 32).with_rows(0).rows, 0);
+    }
+
+    #[test]
+    fn every_row_has_one_home_band() {
+        // For every sub-pixel y from far above the frame to far below, and
+        // several band heights, exactly one band is home.
+        let h = 30;
+        for rows in [1, 4, 7, 16, 30] {
+            let bands: heapless::Vec<BandRange, 32> = (0..h)
+                .step_by(rows as usize)
+                .map(|y0| BandRange::new(y0, rows.min(h - y0), h))
+                .collect();
+            for y in -16 * h..16 * h {
+                let homes = bands.iter().filter(|b| b.is_home(y)).count();
+                assert_eq!(homes, 1, "rows {rows}, y {y}");
+            }
+            assert_eq!(bands.iter().filter(|b| b.is_home(i32::MIN + 1)).count(), 1);
+            assert_eq!(bands.iter().filter(|b| b.is_home(i32::MAX)).count(), 1);
+        }
+    }
+
+    #[test]
+    fn home_band_holds_the_first_row_of_centres() {
+        // A triangle whose smallest y is just below the centre of row j has
+        // its first row of centres at j + 1; one exactly on the centre, at j.
+        let (h, rows) = (32, 8);
+        let home = |y: i32| {
+            (0..h)
+                .step_by(rows as usize)
+                .find(|&y0| BandRange::new(y0, rows, h).is_home(y))
+                .unwrap()
+        };
+        assert_eq!(home(centre(7, h)), 0);
+        assert_eq!(home(centre(7, h) + 1), 8);
+        assert_eq!(home(centre(8, h)), 8);
+        assert_eq!(home(centre(15, h)), 8);
+        assert_eq!(home(centre(15, h) + 1), 16);
+        // Clamped: above the frame counts at the top, below at the bottom.
+        assert_eq!(home(-10_000), 0);
+        assert_eq!(home(10_000), 24);
+    }
+
+    #[test]
+    fn band_index_is_floor_division() {
+        for height in [1, 7, 240, 320, 2046] {
+            for rows in [1u32, 3, 8, 12, 16, 240, 2046] {
+                let index = BandIndex::new(rows, height);
+                for row in -3..height + 3 {
+                    let expect = row.clamp(0, height - 1) as u32 / rows;
+                    if expect < 256 {
+                        assert_eq!(u32::from(index.of(row)), expect, "{row} / {rows}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn unbinned_is_one_chunk_for_every_band() {
+        let bins = Bins::unbinned(0);
+        assert_eq!((bins.chunk, bins.spans), (1, &EVERY_BAND[..]));
+        assert!(!bins.is_binned());
+        let range = BandRange::new(200, 8, 240);
+        assert_eq!(bins.bands_of(&range), (0, 0));
+    }
+}

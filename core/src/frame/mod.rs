@@ -1,0 +1,455 @@
+//! One frame, end to end: the vertex pass, then band by band: clear, walk
+//! the triangles (reject, clip, cull, classify, rasterize and shade), write
+//! the band out.
+//!
+//! The vertex pass runs once per frame into a caller buffer of
+//! [`ProjectedVertex`] (10 bytes per mesh vertex). Each band then walks the
+//! triangle list, in chunks of consecutive triangles: with bins
+//! ([`Frame::bin`]), a pass before the bands records the bands each chunk
+//! reaches and a band skips the chunks outside it; without, the whole list
+//! is one chunk that every band walks. A triangle outside the band costs a
+//! few compares; one that spans several bands is set up (and classified) in
+//! each. Counters are exact for every band height (see [`bands`]).
+//!
+//! The parts, each in its own module:
+//!
+//! | module | owns |
+//! |---|---|
+//! | this one | [`Frame`]: the per-frame set-up and the single band walk |
+//! | [`bands`] | band geometry, the home-band rule, the binning pass, [`Bins`] |
+//! | `triangle` | the cull predicate of the pass and the walk, locate, set-up and clipping hand-off |
+//! | `tiers` | each triangle's lights and tier per mode, and the per-tier piece drawer |
+//! | `counting` | the counters: per triangle and per piece |
+//! | `shader` | the per-frame [`PixelShader`](crate::shade) (lights in model space) |
+//! | `coverage` | [`Frame::draw_coverage`] |
+//! | [`storage`] | [`RenderStorage`] and [`RenderBuffers`]: the buffers and whole-frame rendering |
+
+use core::convert::Infallible;
+use core::fmt;
+
+use embedded_graphics::prelude::{DrawTarget, Point, Size};
+use embedded_graphics::primitives::Rectangle;
+
+use crate::mesh::Mesh;
+use crate::shade::{PixelShader, Shading, ShadingMode};
+use crate::stats::Stats;
+use crate::target::{BandBuffer, BufferError, OutputColor};
+use crate::transform::{Camera, Pose, PoseError, ProjectedVertex, Transform, Viewport};
+
+pub mod bands;
+mod counting;
+mod coverage;
+mod shader;
+pub mod storage;
+mod tiers;
+mod triangle;
+
+pub use bands::{Bins, MAX_BINNED_BANDS};
+pub use storage::{RenderBuffers, RenderParts, RenderStorage};
+pub use tiers::CLASSIFY_MIN_AREA2;
+
+use bands::{BandIndex, BandRange};
+use counting::count_triangle;
+use tiers::rasterize;
+use triangle::{Locate, Outcome};
+
+/// What to render: a mesh, its shading and the camera.
+#[derive(Debug)]
+pub struct Scene<'a, C> {
+    /// The mesh.
+    pub mesh: Mesh<'a>,
+    /// Material and lights, precomputed for colour format `C`.
+    pub shading: &'a Shading<C>,
+    /// The camera.
+    pub camera: &'a Camera,
+}
+
+/// How to render a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderOptions<C> {
+    /// Which specular test to run.
+    pub mode: ShadingMode,
+    /// Colour of pixels no triangle covers.
+    pub background: C,
+    /// In [`ShadingMode::Blinn`], also run the exact classifier on every
+    /// triangle and count significant specular terms in triangles it calls
+    /// Lambert ([`Stats::specular_missed`]; must be zero). For tests.
+    pub audit: bool,
+    /// Blend the pixels of triangles whose specular term is evaluated 50/50
+    /// with this colour: shows what the classifier picked.
+    pub blinn_tint: Option<C>,
+}
+
+impl<C> RenderOptions<C> {
+    /// Adaptive mode on `background`, no audit.
+    pub const fn new(background: C) -> Self {
+        Self {
+            mode: ShadingMode::Adaptive,
+            background,
+            audit: false,
+            blinn_tint: None,
+        }
+    }
+
+    /// The same options with another mode.
+    pub const fn with_mode(mut self, mode: ShadingMode) -> Self {
+        self.mode = mode;
+        self
+    }
+}
+
+/// Why a frame could not be rendered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
+pub enum RenderError<E> {
+    /// A caller buffer is too small.
+    Buffer(BufferError),
+    /// The pose is out of range.
+    Pose(PoseError),
+    /// The band buffer's rows are not as wide as the viewport.
+    BandWidth {
+        /// Viewport width.
+        viewport: u16,
+        /// Band width.
+        band: usize,
+    },
+    /// The draw target failed.
+    Draw(E),
+}
+
+impl<E: fmt::Debug> fmt::Display for RenderError<E> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Buffer(e) => write!(f, "{e}"),
+            Self::Pose(e) => write!(f, "{e}"),
+            Self::BandWidth { viewport, band } => write!(
+                f,
+                "band rows are {band} pixels wide but the viewport is {viewport}"
+            ),
+            Self::Draw(e) => write!(f, "draw target error: {e:?}"),
+        }
+    }
+}
+
+impl<E: fmt::Debug> core::error::Error for RenderError<E> {}
+
+impl<E> From<BufferError> for RenderError<E> {
+    fn from(e: BufferError) -> Self {
+        Self::Buffer(e)
+    }
+}
+
+impl RenderError<Infallible> {
+    /// The same error for any draw-target error type.
+    pub fn widen<E>(self) -> RenderError<E> {
+        match self {
+            Self::Buffer(e) => RenderError::Buffer(e),
+            Self::Pose(e) => RenderError::Pose(e),
+            Self::BandWidth { viewport, band } => RenderError::BandWidth { viewport, band },
+            Self::Draw(never) => match never {},
+        }
+    }
+}
+
+/// A frame in progress: the vertex pass is done, bands can be rendered.
+#[derive(Debug)]
+pub struct Frame<'m, 'v, C> {
+    mesh: Mesh<'m>,
+    vertices: &'v [ProjectedVertex],
+    transform: Transform,
+    shader: PixelShader,
+    options: RenderOptions<C>,
+    viewport: Viewport,
+    stats: Stats,
+}
+
+impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
+    /// Runs the vertex pass for `pose` into `vertices` (at least one entry
+    /// per mesh vertex) and rotates the lights into model space.
+    pub fn new(
+        scene: &Scene<'m, C>,
+        pose: &Pose,
+        options: RenderOptions<C>,
+        vertices: &'v mut [ProjectedVertex],
+    ) -> Result<Self, RenderError<Infallible>> {
+        pose.validate().map_err(RenderError::Pose)?;
+        let mesh = scene.mesh;
+        let needed = mesh.vertex_count();
+        if vertices.len() < needed {
+            return Err(RenderError::Buffer(BufferError::VertexBufferTooSmall {
+                needed,
+                available: vertices.len(),
+            }));
+        }
+        let transform = Transform::new(scene.camera, pose);
+        for (out, &p) in vertices.iter_mut().zip(mesh.positions()) {
+            *out = transform.project_vertex(p);
+        }
+        let vertices: &'v [ProjectedVertex] = vertices;
+        let stats = Stats {
+            triangles: mesh.triangle_count() as u32,
+            specular_significant: (options.mode == ShadingMode::Blinn).then_some(0),
+            specular_missed: (options.mode == ShadingMode::Blinn && options.audit).then_some(0),
+            ..Stats::default()
+        };
+        Ok(Self {
+            mesh,
+            vertices,
+            transform,
+            shader: shader::frame_shader(scene.shading, pose),
+            options,
+            viewport: scene.camera.viewport(),
+            stats,
+        })
+    }
+
+    /// The counters so far (complete once every band has been rendered).
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// The vertex pass's output, one entry per mesh vertex.
+    pub fn vertices(&self) -> &[ProjectedVertex] {
+        &self.vertices[..self.mesh.vertex_count()]
+    }
+
+    /// The viewport.
+    pub fn viewport(&self) -> Viewport {
+        self.viewport
+    }
+
+    /// Renders frame rows `first_row ..` into `band` (as many rows as it
+    /// holds, up to the bottom of the frame) and returns how many rows that
+    /// was. The band's colours are then ready to send, row-major. Every
+    /// triangle is tested against the band; see [`Self::render_band_binned`]
+    /// for bands that skip the triangles outside them.
+    pub fn render_band(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        first_row: u16,
+    ) -> Result<usize, RenderError<Infallible>> {
+        let bins = Bins::unbinned(self.mesh.triangle_count());
+        self.walk_band(band, first_row, &bins)
+    }
+
+    /// [`Self::render_band`] with the bins of this frame's [`Self::bin`]:
+    /// the band walks only the chunks of triangles that reach it. Any
+    /// `first_row` and band height work (a band straddling two of the bins'
+    /// bands walks the chunks of both), but bands of the bins' height on
+    /// its band boundaries skip the most.
+    ///
+    /// The binning pass counted the rejected and back-facing triangles of
+    /// the whole frame, so when several frames (one per core, say) each bin
+    /// and render some of the bands, those two counters are each frame's
+    /// whole count, the others their bands' shares.
+    pub fn render_band_binned(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        first_row: u16,
+        bins: &Bins<'_>,
+    ) -> Result<usize, RenderError<Infallible>> {
+        self.walk_band(band, first_row, bins)
+    }
+
+    /// The binning pass, for bands of `band_rows` rows: takes the triangles
+    /// in chunks of consecutive ones, as many chunks as `bins` holds pairs
+    /// of bytes (a pair per triangle at most), counts the rejected and
+    /// back-facing ones, and records the first and last band each chunk's
+    /// other triangles reach; a band then skips every chunk outside it with
+    /// two compares. Meshes are usually stored in a spatially coherent
+    /// order, so even a few hundred bytes for thousands of triangles skip
+    /// most of the list. Without bins every band tests every triangle's
+    /// vertices, which with many bands is most of the per-triangle cost on a
+    /// small core.
+    ///
+    /// Run it once per frame, before its bands. With more than
+    /// [`MAX_BINNED_BANDS`] bands, or no triangles, it does nothing and the
+    /// bins it returns walk every triangle in every band. Fails when `bins`
+    /// holds fewer than 2 bytes for a mesh with triangles.
+    pub fn bin<'b>(
+        &mut self,
+        bins: &'b mut [u8],
+        band_rows: usize,
+    ) -> Result<Bins<'b>, RenderError<Infallible>> {
+        let triangles = self.mesh.triangles();
+        let chunks = (bins.len() / 2).min(triangles.len());
+        if chunks == 0 {
+            if triangles.is_empty() {
+                return Ok(Bins::unbinned(0));
+            }
+            return Err(RenderError::Buffer(BufferError::BinsTooSmall {
+                needed: 2,
+                available: bins.len(),
+            }));
+        }
+        let height = u32::from(self.viewport.height());
+        let rows = (band_rows.min(height as usize) as u32).max(1);
+        if height.div_ceil(rows) > MAX_BINNED_BANDS {
+            return Ok(Bins::unbinned(triangles.len()));
+        }
+        let chunk = triangles.len().div_ceil(chunks);
+        let index = BandIndex::new(rows, height as i32);
+        let spans = &mut bins[..2 * chunks];
+        bands::bin(
+            triangles,
+            self.vertices,
+            self.viewport,
+            &mut self.stats,
+            spans,
+            chunk,
+            index,
+        );
+        Ok(Bins {
+            spans,
+            chunk,
+            index: Some(index),
+        })
+    }
+
+    /// Renders the whole frame band by band into `band` and writes each band
+    /// to `target` with one `fill_contiguous` call. Returns the counters.
+    /// Every band walks every triangle: [`Self::draw_binned`] with no bins.
+    pub fn draw<D: DrawTarget<Color = C>>(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        target: &mut D,
+    ) -> Result<Stats, RenderError<D::Error>> {
+        let bins = Bins::unbinned(self.mesh.triangle_count());
+        self.draw_bands(band, &bins, target)
+    }
+
+    /// [`Self::draw`], with `bins` so that each band visits only the
+    /// triangles that reach it ([`Self::bin`] for bands of `band`'s
+    /// height). Same image and counters as [`Self::draw`].
+    pub fn draw_binned<D: DrawTarget<Color = C>>(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        bins: &mut [u8],
+        target: &mut D,
+    ) -> Result<Stats, RenderError<D::Error>> {
+        let bins = self.bin(bins, band.rows()).map_err(RenderError::widen)?;
+        self.draw_bands(band, &bins, target)
+    }
+
+    /// The frame's bands from the top, each walked with `bins` and written
+    /// to `target`.
+    fn draw_bands<D: DrawTarget<Color = C>>(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        bins: &Bins<'_>,
+        target: &mut D,
+    ) -> Result<Stats, RenderError<D::Error>> {
+        let height = self.viewport.height();
+        let width = u32::from(self.viewport.width());
+        let mut row = 0u16;
+        while row < height {
+            let rows = self
+                .walk_band(band, row, bins)
+                .map_err(RenderError::widen)?;
+            if rows == 0 {
+                break;
+            }
+            let area = Rectangle::new(Point::new(0, i32::from(row)), Size::new(width, rows as u32));
+            target
+                .fill_contiguous(&area, band.colors(rows).iter().copied())
+                .map_err(RenderError::Draw)?;
+            row += rows as u16;
+        }
+        Ok(self.stats)
+    }
+
+    /// The band walk, the one loop every way of drawing goes through: clears
+    /// `band`'s rows from `first_row`, then locates, draws and counts the
+    /// triangles of each chunk of `bins` that reaches them. Returns the rows
+    /// rendered.
+    fn walk_band(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        first_row: u16,
+        bins: &Bins<'_>,
+    ) -> Result<usize, RenderError<Infallible>> {
+        let range = self.begin_band(band, first_row)?;
+        if range.rows == 0 {
+            return Ok(0);
+        }
+        let (lo, hi) = bins.bands_of(&range);
+        // The pass counted the rejected and the unclipped back-facing ones.
+        let binned = bins.is_binned();
+        // The counters live in a local so `draw_triangle` can update them
+        // while it borrows `self`.
+        let mut stats = self.stats;
+        let chunks = self.mesh.triangles().chunks(bins.chunk);
+        for (tris, span) in chunks.zip(bins.spans.chunks_exact(2)) {
+            if hi < span[0] || lo > span[1] {
+                continue;
+            }
+            for tri in tris {
+                match self.locate(tri, &range) {
+                    Locate::Skip => {}
+                    Locate::Reject { home } => {
+                        stats.triangles_culled += u32::from(home && !binned);
+                    }
+                    Locate::Visit { home, clip_bits } => {
+                        let outcome = self.draw_triangle(tri, clip_bits, &range, band, &mut stats);
+                        let counted = !binned || outcome.rasterized || outcome.clipped;
+                        if counted && outcome.home.unwrap_or(home) {
+                            count_triangle(&mut stats, self.options.mode, outcome);
+                        }
+                    }
+                }
+            }
+        }
+        self.stats = stats;
+        Ok(range.rows as usize)
+    }
+
+    /// Sets up, classifies and rasterizes into `band` a triangle that
+    /// [`Self::locate`] found in `range`, counting its pixels in `stats`.
+    #[inline(always)]
+    fn draw_triangle(
+        &self,
+        tri: &crate::mesh::Triangle,
+        clip_bits: u16,
+        range: &BandRange,
+        band: &mut BandBuffer<'_, C>,
+        stats: &mut Stats,
+    ) -> Outcome {
+        self.visit(tri, clip_bits, range, &mut |setup, classes| {
+            rasterize(
+                &self.shader,
+                &self.options,
+                stats,
+                setup,
+                classes,
+                band,
+                range.y0,
+                range.rows,
+            )
+        })
+    }
+
+    /// Checks `band` against the viewport, clears its rows from
+    /// `first_row` down to the frame's bottom, and returns their range.
+    fn begin_band(
+        &self,
+        band: &mut BandBuffer<'_, C>,
+        first_row: u16,
+    ) -> Result<BandRange, RenderError<Infallible>> {
+        let vp = self.viewport;
+        if band.width != usize::from(vp.width()) {
+            return Err(RenderError::BandWidth {
+                viewport: vp.width(),
+                band: band.width,
+            });
+        }
+        let height = i32::from(vp.height());
+        let y0 = i32::from(first_row);
+        let rows = (band.rows as i32).min(height - y0).max(0);
+        band.clear(rows as usize, self.options.background);
+        Ok(BandRange::new(y0, rows.max(1), height).with_rows(rows))
+    }
+}
+
+#[cfg(test)]
+mod tests;

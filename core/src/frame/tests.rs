@@ -1,0 +1,344 @@
+//! The frame's parts together, on small built-in meshes: every way of
+//! drawing (plain, binned with any number of bins, band by band, binned band
+//! by band, through the storage types) gives the same pixels and counters.
+
+extern crate std;
+
+use std::vec;
+use std::vec::Vec;
+
+use embedded_graphics::mock_display::MockDisplay;
+use embedded_graphics::pixelcolor::{Rgb565, RgbColor};
+use embedded_graphics::prelude::{DrawTarget, Point};
+
+use super::*;
+use crate::math::trig::Angle;
+use crate::setup::shapes::tests::Buffers;
+use crate::setup::{Budget, Material, demo, shapes};
+
+const SIZE: u16 = 48;
+
+/// A 48 x 48 view of a mesh, in the demo camera (clipping planes 1.5 either
+/// side of the demo distance).
+struct Fixture {
+    buffers: Buffers,
+    shading: Shading<Rgb565>,
+    camera: Camera,
+}
+
+impl Fixture {
+    fn icosphere() -> Self {
+        let mut buffers = Buffers::new(shapes::icosphere_size(4));
+        shapes::icosphere(&mut buffers.builder(), 4).unwrap();
+        Self::with(buffers)
+    }
+
+    fn torus() -> Self {
+        let mut buffers = Buffers::new(shapes::torus_size(24, 12));
+        shapes::torus(&mut buffers.builder(), 24, 12, 0.4).unwrap();
+        Self::with(buffers)
+    }
+
+    fn with(buffers: Buffers) -> Self {
+        let viewport = Viewport::new(SIZE, SIZE).unwrap();
+        Self {
+            buffers,
+            shading: Shading::new(&Material::PLASTIC, &demo::lighting(), Budget::default())
+                .unwrap(),
+            camera: demo::camera(viewport, demo::DISTANCE).unwrap(),
+        }
+    }
+
+    fn mesh(&self) -> Mesh<'_> {
+        Mesh::new(
+            &self.buffers.positions,
+            &self.buffers.normals,
+            &self.buffers.triangles,
+        )
+        .unwrap()
+    }
+
+    fn scene(&self) -> Scene<'_, Rgb565> {
+        Scene {
+            mesh: self.mesh(),
+            shading: &self.shading,
+            camera: &self.camera,
+        }
+    }
+
+    fn pose(&self, frame: u32, distance: f32) -> Pose {
+        demo::pose(&self.mesh(), Angle::ZERO, frame, 12, distance)
+    }
+}
+
+fn display() -> MockDisplay<Rgb565> {
+    MockDisplay::new()
+}
+
+/// The pixels of a display, row-major.
+fn pixels(d: &MockDisplay<Rgb565>) -> Vec<Option<Rgb565>> {
+    let s = i32::from(SIZE);
+    (0..s * s)
+        .map(|i| d.get_pixel(Point::new(i % s, i / s)))
+        .collect()
+}
+
+/// Draws with `draw`, returning the pixels and the counters.
+fn drawn(
+    fx: &Fixture,
+    pose: &Pose,
+    options: RenderOptions<Rgb565>,
+    rows: u16,
+    draw: impl FnOnce(
+        &mut Frame<'_, '_, Rgb565>,
+        &mut BandBuffer<'_, Rgb565>,
+        &mut MockDisplay<Rgb565>,
+    ) -> Stats,
+) -> (Vec<Option<Rgb565>>, Stats) {
+    let scene = fx.scene();
+    let mut vertices = vec![ProjectedVertex::default(); scene.mesh.vertex_count()];
+    let pixels_n = usize::from(SIZE) * usize::from(rows);
+    let (mut color, mut depth) = (vec![Rgb565::BLACK; pixels_n], vec![0; pixels_n]);
+    let mut band = BandBuffer::new(&mut color, &mut depth, SIZE).unwrap();
+    let mut frame = Frame::new(&scene, pose, options, &mut vertices).unwrap();
+    let mut d = display();
+    let stats = draw(&mut frame, &mut band, &mut d);
+    (pixels(&d), stats)
+}
+
+/// Writes band rows `first ..` (`rows` of them) of `band` into `d`.
+fn put_band(d: &mut MockDisplay<Rgb565>, band: &BandBuffer<'_, Rgb565>, first: u16, rows: usize) {
+    let area = Rectangle::new(
+        Point::new(0, i32::from(first)),
+        Size::new(u32::from(SIZE), rows as u32),
+    );
+    d.fill_contiguous(&area, band.colors(rows).iter().copied())
+        .unwrap();
+}
+
+const MODES: [ShadingMode; 5] = [
+    ShadingMode::Blinn,
+    ShadingMode::Lambert,
+    ShadingMode::Cutoff,
+    ShadingMode::Adaptive,
+    ShadingMode::Paper,
+];
+
+#[test]
+fn every_way_of_drawing_agrees() {
+    for fx in [Fixture::icosphere(), Fixture::torus()] {
+        // 3.3: in view; 2.5: clipped by the near plane, 5 by the far one.
+        for (frame, distance) in [(0, 3.3), (5, 2.5), (7, 5.0)] {
+            let pose = fx.pose(frame, distance);
+            for mode in MODES {
+                let options = RenderOptions::new(Rgb565::BLACK).with_mode(mode);
+                let whole = drawn(&fx, &pose, options, SIZE, |f, b, d| f.draw(b, d).unwrap());
+                assert!(whole.1.pixels_shaded > 0);
+                assert_eq!(whole.1.triangles_clipped > 0, distance != 3.3);
+                assert_eq!(
+                    whole.1.triangles_rasterized + whole.1.triangles_culled,
+                    whole.1.triangles
+                );
+                for rows in [1u16, 5, 8, 16, SIZE] {
+                    let plain = drawn(&fx, &pose, options, rows, |f, b, d| f.draw(b, d).unwrap());
+                    assert_eq!(plain, whole, "{mode:?}, {rows} rows, plain");
+                    for bytes in [2usize, 3, 10, 64, 4096] {
+                        let binned = drawn(&fx, &pose, options, rows, |f, b, d| {
+                            f.draw_binned(b, &mut vec![0; bytes], d).unwrap()
+                        });
+                        assert_eq!(binned, whole, "{mode:?}, {rows} rows, {bytes} B of bins");
+                    }
+                    let by_band = drawn(&fx, &pose, options, rows, |f, b, d| {
+                        let mut row = 0;
+                        while row < SIZE {
+                            let n = f.render_band(b, row).unwrap();
+                            put_band(d, b, row, n);
+                            row += n as u16;
+                        }
+                        assert_eq!(f.render_band(b, SIZE).unwrap(), 0);
+                        f.stats()
+                    });
+                    assert_eq!(by_band, whole, "{mode:?}, {rows} rows, render_band");
+                    let binned_by_band = drawn(&fx, &pose, options, rows, |f, b, d| {
+                        let mut bins = [0u8; 40];
+                        let bins = f.bin(&mut bins, b.rows()).unwrap();
+                        assert!(bins.is_binned());
+                        // Odd bands first, then even ones, as on two cores.
+                        for parity in [1, 0] {
+                            let mut row = parity * rows;
+                            while row < SIZE {
+                                let n = f.render_band_binned(b, row, &bins).unwrap();
+                                put_band(d, b, row, n);
+                                row += 2 * rows;
+                            }
+                        }
+                        f.stats()
+                    });
+                    assert_eq!(binned_by_band, whole, "{mode:?}, {rows} rows, binned bands");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn bands_off_the_bins_grid_are_still_drawn_whole() {
+    // Bins for 8-row bands, bands of 5 rows: each band walks the chunks of
+    // the bins' bands it overlaps.
+    let fx = Fixture::torus();
+    let pose = fx.pose(3, 3.3);
+    let options = RenderOptions::new(Rgb565::BLACK);
+    let whole = drawn(&fx, &pose, options, SIZE, |f, b, d| f.draw(b, d).unwrap());
+    let odd = drawn(&fx, &pose, options, 5, |f, b, d| {
+        let mut bins = [0u8; 64];
+        let bins = f.bin(&mut bins, 8).unwrap();
+        let mut row = 0;
+        while row < SIZE {
+            let n = f.render_band_binned(b, row, &bins).unwrap();
+            put_band(d, b, row, n);
+            row += n as u16;
+        }
+        f.stats()
+    });
+    assert_eq!(odd, whole);
+}
+
+#[test]
+fn binning_pass_spans() {
+    let fx = Fixture::icosphere();
+    let scene = fx.scene();
+    let pose = fx.pose(0, 3.3);
+    let mut vertices = vec![ProjectedVertex::default(); scene.mesh.vertex_count()];
+    let mut frame = Frame::new(
+        &scene,
+        &pose,
+        RenderOptions::new(Rgb565::BLACK),
+        &mut vertices,
+    )
+    .unwrap();
+    let n = scene.mesh.triangle_count();
+    // One chunk per triangle: each span is its footprint's bands, or empty.
+    let mut bytes = vec![0u8; 2 * n + 6];
+    let bins = frame.bin(&mut bytes, 8).unwrap();
+    assert_eq!((bins.chunk, bins.spans.len()), (1, 2 * n));
+    let height = i32::from(SIZE);
+    let index = BandIndex::new(8, height);
+    let mut culled = 0;
+    for (tri, span) in scene
+        .mesh
+        .triangles()
+        .iter()
+        .zip(bins.spans.chunks_exact(2))
+    {
+        let [a, b, c] = tri.map(|i| frame.vertices()[usize::from(i)]);
+        let screen = [a, b, c].map(|v| (i32::from(v.x), i32::from(v.y)));
+        match crate::raster::Footprint::new(screen, frame.viewport()) {
+            Some(f) => assert_eq!(span, [index.of(f.y_min), index.of(f.y_max)]),
+            None => {
+                assert_eq!(span, [u8::MAX, 0]);
+                culled += 1;
+            }
+        }
+    }
+    assert!(culled > 0 && culled < n);
+    assert_eq!(frame.stats().triangles_culled as usize, culled);
+    // Fewer bins: chunks of several triangles, spans their union.
+    let bins = frame.bin(&mut bytes[..10], 8).unwrap();
+    assert_eq!(bins.chunk, n.div_ceil(5));
+    for span in bins.spans.chunks_exact(2) {
+        assert!(span[0] <= span[1] && span[1] < 6, "{span:?}");
+    }
+    // 1-row bands of a 48-row frame are binned; no triangles: nothing to do.
+    assert!(frame.bin(&mut bytes, 1).unwrap().is_binned());
+    assert_eq!(
+        frame.bin(&mut [0], 8).unwrap_err(),
+        RenderError::Buffer(BufferError::BinsTooSmall {
+            needed: 2,
+            available: 1
+        })
+    );
+}
+
+#[test]
+fn storage_renders_as_frame_does() {
+    let fx = Fixture::icosphere();
+    let (vertices, triangles) = shapes::icosphere_size(4);
+    assert!(triangles > 0);
+    let pose = fx.pose(2, 3.3);
+    for mode in MODES {
+        let options = RenderOptions::new(Rgb565::BLACK).with_mode(mode);
+        let whole = drawn(&fx, &pose, options, SIZE, |f, b, d| f.draw(b, d).unwrap());
+        // 162 vertices, 6 rows of 48 pixels, 32 bytes of bins.
+        assert_eq!(vertices, 162);
+        let mut storage = RenderStorage::<Rgb565, 162, { 48 * 6 }, 32>::new(Rgb565::BLACK);
+        let mut d = display();
+        let stats = storage.render(&fx.scene(), &pose, options, &mut d).unwrap();
+        assert_eq!((pixels(&d), stats), whole, "{mode:?}");
+        // No bins: unbinned, the same.
+        let mut storage = RenderStorage::<Rgb565, 162, { 48 * 6 }, 0>::new(Rgb565::BLACK);
+        let mut d = display();
+        let mut called = false;
+        let stats = storage
+            .render_with(&fx.scene(), &pose, options, &mut d, || called = true)
+            .unwrap();
+        assert!(called);
+        assert_eq!((pixels(&d), stats), whole, "{mode:?}, unbinned");
+    }
+}
+
+#[test]
+fn storage_capacity_errors() {
+    let fx = Fixture::icosphere();
+    let pose = fx.pose(0, 3.3);
+    let options = RenderOptions::new(Rgb565::BLACK);
+    let scene = fx.scene();
+    let mut d = display();
+    let mut few_vertices = RenderStorage::<Rgb565, 100, { 48 * 6 }, 32>::new(Rgb565::BLACK);
+    assert_eq!(
+        few_vertices.render(&scene, &pose, options, &mut d),
+        Err(RenderError::Buffer(BufferError::VertexBufferTooSmall {
+            needed: 162,
+            available: 100
+        }))
+    );
+    let mut narrow = RenderStorage::<Rgb565, 162, 40, 32>::new(Rgb565::BLACK);
+    assert_eq!(
+        narrow.render(&scene, &pose, options, &mut d),
+        Err(RenderError::Buffer(BufferError::BandTooSmall {
+            width: 48,
+            available: 40
+        }))
+    );
+    let mut one_bin_byte = RenderStorage::<Rgb565, 162, 48, 1>::new(Rgb565::BLACK);
+    assert_eq!(
+        one_bin_byte.render(&scene, &pose, options, &mut d),
+        Err(RenderError::Buffer(BufferError::BinsTooSmall {
+            needed: 2,
+            available: 1
+        }))
+    );
+    // Nothing was drawn.
+    assert!(pixels(&d).iter().all(Option::is_none));
+    // A storage in a static, all zero bytes.
+    static EMPTY: RenderStorage<Rgb565, 4, 16, 8> = RenderStorage::new(Rgb565::BLACK);
+    assert!(EMPTY.bins.iter().all(|&b| b == 0) && EMPTY.depth.iter().all(|&z| z == 0));
+}
+
+#[test]
+fn bands_past_the_bottom_render_nothing() {
+    let fx = Fixture::icosphere();
+    let pose = fx.pose(0, 3.3);
+    let (_, stats) = drawn(
+        &fx,
+        &pose,
+        RenderOptions::new(Rgb565::BLACK),
+        8,
+        |f, b, _| {
+            assert_eq!(f.render_band(b, SIZE).unwrap(), 0);
+            assert_eq!(f.render_band(b, u16::MAX).unwrap(), 0);
+            assert_eq!(f.render_band(b, 44).unwrap(), 4);
+            f.stats()
+        },
+    );
+    assert!(stats.pixels_shaded < 48 * 4);
+}

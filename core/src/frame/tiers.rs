@@ -1,0 +1,158 @@
+//! Choosing each triangle's tier per mode: which lights its pixels evaluate
+//! the specular term for (the classifier call), whether it is shaded
+//! Gouraud, and drawing a piece with its tier's inner loop.
+
+use crate::classify::{Test, TriangleNormals};
+use crate::math::Normal;
+use crate::raster::{EXACT_WEIGHTS_AREA2, Setup};
+use crate::shade::{Cutoff, PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
+use crate::stats::Stats;
+use crate::target::{BandBuffer, OutputColor};
+
+use super::counting::count_pixels;
+use super::{Frame, RenderOptions};
+
+/// In adaptive mode, the least doubled area (sub-pixels^2) of a triangle
+/// that is classified: 2 x 8 pixels^2, measured on the firmware's scenes
+/// (see `firmware/README.md`). Smaller ones use the per-pixel early-out.
+pub const CLASSIFY_MIN_AREA2: i32 = 2 * 8 * 256;
+
+/// How one triangle is shaded, per light.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Classes {
+    /// Lights whose specular term the pixels evaluate (or test).
+    pub mask: u8,
+    /// Lights the exact classifier calls Blinn, when auditing.
+    pub audit: Option<u8>,
+    /// For a triangle of the Gouraud tier: its vertex codes and their
+    /// fraction bits.
+    pub gouraud: Option<([[i32; 3]; 3], u32)>,
+}
+
+impl<C: OutputColor> Frame<'_, '_, C> {
+    /// Which lights each pixel of a triangle with these normals evaluates,
+    /// and whether it is shaded Gouraud. `inv_w`: the perspective weights of
+    /// an unclipped triangle; `None` for a clipped one. A clipped triangle,
+    /// or one whose depth ratio exceeds 5/4, is classed Blinn: the
+    /// classifier's margin (`setup::lighting::DIRECTION_ERROR`) assumes
+    /// neither. `area2`: twice its area, sub-pixels^2.
+    ///
+    /// In adaptive mode a triangle of fewer than [`CLASSIFY_MIN_AREA2`]
+    /// sub-pixels^2 is not classified: like every triangle in cutoff mode,
+    /// its pixels run the per-pixel early-out, which on a few pixels costs
+    /// less than the per-triangle test and the Gouraud set-up would save.
+    /// Larger ones below [`EXACT_WEIGHTS_AREA2`] can be shaded Gouraud.
+    pub(super) fn classify(
+        &self,
+        normals: [Normal; 3],
+        inv_w: Option<[u16; 3]>,
+        area2: i32,
+    ) -> Classes {
+        let lights = &self.shader.lights;
+        let all = ((1u16 << lights.len()) - 1) as u8;
+        let live = lights
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.cut != Cutoff::NEVER)
+            .fold(0u8, |m, (i, _)| m | 1 << i);
+        let fallback = inv_w.is_none_or(|w| {
+            let (lo, hi) = (w[0].min(w[1]).min(w[2]), w[0].max(w[1]).max(w[2]));
+            4 * u32::from(hi) > 5 * u32::from(lo)
+        });
+        let classes = |mask, audit| Classes {
+            mask,
+            audit,
+            gouraud: None,
+        };
+        let run = |tri: &TriangleNormals, test: Test| -> u8 {
+            if fallback {
+                return live;
+            }
+            lights
+                .iter()
+                .enumerate()
+                .filter(|(i, l)| live & (1 << i) != 0 && tri.needs_specular(&l.cone, test))
+                .fold(0u8, |m, (i, _)| m | 1 << i)
+        };
+        match self.options.mode {
+            ShadingMode::Blinn => classes(
+                all,
+                self.options
+                    .audit
+                    .then(|| run(&TriangleNormals::new(normals), Test::Exact)),
+            ),
+            ShadingMode::Lambert => classes(0, None),
+            ShadingMode::Cutoff => classes(live, None),
+            ShadingMode::Adaptive if inv_w.is_some() && area2 < CLASSIFY_MIN_AREA2 => {
+                classes(live, None)
+            }
+            ShadingMode::Adaptive => {
+                let tri = TriangleNormals::new(normals);
+                let mask = run(&tri, Test::Exact);
+                let gouraud = match inv_w {
+                    Some(w) if mask == 0 && area2 < EXACT_WEIGHTS_AREA2 => {
+                        self.shader.gouraud_codes(normals, tri.min_dot(), w)
+                    }
+                    _ => None,
+                };
+                Classes {
+                    mask,
+                    audit: None,
+                    gouraud,
+                }
+            }
+            ShadingMode::Paper => {
+                classes(run(&TriangleNormals::new(normals), Test::EdgesOnly), None)
+            }
+        }
+    }
+}
+
+/// Rasterizes one piece of a triangle into `band` and adds what it did to
+/// `stats`. The tiers get their own inner loops: Gouraud pixels step colour
+/// codes, Lambert pixels do no specular work at all.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn rasterize<C: OutputColor>(
+    shader: &PixelShader,
+    options: &RenderOptions<C>,
+    stats: &mut Stats,
+    setup: &Setup,
+    classes: Classes,
+    band: &mut BandBuffer<'_, C>,
+    y0: i32,
+    rows: i32,
+) {
+    let policy = if options.mode == ShadingMode::Blinn {
+        SpecularPolicy::Always
+    } else {
+        SpecularPolicy::EarlyOut
+    };
+    let mut counts = PixelCounts::default();
+    let tint = options
+        .blinn_tint
+        .filter(|_| classes.mask != 0)
+        .map(OutputColor::to_codes);
+    let shaded = if let Some((codes, shift)) = classes.gouraud {
+        let blend = setup.gouraud_blend(codes, shift);
+        let shaded = setup.rasterize_gouraud(band, y0, rows, &blend, shift);
+        stats.pixels_gouraud += shaded;
+        shaded
+    } else if classes.mask == 0 && classes.audit.is_none() {
+        setup.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n)))
+    } else {
+        setup.rasterize(band, y0, rows, |n| {
+            let codes = shader.shade(n, classes.mask, policy, classes.audit, &mut counts);
+            C::from_codes(match tint {
+                None => codes,
+                Some(t) => core::array::from_fn(|ch| (codes[ch] + t[ch]) / 2),
+            })
+        })
+    };
+    count_pixels(
+        stats,
+        shader.lights.len() as u32,
+        shaded,
+        classes.mask,
+        &counts,
+    );
+}

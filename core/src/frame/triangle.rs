@@ -1,0 +1,192 @@
+//! One triangle in one band: where it stands ([`reach`], shared with the
+//! binning pass, and [`Frame::locate`]), then the set-up, the tier choice and
+//! the clipping hand-off ([`Frame::visit`]), which passes each front-facing
+//! piece to a drawer.
+//!
+//! The cull predicate is the same everywhere: a triangle is rejected when
+//! its three vertices are beyond one viewport, near or far plane (the AND
+//! of their outcodes), clipped when one of them is beyond the near or far
+//! plane or the guard band (the OR), and otherwise culled exactly when its
+//! [`Footprint`](crate::raster::Footprint) is empty: back-facing, zero area,
+//! or between rows or columns of pixel centres.
+
+use crate::clip::clip_triangle;
+use crate::math::Normal;
+use crate::mesh::Triangle;
+use crate::raster::{ScreenVertex, Setup};
+use crate::target::OutputColor;
+use crate::transform::{Outcode, ProjectedVertex};
+
+use super::Frame;
+use super::bands::BandRange;
+use super::tiers::Classes;
+
+/// Where a triangle stands with respect to the view, from its vertices'
+/// outcodes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Reach {
+    /// Wholly beyond one viewport, near or far plane.
+    Outside,
+    /// Crosses the near or far plane or the guard band: clip against these
+    /// planes.
+    Clip(u16),
+    /// Within the guard band and the depth range.
+    Inside,
+}
+
+/// The outcode tests of a triangle with these vertices.
+#[inline(always)]
+pub(super) fn reach(a: &ProjectedVertex, b: &ProjectedVertex, c: &ProjectedVertex) -> Reach {
+    let and = a.outcode.0 & b.outcode.0 & c.outcode.0;
+    let or = a.outcode.0 | b.outcode.0 | c.outcode.0;
+    if and & Outcode::REJECT != 0 {
+        Reach::Outside
+    } else if or & Outcode::CLIP != 0 {
+        Reach::Clip(or & Outcode::CLIP)
+    } else {
+        Reach::Inside
+    }
+}
+
+/// Where a triangle stands with respect to one band, from its three
+/// projected vertices alone.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Locate {
+    /// Nothing to do in this band.
+    Skip,
+    /// Wholly beyond one viewport, near or far plane; `home`: counted here.
+    Reject { home: bool },
+    /// Set it up, classify it and rasterize its rows in this band.
+    Visit {
+        /// Counted here (for unclipped triangles; clipped ones find out from
+        /// their polygon).
+        home: bool,
+        /// The planes it must be clipped against, if any.
+        clip_bits: u16,
+    },
+}
+
+/// What became of a visited triangle.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Outcome {
+    /// Some piece was front-facing with a non-zero area.
+    pub rasterized: bool,
+    pub clipped: bool,
+    pub classes: Option<Classes>,
+    /// For a clipped triangle: whether this band is its home band.
+    pub home: Option<bool>,
+}
+
+impl<C: OutputColor> Frame<'_, '_, C> {
+    /// Where a triangle stands with respect to `band`: three index loads,
+    /// the outcodes and the vertical extent. This runs for every triangle in
+    /// every band it may reach, so it is kept small and the rest is out of
+    /// line.
+    #[inline(always)]
+    pub(super) fn locate(&self, tri: &Triangle, band: &BandRange) -> Locate {
+        let [a, b, c] = tri.map(|i| &self.vertices[usize::from(i)]);
+        match reach(a, b, c) {
+            Reach::Outside => return Locate::Reject { home: band.y0 == 0 },
+            Reach::Clip(clip_bits) => {
+                return Locate::Visit {
+                    home: false,
+                    clip_bits,
+                };
+            }
+            Reach::Inside => {}
+        }
+        let y_lo = i32::from(a.y.min(b.y).min(c.y));
+        let y_hi = i32::from(a.y.max(b.y).max(c.y));
+        let home = band.is_home(y_lo);
+        if !home && (y_hi < band.centre_lo || y_lo > band.centre_hi) {
+            return Locate::Skip;
+        }
+        Locate::Visit { home, clip_bits: 0 }
+    }
+
+    /// Sets up a triangle located in `band` (clipping it first if
+    /// `clip_bits` says so), classifies it, and hands each front-facing
+    /// piece to `piece`.
+    #[inline(never)]
+    pub(super) fn visit(
+        &self,
+        tri: &Triangle,
+        clip_bits: u16,
+        band: &BandRange,
+        piece: &mut dyn FnMut(&Setup, Classes),
+    ) -> Outcome {
+        let idx = tri.map(usize::from);
+        let normals = idx.map(|i| self.mesh.normals()[i]);
+        if clip_bits != 0 {
+            return self.visit_clipped(idx, normals, clip_bits, band, piece);
+        }
+        let pv = idx.map(|i| &self.vertices[i]);
+        let sv: [ScreenVertex; 3] = core::array::from_fn(|k| ScreenVertex {
+            x: i32::from(pv[k].x),
+            y: i32::from(pv[k].y),
+            depth: i32::from(pv[k].depth),
+            inv_w: i32::from(pv[k].inv_w),
+            normal: normals[k].to_i32(),
+        });
+        let Some(mut setup) = Setup::new(&sv, self.viewport) else {
+            return Outcome {
+                rasterized: false,
+                clipped: false,
+                classes: None,
+                home: None,
+            };
+        };
+        let inv_w = pv.map(|v| v.inv_w);
+        let classes = self.classify(normals, Some(inv_w), setup.area2());
+        if classes.gouraud.is_none() {
+            setup.set_normals(&sv);
+        }
+        piece(&setup, classes);
+        Outcome {
+            rasterized: true,
+            clipped: false,
+            classes: Some(classes),
+            home: None,
+        }
+    }
+
+    /// The rare path of [`Self::visit`]: a triangle crossing the near or far
+    /// plane or the guard band.
+    fn visit_clipped(
+        &self,
+        idx: [usize; 3],
+        normals: [Normal; 3],
+        clip_bits: u16,
+        band: &BandRange,
+        piece: &mut dyn FnMut(&Setup, Classes),
+    ) -> Outcome {
+        let positions = idx.map(|i| self.mesh.positions()[i]);
+        let poly = clip_triangle(
+            &self.transform,
+            positions,
+            normals.map(Normal::to_i32),
+            clip_bits,
+        );
+        let home = match poly.iter().map(|v| v.y).min() {
+            Some(y) if poly.len() >= 3 => band.is_home(y),
+            _ => band.y0 == 0,
+        };
+        // Clipped: the margin's bound on the normal length may not hold.
+        let classes = self.classify(normals, None, 0);
+        let mut rasterized = false;
+        for i in 1..poly.len().saturating_sub(1) {
+            let piece_vertices = [poly[0], poly[i], poly[i + 1]];
+            if let Some(mut setup) = Setup::new(&piece_vertices, self.viewport) {
+                setup.set_normals(&piece_vertices);
+                rasterized = true;
+                piece(&setup, classes);
+            }
+        }
+        Outcome {
+            rasterized,
+            clipped: true,
+            classes: rasterized.then_some(classes),
+            home: Some(home),
+        }
+    }
+}
