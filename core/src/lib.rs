@@ -21,7 +21,9 @@ pub mod stats;
 pub mod target;
 pub mod transform;
 
-pub use frame::{Bins, Frame, RenderBuffers, RenderError, RenderOptions, RenderStorage, Scene};
+pub use frame::{
+    Bins, Frame, RenderBuffers, RenderError, RenderOptions, RenderParts, RenderStorage, Scene,
+};
 pub use mesh::{Mesh, MeshError};
 pub use setup::SetupError;
 pub use shade::{Shading, ShadingMode};

@@ -90,8 +90,8 @@ impl<C: OutputColor, const VERTICES: usize, const BAND_PIXELS: usize, const BIN_
         }
     }
 
-    /// The buffers, borrowed (see [`RenderBuffers::split`] for rendering
-    /// band by band).
+    /// The buffers, borrowed (see [`RenderBuffers::into_parts`] for
+    /// rendering band by band).
     pub fn buffers(&mut self) -> RenderBuffers<'_, C> {
         RenderBuffers::new(
             &mut self.vertices,
@@ -190,7 +190,10 @@ impl<'a, C: OutputColor> RenderBuffers<'a, C> {
             vertices,
             mut band,
             bins,
-        } = self.split(width).map_err(RenderError::Buffer)?;
+        } = self
+            .reborrow()
+            .into_parts(width)
+            .map_err(RenderError::Buffer)?;
         if bins.len() == 1 && scene.mesh.triangle_count() > 0 {
             return Err(RenderError::Buffer(BufferError::BinsTooSmall {
                 needed: 2,
@@ -209,16 +212,26 @@ impl<'a, C: OutputColor> RenderBuffers<'a, C> {
 
     /// The vertex buffer, the band for rows of `width` pixels, and the bins:
     /// for rendering with a [`Frame`] directly (per band, on several cores).
-    pub fn split(&mut self, width: u16) -> Result<RenderParts<'_, C>, BufferError> {
+    pub fn into_parts(self, width: u16) -> Result<RenderParts<'a, C>, BufferError> {
         Ok(RenderParts {
-            band: BandBuffer::new(&mut *self.color, &mut *self.depth, width)?,
-            vertices: &mut *self.vertices,
-            bins: &mut *self.bins,
+            band: BandBuffer::new(self.color, self.depth, width)?,
+            vertices: self.vertices,
+            bins: self.bins,
         })
+    }
+
+    /// The same buffers, for a shorter borrow.
+    fn reborrow(&mut self) -> RenderBuffers<'_, C> {
+        RenderBuffers::new(
+            &mut *self.vertices,
+            &mut *self.color,
+            &mut *self.depth,
+            &mut *self.bins,
+        )
     }
 }
 
-/// The buffers of [`RenderBuffers::split`], for a [`Frame`]: `vertices`
+/// The buffers of [`RenderBuffers::into_parts`], for a [`Frame`]: `vertices`
 /// for [`Frame::new`], `band` and `bins` for [`Frame::bin`] and
 /// [`Frame::render_band_binned`].
 #[derive(Debug)]
