@@ -18,8 +18,7 @@ use embedded_graphics::primitives::Rectangle;
 use glisten::math::trig::Angle;
 use glisten::setup::{DirectionalLight, Material, demo};
 use glisten::{
-    BandBuffer, Camera, Frame, Pose, ProjectedVertex, RenderOptions, Scene, Shading, ShadingMode,
-    Stats,
+    Camera, Pose, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode, Stats,
 };
 use glisten_tests::meshes::OwnedMesh;
 use glisten_tests::scene::{Setup, light_for_half_vector};
@@ -292,7 +291,7 @@ pub struct Renderer {
     camera: Camera,
     poses: Vec<Pose>,
     vertices: Vec<ProjectedVertex>,
-    /// [`BIN_BYTES`] of bins for `Frame::draw_binned`.
+    /// [`BIN_BYTES`] of bins.
     bins: Vec<u8>,
     colors: Vec<Rgb565>,
     depths: Vec<u16>,
@@ -300,7 +299,7 @@ pub struct Renderer {
     pub sink: FrameSink,
 }
 
-/// Bytes of `Frame::draw_binned`'s bins: the firmware's choice for the
+/// Bytes of bins (`Frame::bin`): the firmware's choice for the
 /// 240x240 teapot (256 chunks; the fastest there of 256 to 2,256 bytes).
 pub const BIN_BYTES: usize = 512;
 
@@ -336,8 +335,9 @@ impl Renderer {
         &self.poses[index % self.poses.len()]
     }
 
-    /// Renders turntable frame `index` in `mode` into [`Self::sink`] with
-    /// `Frame::draw_binned` (each band visits only its own triangles); in
+    /// Renders turntable frame `index` in `mode` into [`Self::sink`] through
+    /// [`RenderBuffers`] with bins (each band visits only its own
+    /// triangles); in
     /// blinn mode with `audit`, also checks the exact classifier
     /// ([`Stats::specular_missed`]).
     pub fn frame(&mut self, index: usize, mode: ShadingMode, audit: bool) -> Stats {
@@ -348,13 +348,15 @@ impl Renderer {
         };
         let mut options = RenderOptions::new(Rgb565::BLACK).with_mode(mode);
         options.audit = audit;
-        let mut band =
-            BandBuffer::new(&mut self.colors, &mut self.depths, SIZE).expect("band of whole rows");
         let pose = &self.poses[index % self.poses.len()];
-        Frame::new(&scene, pose, options, &mut self.vertices)
-            .expect("the benchmark poses are valid")
-            .draw_binned(&mut band, &mut self.bins, &mut self.sink)
-            .expect("the benchmark scenes render")
+        RenderBuffers::new(
+            &mut self.vertices,
+            &mut self.colors,
+            &mut self.depths,
+            &mut self.bins,
+        )
+        .render(&scene, pose, options, &mut self.sink)
+        .expect("the benchmark scenes render")
     }
 
     /// Renders the whole turntable in `mode` (no audit); returns the summed

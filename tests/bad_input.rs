@@ -10,8 +10,8 @@ use glisten::setup::{Budget, DirectionalLight, Lighting, Material, SetupError};
 use glisten::target::BufferError;
 use glisten::transform::PoseError;
 use glisten::{
-    BandBuffer, Camera, Frame, Mesh, Pose, ProjectedVertex, RenderOptions, Scene, Shading,
-    ShadingMode, Viewport,
+    BandBuffer, Camera, Frame, Mesh, Pose, ProjectedVertex, RenderOptions, RenderStorage, Scene,
+    Shading, ShadingMode, Viewport,
 };
 use glisten_tests::image::Image;
 use glisten_tests::scene::{check_stats, render};
@@ -183,6 +183,62 @@ fn buffers_too_small_are_errors() {
         }
     );
     assert_eq!(image.writes, 0, "nothing drawn");
+}
+
+#[test]
+fn storage_too_small_for_the_scene_is_an_error() {
+    let p = positions();
+    let n = vec![Normal::PLUS_Z; 3];
+    let mesh = Mesh::new(&p, &n, &[[0, 1, 2]]).unwrap();
+    let shading = shading();
+    let camera = camera();
+    let scene = Scene {
+        mesh,
+        shading: &shading,
+        camera: &camera,
+    };
+    let opts = RenderOptions::new(Rgb565::BLACK);
+    let mut image = Image::<Rgb565>::new(32, 32);
+    // Two vertices for three; 31 pixels for rows of 32; one byte of bins.
+    let mut few = RenderStorage::<Rgb565, 2, 64, 8>::new(Rgb565::BLACK);
+    assert_eq!(
+        few.render(&scene, &pose(), opts, &mut image).unwrap_err(),
+        RenderError::Buffer(BufferError::VertexBufferTooSmall {
+            needed: 3,
+            available: 2
+        })
+    );
+    let mut narrow = RenderStorage::<Rgb565, 3, 31, 8>::new(Rgb565::BLACK);
+    assert_eq!(
+        narrow
+            .render(&scene, &pose(), opts, &mut image)
+            .unwrap_err(),
+        RenderError::Buffer(BufferError::BandTooSmall {
+            width: 32,
+            available: 31
+        })
+    );
+    let mut one_byte = RenderStorage::<Rgb565, 3, 64, 1>::new(Rgb565::BLACK);
+    assert_eq!(
+        one_byte
+            .render(&scene, &pose(), opts, &mut image)
+            .unwrap_err(),
+        RenderError::Buffer(BufferError::BinsTooSmall {
+            needed: 2,
+            available: 1
+        })
+    );
+    assert_eq!(image.writes, 0, "nothing drawn");
+    // Enough: 2-row bands, with and without bins.
+    let mut fits = RenderStorage::<Rgb565, 3, 64, 2>::new(Rgb565::BLACK);
+    let stats = fits.render(&scene, &pose(), opts, &mut image).unwrap();
+    assert_eq!(image.writes, 32 * 32);
+    let mut image = Image::<Rgb565>::new(32, 32);
+    let mut unbinned = RenderStorage::<Rgb565, 3, 64, 0>::new(Rgb565::BLACK);
+    assert_eq!(
+        unbinned.render(&scene, &pose(), opts, &mut image),
+        Ok(stats)
+    );
 }
 
 #[test]

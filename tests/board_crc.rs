@@ -16,7 +16,7 @@ use embedded_graphics::pixelcolor::Rgb565;
 use embedded_graphics::prelude::Size;
 use glisten::math::trig::Angle;
 use glisten::setup::{Budget, Material, demo};
-use glisten::{BandBuffer, Frame, Mesh, ProjectedVertex, RenderOptions, Scene, Shading};
+use glisten::{Mesh, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading};
 
 #[path = "../firmware/src/crc.rs"]
 #[allow(dead_code)]
@@ -51,7 +51,7 @@ const HEADER: &str = "\
 ";
 
 /// CRC of frame `n` of the board's turntable, rendered as the board does
-/// (`draw_binned`, its band height and bins).
+/// (its band height and bins).
 fn frame_crc(data: &scenes::MeshData, n: u32) -> u32 {
     let spec = scenes::MAIN;
     let mesh = Mesh::new(&data.positions, &data.normals, &data.triangles).expect("valid mesh");
@@ -71,16 +71,11 @@ fn frame_crc(data: &scenes::MeshData, n: u32) -> u32 {
     let pixels = usize::from(spec.width) * turntable::BAND_ROWS;
     let mut colors = vec![Rgb565::new(0, 0, 0); pixels];
     let mut depths = vec![0u16; pixels];
-    let mut band = BandBuffer::new(&mut colors, &mut depths, spec.width).expect("band");
+    let mut bins = vec![0u8; turntable::BIN_BYTES];
     let mut display = crc::CrcDisplay::new(Size::new(spec.width.into(), spec.height.into()));
-    let mut frame = Frame::new(&scene, &pose, options, &mut vertices).expect("frame");
-    frame
-        .draw_binned(
-            &mut band,
-            &mut vec![0u8; turntable::BIN_BYTES],
-            &mut display,
-        )
-        .expect("draw");
+    RenderBuffers::new(&mut vertices, &mut colors, &mut depths, &mut bins)
+        .render(&scene, &pose, options, &mut display)
+        .expect("render");
     display.frame_crc().expect("whole frame written")
 }
 

@@ -19,9 +19,7 @@ use std::path::Path;
 use embedded_graphics::pixelcolor::Rgb565;
 use embedded_graphics::prelude::Size;
 use glisten::setup::Budget;
-use glisten::{
-    BandBuffer, Frame, Mesh, ProjectedVertex, RenderOptions, Scene, Shading, ShadingMode,
-};
+use glisten::{Mesh, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode};
 
 #[path = "../firmware/src/crc.rs"]
 mod crc;
@@ -52,8 +50,8 @@ const MODES: [ShadingMode; 4] = [
 ];
 
 /// CRC of `spec`'s first frame rendered in `mode` in bands of `band_rows`
-/// rows (with `Frame::draw_binned` and that many bytes of bins if `bins` is
-/// given), and the number of shaded pixels.
+/// rows (with that many bytes of bins if `bins` is given), as the firmware
+/// renders it, and the number of shaded pixels.
 fn render(
     spec: &SceneSpec,
     data: &MeshData,
@@ -79,14 +77,11 @@ fn render(
     let pixels = usize::from(spec.width) * band_rows;
     let mut colors = vec![Rgb565::new(0, 0, 0); pixels];
     let mut depths = vec![0u16; pixels];
-    let mut band = BandBuffer::new(&mut colors, &mut depths, spec.width).expect("band");
+    let mut bins = vec![0u8; bins.unwrap_or(0)];
     let mut display = CrcDisplay::new(Size::new(spec.width.into(), spec.height.into()));
-    let mut frame = Frame::new(&scene, &pose, options, &mut vertices).expect("frame");
-    let stats = match bins {
-        Some(bytes) => frame.draw_binned(&mut band, &mut vec![0u8; bytes], &mut display),
-        None => frame.draw(&mut band, &mut display),
-    }
-    .expect("draw");
+    let stats = RenderBuffers::new(&mut vertices, &mut colors, &mut depths, &mut bins)
+        .render(&scene, &pose, options, &mut display)
+        .expect("render");
     (
         display.frame_crc().expect("whole frame written"),
         stats.pixels_shaded,

@@ -42,11 +42,8 @@ use embedded_graphics::pixelcolor::Rgb565;
 use embedded_graphics::prelude::{DrawTarget, OriginDimensions, Pixel, Size};
 use embedded_graphics::primitives::Rectangle;
 use glisten::setup::Budget;
-use glisten::transform::Outcode;
-use glisten::{
-    BandBuffer, BandStorage, Frame, Mesh, ProjectedVertex, RenderOptions, Scene, Shading,
-    ShadingMode, Stats, Viewport,
-};
+use glisten::transform::ProjectedVertex;
+use glisten::{Mesh, RenderOptions, RenderStorage, Scene, Shading, ShadingMode, Stats, Viewport};
 
 use clock::Clock;
 use crc::CrcDisplay;
@@ -68,14 +65,10 @@ const MESH: Mesh<'static> = match Mesh::new(&scene::POSITIONS, &scene::NORMALS, 
 /// Pixels in one band.
 const BAND_PIXELS: usize = scene::WIDTH as usize * scene::BAND_ROWS;
 
-/// A zeroed vertex-pass entry (so the buffer lives in `.bss`).
-const NO_VERTEX: ProjectedVertex = ProjectedVertex {
-    x: 0,
-    y: 0,
-    depth: 0,
-    inv_w: 0,
-    outcode: Outcode(0),
-};
+/// The renderer's buffers: the vertex pass's, one band of
+/// [`scene::BAND_ROWS`] rows, and the bins (none unless the scene is
+/// binned).
+type Storage = RenderStorage<Rgb565, { scene::VERTICES }, BAND_PIXELS, { scene::BIN_BYTES }>;
 
 /// Background colour of the frame.
 const BACKGROUND: Rgb565 = Rgb565::new(
@@ -89,16 +82,11 @@ const CALIBRATION_LOOPS: u32 = 2_000_000;
 
 #[entry]
 fn main() -> ! {
-    // `#[entry]` turns these into `&'static mut` references, once: the
-    // buffers are in `.bss`, not on the stack.
-    static mut VERTICES: [ProjectedVertex; scene::VERTICES] = [NO_VERTEX; scene::VERTICES];
-    static mut BAND: BandStorage<Rgb565, BAND_PIXELS> = BandStorage {
-        color: [Rgb565::new(0, 0, 0); BAND_PIXELS],
-        depth: [0; BAND_PIXELS],
-    };
-    static mut BINS: [u8; scene::BIN_BYTES] = [0; scene::BIN_BYTES];
+    // `#[entry]` turns this into a `&'static mut` reference, once: the
+    // buffers are in `.bss` (all zero bytes), not on the stack.
+    static mut STORAGE: Storage = Storage::new(Rgb565::new(0, 0, 0));
     let ok = match cortex_m::Peripherals::take() {
-        Some(p) => run(&start_clock(p), VERTICES, BAND, BINS),
+        Some(p) => run(&start_clock(p), STORAGE),
         None => fail("peripherals already taken"),
     };
     debug::exit(if ok { EXIT_SUCCESS } else { EXIT_FAILURE });
@@ -128,12 +116,7 @@ fn fail(what: impl Debug) -> bool {
 }
 
 /// Renders every mode; `true` if every CRC is as expected.
-fn run(
-    clock: &Clock,
-    vertices: &mut [ProjectedVertex],
-    band: &mut BandStorage<Rgb565, BAND_PIXELS>,
-    bins: &mut [u8],
-) -> bool {
+fn run(clock: &Clock, storage: &mut Storage) -> bool {
     let (executed, measured) = clock::calibrate(clock, CALIBRATION_LOOPS);
     let (num, den) = clock::INSTRUCTIONS_PER_TICK;
     hprintln!(
@@ -179,11 +162,6 @@ fn run(
         shading: &shading,
         camera: &camera,
     };
-    let mut band = match BandBuffer::new(&mut band.color, &mut band.depth, scene::WIDTH) {
-        Ok(b) => b,
-        Err(e) => return fail(e),
-    };
-
     for (mode, expected) in MODES.into_iter().zip(scene::EXPECTED_CRC) {
         // The CRC of the first frame; counters and costs summed over all.
         let mut first_crc = None;
@@ -191,7 +169,7 @@ fn run(
         let mut cost = Cost::default();
         for frame in scene::FRAME..scene::FRAME + scene::FRAME_COUNT {
             let pose = view.pose(&MESH, frame, scene::FRAMES);
-            let (crc, s, c) = match render(clock, &scene, &pose, mode, vertices, &mut band, bins) {
+            let (crc, s, c) = match render(clock, &scene, &pose, mode, storage) {
                 Ok(r) => r,
                 Err(()) => return false,
             };
@@ -210,7 +188,7 @@ fn run(
     let untouched = cortex_m_stack::stack_painted();
     hprintln!(
         "memory: vertex buffer {} B, band {} B ({} rows x {} px x 4 B), bins {} B, stack used {} B, {} B never touched",
-        core::mem::size_of_val(vertices),
+        scene::VERTICES * core::mem::size_of::<ProjectedVertex>(),
         BAND_PIXELS * 4,
         scene::BAND_ROWS,
         scene::WIDTH,
@@ -242,9 +220,7 @@ fn render(
     scene: &Scene<'_, Rgb565>,
     pose: &glisten::Pose,
     mode: ShadingMode,
-    vertices: &mut [ProjectedVertex],
-    band: &mut BandBuffer<'_, Rgb565>,
-    bins: &mut [u8],
+    storage: &mut Storage,
 ) -> Result<(u32, Stats, Cost), ()> {
     let options = RenderOptions::new(BACKGROUND).with_mode(mode);
     let mut display = TimedDisplay {
@@ -253,18 +229,14 @@ fn render(
         ticks: 0,
     };
     let start = clock.now();
-    let mut frame = Frame::new(scene, pose, options, vertices).map_err(|e| {
-        fail(e);
-    })?;
-    let vertex_pass = clock.now();
-    let drawn = if scene::BINNED {
-        frame.draw_binned(band, bins, &mut display)
-    } else {
-        frame.draw(band, &mut display)
-    };
-    let stats = drawn.map_err(|e| {
-        fail(e);
-    })?;
+    let mut vertex_pass = start;
+    let stats = storage
+        .render_with(scene, pose, options, &mut display, || {
+            vertex_pass = clock.now();
+        })
+        .map_err(|e| {
+            fail(e);
+        })?;
     let end = clock.now();
     let crc = display.display.frame_crc().ok_or_else(|| {
         fail("frame incomplete");
@@ -299,7 +271,7 @@ impl core::fmt::Display for Frames {
 /// Where one frame's instructions went (or several frames', summed).
 #[derive(Debug, Default)]
 struct Cost {
-    /// `Frame::new`: the vertex pass and the per-frame light setup.
+    /// The vertex pass and the per-frame light setup (`Frame::new`).
     vertex: u64,
     /// The bands: clearing, walking the triangles, classifying,
     /// rasterizing and shading.

@@ -7,7 +7,7 @@ use embedded_graphics::Pixel;
 use embedded_graphics::prelude::{DrawTarget, OriginDimensions, PointsIter, Size};
 use embedded_graphics::primitives::Rectangle;
 use glisten::{
-    BandBuffer, Frame, OutputColor, Pose, ProjectedVertex, RenderError, RenderOptions, Scene, Stats,
+    OutputColor, Pose, ProjectedVertex, RenderBuffers, RenderError, RenderOptions, Scene, Stats,
 };
 
 /// A `width x height` image that accepts each pixel exactly once.
@@ -98,8 +98,8 @@ pub struct Rendered<C> {
 }
 
 /// Renders one frame of `scene` at `pose` in bands of `rows` rows into a
-/// [`StrictDisplay`], with `Frame::draw_binned` and `bins` bytes of bins when
-/// given, else `Frame::draw`. `None` if the pose is out of the core's range
+/// [`StrictDisplay`] through [`RenderBuffers`], with `bins` bytes of bins
+/// when given, else none (every band walks every triangle). `None` if the pose is out of the core's range
 /// (a documented refusal, not a failure); any other error is a failure.
 pub fn render<C: OutputColor>(
     scene: &Scene<'_, C>,
@@ -113,24 +113,18 @@ pub fn render<C: OutputColor>(
     let pixels = usize::from(w) * usize::from(rows.clamp(1, h));
     let mut colors = vec![options.background; pixels];
     let mut depths = vec![0u16; pixels];
-    let mut band = BandBuffer::new(&mut colors, &mut depths, w).map_err(|e| e.to_string())?;
     let mut vertices = vec![ProjectedVertex::default(); scene.mesh.vertex_count()];
+    let mut bins = vec![0u8; bins.unwrap_or(0)];
     let mut display = StrictDisplay::new(u32::from(w), u32::from(h));
-    let mut frame = match Frame::new(scene, pose, options, &mut vertices) {
-        Ok(frame) => frame,
-        Err(RenderError::Pose(_)) => return Ok(None),
-        Err(e) => return Err(format!("Frame::new: {e}")),
-    };
-    let stats = match bins {
-        Some(n) => {
-            let mut bins = vec![0u8; n];
-            frame.draw_binned(&mut band, &mut bins, &mut display)
-        }
-        None => frame.draw(&mut band, &mut display),
-    };
-    let stats = match stats {
+    let stats = match RenderBuffers::new(&mut vertices, &mut colors, &mut depths, &mut bins).render(
+        scene,
+        pose,
+        options,
+        &mut display,
+    ) {
         Ok(s) => s,
-        Err(e) => return Err(format!("draw: {e}")),
+        Err(RenderError::Pose(_)) => return Ok(None),
+        Err(e) => return Err(format!("render: {e}")),
     };
     Ok(Some(Rendered {
         pixels: display.finish(),

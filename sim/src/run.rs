@@ -7,7 +7,7 @@ use embedded_graphics::prelude::{OriginDimensions, Point, Size};
 use embedded_graphics_simulator::SimulatorDisplay;
 use glisten::setup::Budget;
 use glisten::{
-    BandBuffer, Frame, Mesh, OutputColor, Pose, ProjectedVertex, RenderOptions, Scene, Shading,
+    Mesh, OutputColor, Pose, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading,
     ShadingMode, Stats,
 };
 
@@ -121,7 +121,7 @@ pub struct Renderer<'m, C: OutputColor> {
     shading: Shading<C>,
     camera: glisten::Camera,
     vertices: Vec<ProjectedVertex>,
-    /// A pair of bytes per triangle for `Frame::draw_binned`.
+    /// A pair of bytes per triangle: bins of one triangle each.
     bins: Vec<u8>,
     colors: Vec<C>,
     depths: Vec<u16>,
@@ -162,9 +162,6 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
         tint: Option<C>,
         display: &mut SimulatorDisplay<C>,
     ) -> Result<Stats, Error> {
-        let width = self.camera.viewport().width();
-        let mut band = BandBuffer::new(&mut self.colors, &mut self.depths, width)
-            .map_err(|e| Error::Internal(e.to_string()))?;
         let scene = Scene {
             mesh: self.mesh,
             shading: &self.shading,
@@ -172,13 +169,17 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
         };
         let mut options = RenderOptions::new(background::<C>()).with_mode(mode);
         options.blinn_tint = tint;
-        Frame::new(&scene, pose, options, &mut self.vertices)
-            .map_err(glisten::RenderError::widen)
-            .and_then(|mut frame| frame.draw_binned(&mut band, &mut self.bins, display))
-            .map_err(|e| match e {
-                glisten::RenderError::Pose(e) => Error::input(format!("pose: {e}")),
-                e => Error::Internal(e.to_string()),
-            })
+        RenderBuffers::new(
+            &mut self.vertices,
+            &mut self.colors,
+            &mut self.depths,
+            &mut self.bins,
+        )
+        .render(&scene, pose, options, display)
+        .map_err(|e| match e {
+            glisten::RenderError::Pose(e) => Error::input(format!("pose: {e}")),
+            e => Error::Internal(e.to_string()),
+        })
     }
 }
 

@@ -3,8 +3,8 @@
 use embedded_graphics::pixelcolor::RgbColor;
 use glisten::setup::{Budget, DirectionalLight, Lighting, Material};
 use glisten::{
-    BandBuffer, Camera, Frame, Mesh, OutputColor, Pose, ProjectedVertex, RenderOptions, Scene,
-    Shading, ShadingMode, Stats, Viewport,
+    Camera, Mesh, OutputColor, Pose, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading,
+    ShadingMode, Stats, Viewport,
 };
 
 use crate::image::Image;
@@ -87,8 +87,8 @@ pub fn render<C: OutputColor + RgbColor>(
     )
 }
 
-/// [`render`] through `Frame::draw_binned` with `bins` bytes of bins, or
-/// `Frame::draw` for `None`.
+/// [`render`] through [`RenderBuffers`] with `bins` bytes of bins (none
+/// for `None`: every band walks every triangle).
 pub fn render_with<C: OutputColor + RgbColor>(
     mesh: Mesh<'_>,
     shading: &Shading<C>,
@@ -103,7 +103,6 @@ pub fn render_with<C: OutputColor + RgbColor>(
     let rows = if band_rows == 0 { h } else { band_rows };
     let mut colors = vec![C::BLACK; w * rows];
     let mut depths = vec![0u16; w * rows];
-    let mut band = BandBuffer::new(&mut colors, &mut depths, vp.width()).expect("band");
     let mut vertices = vec![ProjectedVertex::default(); mesh.vertex_count()];
     let mut image = Image::new(w as u32, h as u32);
     let scene = Scene {
@@ -113,17 +112,10 @@ pub fn render_with<C: OutputColor + RgbColor>(
     };
     let mut options = RenderOptions::new(C::BLACK).with_mode(mode);
     options.audit = true;
-    let stats = {
-        let mut frame = Frame::new(&scene, pose, options, &mut vertices).expect("frame");
-        if let Some(bytes) = bins {
-            let mut bins = vec![0u8; bytes];
-            frame
-                .draw_binned(&mut band, &mut bins, &mut image)
-                .expect("draw")
-        } else {
-            frame.draw(&mut band, &mut image).expect("draw")
-        }
-    };
+    let mut bins = vec![0u8; bins.unwrap_or(0)];
+    let stats = RenderBuffers::new(&mut vertices, &mut colors, &mut depths, &mut bins)
+        .render(&scene, pose, options, &mut image)
+        .expect("render");
     assert_eq!(image.writes, w * h, "every pixel is written exactly once");
     Rendered {
         image,

@@ -1,5 +1,5 @@
 //! A frame on both cores: core 0 renders the even bands, core 1 the odd
-//! ones, each with its own vertex pass, band and DMA buffer (one
+//! ones, each with its own vertex pass, band, bins and DMA buffer (one
 //! [`Worker`] each); bands leave for the panel in order through the shared
 //! DMA link ([`panel`]). Core 0 starts a frame by writing its number to the
 //! SIO FIFO; core 1 answers with its cycles and pixels.
@@ -10,7 +10,7 @@
 //! contention for the bus (see the README).
 
 use crate::clock::Cycles;
-use crate::render::{BAND_ROWS, Band, Error, Setup, Vertices, Worker};
+use crate::render::{BAND_ROWS, Error, Setup, Storage, Worker};
 use crate::{FrameLine, panel};
 use rp2040_hal as hal;
 
@@ -25,16 +25,10 @@ struct Share {
 
 /// Renders the bands of `parity` of frame `n` and sends each to the panel.
 #[cfg_attr(feature = "emulator", allow(dead_code))]
-fn share(
-    setup: &Setup,
-    n: u32,
-    parity: u16,
-    vertices: &mut Vertices,
-    band: &mut Band,
-) -> Result<Share, Error> {
+fn share(setup: &Setup, n: u32, parity: u16, storage: &mut Storage) -> Result<Share, Error> {
     let mut clock = Cycles::new();
     let mut share = Share::default();
-    let mut worker = Worker::new(setup, n, parity, vertices, band)?;
+    let mut worker = Worker::new(setup, n, parity, storage)?;
     share.vertex_pass = clock.lap();
     let mut render = share.vertex_pass;
     while let Some((row, colors)) = worker.next_band()? {
@@ -59,7 +53,7 @@ pub struct Core1<'f> {
     ppb: &'f mut hal::pac::PPB,
     fifo: &'f mut hal::sio::SioFifo,
     /// Core 1's buffers, until it starts.
-    buffers: Option<(&'static mut Vertices, &'static mut Band)>,
+    buffers: Option<&'static mut Storage>,
 }
 
 /// Core 1's stack: 7 KB (core 0 measures 6.6 KB in the emulator with both
@@ -75,26 +69,25 @@ impl<'f> Core1<'f> {
         psm: &'f mut hal::pac::PSM,
         ppb: &'f mut hal::pac::PPB,
         fifo: &'f mut hal::sio::SioFifo,
-        vertices: &'static mut Vertices,
-        band: &'static mut Band,
+        storage: &'static mut Storage,
     ) -> Self {
         Self {
             psm,
             ppb,
             fifo,
-            buffers: Some((vertices, band)),
+            buffers: Some(storage),
         }
     }
 
     /// Starts core 1 running [`core1_main`], the first time.
     fn spawn(&mut self) -> Result<(), Error> {
-        let Some((vertices, band)) = self.buffers.take() else {
+        let Some(storage) = self.buffers.take() else {
             return Ok(());
         };
         let mut mc = hal::multicore::Multicore::new(self.psm, self.ppb, self.fifo);
         let stack = CORE1_STACK.take().ok_or(Error("core 1 stack taken"))?;
         mc.cores()[1]
-            .spawn(stack, move || core1_main(vertices, band))
+            .spawn(stack, move || core1_main(storage))
             .map_err(|_| Error("core 1 did not start"))
     }
 
@@ -103,12 +96,11 @@ impl<'f> Core1<'f> {
         &mut self,
         setup: &Setup,
         n: u32,
-        vertices: &mut Vertices,
-        band: &mut Band,
+        storage: &mut Storage,
     ) -> Result<FrameLine, Error> {
         self.spawn()?;
         self.fifo.write_blocking(n);
-        let mine = share(setup, n, 0, vertices, band)?;
+        let mine = share(setup, n, 0, storage)?;
         let mut clock = Cycles::new();
         let core1 = self.fifo.read_blocking();
         let pixels1 = self.fifo.read_blocking();
@@ -131,7 +123,7 @@ impl<'f> Core1<'f> {
 
 /// Core 1's loop: a frame number in, its cycles and pixels out.
 #[cfg(not(feature = "emulator"))]
-fn core1_main(vertices: &'static mut Vertices, band: &'static mut Band) {
+fn core1_main(storage: &'static mut Storage) {
     // SAFETY: core 1 needs its own handles to two per-core blocks: its end
     // of the SIO FIFO pair (the same registers reach each core's own FIFOs)
     // and its own SysTick. It touches no other peripheral through them;
@@ -149,7 +141,7 @@ fn core1_main(vertices: &'static mut Vertices, band: &'static mut Band) {
     loop {
         let n = sio.fifo.read_blocking();
         let result = match &setup {
-            Ok(setup) => share(setup, n, 1, vertices, band),
+            Ok(setup) => share(setup, n, 1, storage),
             Err(e) => Err(*e),
         };
         let (cycles, pixels) = result.map_or((u32::MAX, 0), |s| (s.cycles, s.pixels));
@@ -162,8 +154,7 @@ fn core1_main(vertices: &'static mut Vertices, band: &'static mut Band) {
 #[cfg(feature = "emulator")]
 #[derive(Debug)]
 pub struct Core1 {
-    vertices: &'static mut Vertices,
-    band: &'static mut Band,
+    storage: &'static mut Storage,
 }
 
 #[cfg(feature = "emulator")]
@@ -173,10 +164,9 @@ impl Core1 {
         _: &mut hal::pac::PSM,
         _: &mut hal::pac::PPB,
         _: &mut hal::sio::SioFifo,
-        vertices: &'static mut Vertices,
-        band: &'static mut Band,
+        storage: &'static mut Storage,
     ) -> Self {
-        Self { vertices, band }
+        Self { storage }
     }
 
     /// Frame `n` as the two cores would render it, interleaved on one.
@@ -184,14 +174,13 @@ impl Core1 {
         &mut self,
         setup: &Setup,
         n: u32,
-        vertices: &mut Vertices,
-        band: &mut Band,
+        storage: &mut Storage,
     ) -> Result<FrameLine, Error> {
         let mut clock = Cycles::new();
         let mut shares = [Share::default(); 2];
-        let w0 = Worker::new(setup, n, 0, vertices, band)?;
+        let w0 = Worker::new(setup, n, 0, storage)?;
         shares[0].vertex_pass = clock.lap();
-        let w1 = Worker::new(setup, n, 1, self.vertices, self.band)?;
+        let w1 = Worker::new(setup, n, 1, self.storage)?;
         shares[1].vertex_pass = clock.lap();
         for share in &mut shares {
             share.cycles = share.vertex_pass;

@@ -45,7 +45,7 @@ use hal::pll::{PLLConfig, common_configs::PLL_USB_48MHZ, setup_pll_blocking};
 use hal::uart::{DataBits, StopBits, UartConfig, UartPeripheral};
 
 use clock::Cycles;
-use render::{BAND_ROWS, Band, HEIGHT, Setup, Vertices, WIDTH, turntable};
+use render::{BAND_ROWS, HEIGHT, Setup, Storage, WIDTH, turntable};
 
 /// The second-stage bootloader for the Pico's W25Q080 flash, first in the
 /// image (the bootrom copies it to RAM and runs it; it sets up XIP and
@@ -83,9 +83,7 @@ type Uart = UartPeripheral<
 fn main() -> ! {
     // `#[entry]` turns these into `&'static mut` references, once: the
     // buffers are in `.bss`, not on the stack.
-    static mut VERTICES: [Vertices; 2] = [render::EMPTY_VERTICES; 2];
-    static mut BANDS: [Band; 2] = [render::EMPTY_BAND; 2];
-    static mut BINS: [u8; turntable::BIN_BYTES] = [0; turntable::BIN_BYTES];
+    static mut STORAGE: [Storage; 2] = [render::EMPTY_STORAGE; 2];
     static mut DMA_BUFS: [[u8; panel::BAND_BYTES]; 2] = [[0; panel::BAND_BYTES]; 2];
     static mut MIPIDSI_BUF: [u8; 64] = [0; 64];
 
@@ -168,8 +166,7 @@ fn main() -> ! {
         Ok(s) => s,
         Err(e) => fail(&mut uart, e),
     };
-    let [vertices, vertices1] = VERTICES;
-    let [band, band1] = BANDS;
+    let [storage, storage1] = STORAGE;
 
     // Frame 0 through mipidsi: the panel's init and its DrawTarget.
     {
@@ -191,9 +188,7 @@ fn main() -> ! {
         };
         let mut vertex = 0;
         let mut lap = Cycles::new();
-        let result = render::draw_frame(&setup, 0, vertices, band, BINS, &mut timed, || {
-            vertex = lap.lap()
-        });
+        let result = render::draw_frame(&setup, 0, storage, &mut timed, || vertex = lap.lap());
         let render = timed.render + timed.cycles.lap();
         match result {
             Ok(stats) => {
@@ -215,13 +210,13 @@ fn main() -> ! {
     let [buf0, buf1] = DMA_BUFS;
     panel::install(spi, dc, dma.ch0, [buf0, buf1]);
 
-    let mut core1 = dual::Core1::start(&mut p.PSM, &mut p.PPB, &mut sio.fifo, vertices1, band1);
+    let mut core1 = dual::Core1::start(&mut p.PSM, &mut p.PPB, &mut sio.fifo, storage1);
     let mut n = 1u32;
     loop {
         let line = if n % 2 == 1 {
-            single(&setup, n, vertices, band, BINS)
+            single(&setup, n, storage)
         } else {
-            core1.frame(&setup, n, vertices, band)
+            core1.frame(&setup, n, storage)
         };
         match line {
             Ok(line) => {
@@ -288,13 +283,7 @@ impl core::fmt::Display for FrameLine {
 }
 
 /// Frame `n` on core 0 alone, through the DMA link.
-fn single(
-    setup: &Setup,
-    n: u32,
-    vertices: &mut Vertices,
-    band: &mut Band,
-    bins: &mut [u8],
-) -> Result<FrameLine, render::Error> {
+fn single(setup: &Setup, n: u32, storage: &mut Storage) -> Result<FrameLine, render::Error> {
     let mut target = DmaTarget {
         cycles: Cycles::new(),
         band: 0,
@@ -305,7 +294,7 @@ fn single(
     let stats = {
         let target = &mut target;
         let mut lap = Cycles::new();
-        let result = render::draw_frame(setup, n, vertices, band, bins, target, || {
+        let result = render::draw_frame(setup, n, storage, target, || {
             vertex = lap.lap();
         });
         result?
