@@ -143,15 +143,14 @@ impl Bins<'_> {
         self.index.is_some()
     }
 
-    /// The first and last band index of `range`'s rows (0 and 0 unbinned:
-    /// the single chunk spans every band).
-    #[inline(always)]
-    pub(super) fn bands_of(&self, range: &BandRange) -> (u8, u8) {
+    /// The first and last band index of frame rows `y0 .. y0 + rows` (at
+    /// least one; 0 and 0 unbinned: the single chunk spans every band).
+    pub(super) fn bands_of(&self, y0: i32, rows: usize) -> (u8, u8) {
         match self.index {
-            Some(index) => (
-                index.of(range.y0),
-                index.of(range.y0 + range.rows.max(1) - 1),
-            ),
+            Some(index) => {
+                let last = y0.saturating_add(rows.clamp(1, 1 << 16) as i32 - 1);
+                (index.of(y0), index.of(last))
+            }
             None => (0, 0),
         }
     }
@@ -163,6 +162,7 @@ impl Bins<'_> {
 /// for one that needs clipping, and `(255, 0)`, which no band is in, for a
 /// chunk with nothing to draw. The cull test is [`reach`] and
 /// [`Footprint`], as in the band walk, so the two agree on what is drawn.
+#[inline(always)]
 pub(super) fn bin(
     triangles: &[Triangle],
     vertices: &[ProjectedVertex],
@@ -275,7 +275,6 @@ mod tests {
         let bins = Bins::unbinned(0);
         assert_eq!((bins.chunk, bins.spans), (1, &EVERY_BAND[..]));
         assert!(!bins.is_binned());
-        let range = BandRange::new(200, 8, 240);
-        assert_eq!(bins.bands_of(&range), (0, 0));
+        assert_eq!(bins.bands_of(200, 8), (0, 0));
     }
 }

@@ -30,6 +30,7 @@ use core::fmt;
 use embedded_graphics::prelude::{DrawTarget, Point, Size};
 use embedded_graphics::primitives::Rectangle;
 
+use crate::math::Vec3;
 use crate::mesh::Mesh;
 use crate::shade::{PixelShader, Shading, ShadingMode};
 use crate::stats::Stats;
@@ -152,6 +153,15 @@ impl RenderError<Infallible> {
     }
 }
 
+/// The vertex pass: each position projected into `out`. Out of line, so
+/// that its loop compiles the same whatever renders the frame.
+#[inline(never)]
+fn vertex_pass(transform: &Transform, positions: &[Vec3], out: &mut [ProjectedVertex]) {
+    for (out, &p) in out.iter_mut().zip(positions) {
+        *out = transform.project_vertex(p);
+    }
+}
+
 /// A frame in progress: the vertex pass is done, bands can be rendered.
 #[derive(Debug)]
 pub struct Frame<'m, 'v, C> {
@@ -183,9 +193,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             }));
         }
         let transform = Transform::new(scene.camera, pose);
-        for (out, &p) in vertices.iter_mut().zip(mesh.positions()) {
-            *out = transform.project_vertex(p);
-        }
+        vertex_pass(&transform, mesh.positions(), vertices);
         let vertices: &'v [ProjectedVertex] = vertices;
         let stats = Stats {
             triangles: mesh.triangle_count() as u32,
@@ -230,7 +238,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         first_row: u16,
     ) -> Result<usize, RenderError<Infallible>> {
         let bins = Bins::unbinned(self.mesh.triangle_count());
-        self.walk_band(band, first_row, &bins)
+        self.walk_band(band, first_row, &bins, (0, 0))
     }
 
     /// [`Self::render_band`] with the bins of this frame's [`Self::bin`]:
@@ -249,7 +257,8 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         first_row: u16,
         bins: &Bins<'_>,
     ) -> Result<usize, RenderError<Infallible>> {
-        self.walk_band(band, first_row, bins)
+        let bands = bins.bands_of(i32::from(first_row), band.rows());
+        self.walk_band(band, first_row, bins, bands)
     }
 
     /// The binning pass, for bands of `band_rows` rows: takes the triangles
@@ -343,13 +352,18 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         let height = self.viewport.height();
         let width = u32::from(self.viewport.width());
         let mut row = 0u16;
+        // Band `index` holds rows `index * rows ..`, as in the bins (at most
+        // MAX_BINNED_BANDS bands when binned; unbinned, any byte is in the
+        // single chunk's span, so the index may wrap).
+        let mut index = 0u8;
         while row < height {
             let rows = self
-                .walk_band(band, row, bins)
+                .walk_band(band, row, bins, (index, index))
                 .map_err(RenderError::widen)?;
             if rows == 0 {
                 break;
             }
+            index = index.wrapping_add(1);
             let area = Rectangle::new(Point::new(0, i32::from(row)), Size::new(width, rows as u32));
             target
                 .fill_contiguous(&area, band.colors(rows).iter().copied())
@@ -361,21 +375,43 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
 
     /// The band walk, the one loop every way of drawing goes through: clears
     /// `band`'s rows from `first_row`, then locates, draws and counts the
-    /// triangles of each chunk of `bins` that reaches them. Returns the rows
+    /// triangles of each chunk of `bins` that reaches the bins' bands
+    /// `bands` (first and last), which hold those rows. Returns the rows
     /// rendered.
+    #[inline(always)]
     fn walk_band(
         &mut self,
         band: &mut BandBuffer<'_, C>,
         first_row: u16,
         bins: &Bins<'_>,
+        bands: (u8, u8),
     ) -> Result<usize, RenderError<Infallible>> {
         let range = self.begin_band(band, first_row)?;
         if range.rows == 0 {
             return Ok(0);
         }
-        let (lo, hi) = bins.bands_of(&range);
-        // The pass counted the rejected and the unclipped back-facing ones.
-        let binned = bins.is_binned();
+        // One copy of the loop each, so the binned one carries no test for
+        // the counting it leaves to the pass.
+        if bins.is_binned() {
+            self.walk_chunks::<true>(band, &range, bins, bands);
+        } else {
+            self.walk_chunks::<false>(band, &range, bins, bands);
+        }
+        Ok(range.rows as usize)
+    }
+
+    /// The triangles of `bins`' chunks that reach `range`; `BINNED`: the
+    /// binning pass ran and counted the rejected and the unclipped
+    /// back-facing ones.
+    #[inline(always)]
+    fn walk_chunks<const BINNED: bool>(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        range: &BandRange,
+        bins: &Bins<'_>,
+        (lo, hi): (u8, u8),
+    ) {
+        let range = *range;
         // The counters live in a local so `draw_triangle` can update them
         // while it borrows `self`.
         let mut stats = self.stats;
@@ -388,11 +424,11 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 match self.locate(tri, &range) {
                     Locate::Skip => {}
                     Locate::Reject { home } => {
-                        stats.triangles_culled += u32::from(home && !binned);
+                        stats.triangles_culled += u32::from(home && !BINNED);
                     }
                     Locate::Visit { home, clip_bits } => {
                         let outcome = self.draw_triangle(tri, clip_bits, &range, band, &mut stats);
-                        let counted = !binned || outcome.rasterized || outcome.clipped;
+                        let counted = !BINNED || outcome.rasterized || outcome.clipped;
                         if counted && outcome.home.unwrap_or(home) {
                             count_triangle(&mut stats, self.options.mode, outcome);
                         }
@@ -401,7 +437,6 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             }
         }
         self.stats = stats;
-        Ok(range.rows as usize)
     }
 
     /// Sets up, classifies and rasterizes into `band` a triangle that

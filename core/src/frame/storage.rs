@@ -163,8 +163,8 @@ impl<'a, C: OutputColor> RenderBuffers<'a, C> {
     ///
     /// Fails, drawing nothing, when the vertex buffer has fewer entries than
     /// the mesh has vertices, the band holds less than one row of the
-    /// viewport, there is only one byte of bins, or the pose is out of
-    /// range; and when `target` fails.
+    /// viewport, there is only one byte of bins (for a mesh with
+    /// triangles), or the pose is out of range; and when `target` fails.
     pub fn render<D: DrawTarget<Color = C>>(
         &mut self,
         scene: &Scene<'_, C>,
@@ -194,12 +194,6 @@ impl<'a, C: OutputColor> RenderBuffers<'a, C> {
             .reborrow()
             .into_parts(width)
             .map_err(RenderError::Buffer)?;
-        if bins.len() == 1 && scene.mesh.triangle_count() > 0 {
-            return Err(RenderError::Buffer(BufferError::BinsTooSmall {
-                needed: 2,
-                available: 1,
-            }));
-        }
         let mut frame =
             Frame::new(scene, pose, options, vertices).map_err(RenderError::<Infallible>::widen)?;
         vertex_pass();
