@@ -127,19 +127,21 @@ pub fn draw_frame<D: DrawTarget<Color = Rgb565>>(
 
 /// One core's share of a frame rendered on two: the bands whose index is
 /// `parity` modulo 2, each with `Frame::render_band_binned` (each core bins
-/// the frame once and its bands skip the triangles outside them).
+/// the frame once, before its first band, and its bands skip the triangles
+/// outside them).
 #[derive(Debug)]
 pub struct Worker<'a> {
     frame: Frame<'a, 'a, Rgb565>,
     band: BandBuffer<'a, Rgb565>,
-    bins: Bins<'a>,
+    /// The bins' bytes until the binning pass, then its result.
+    bytes: Option<&'a mut [u8]>,
+    bins: Option<Bins<'a>>,
     next_row: u16,
 }
 
 impl<'a> Worker<'a> {
-    /// Runs the vertex pass and the binning pass of frame `n` (each core
-    /// runs its own, into its own storage, at the same time) for the bands
-    /// of `parity`.
+    /// Runs the vertex pass of frame `n` (each core runs its own, into its
+    /// own storage, at the same time) for the bands of `parity`.
     pub fn new(
         setup: &'a Setup,
         n: u32,
@@ -155,13 +157,13 @@ impl<'a> Worker<'a> {
             .into_parts(WIDTH)
             .map_err(|_| Error("band"))?;
         let options = RenderOptions::new(BACKGROUND);
-        let mut frame = Frame::new(&setup.scene(), &pose(n), options, vertices)
+        let frame = Frame::new(&setup.scene(), &pose(n), options, vertices)
             .map_err(|_| Error("vertex pass"))?;
-        let bins = frame.bin(bins, band.rows()).map_err(|_| Error("bins"))?;
         Ok(Self {
             frame,
             band,
-            bins,
+            bytes: Some(bins),
+            bins: None,
             next_row: parity * BAND_ROWS,
         })
     }
@@ -173,9 +175,14 @@ impl<'a> Worker<'a> {
             return Ok(None);
         }
         let row = self.next_row;
+        if let Some(bytes) = self.bytes.take() {
+            let bins = self.frame.bin(bytes, self.band.rows());
+            self.bins = Some(bins.map_err(|_| Error("bins"))?);
+        }
+        let bins = self.bins.as_ref().ok_or(Error("bins"))?;
         let rows = self
             .frame
-            .render_band_binned(&mut self.band, row, &self.bins)
+            .render_band_binned(&mut self.band, row, bins)
             .map_err(|_| Error("render"))?;
         self.next_row += 2 * BAND_ROWS;
         Ok(Some((row, self.band.colors(rows))))
