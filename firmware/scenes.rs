@@ -320,12 +320,13 @@ pub struct ObjMesh {
 pub const MICROBIT: SceneSpec = SceneSpec {
     name: "teapot5-240",
     mesh: MeshKind::Teapot { subdivisions: 5 },
-    // Two rows (1.9 KB) and 256 bytes of bins (chunks of 13 triangles)
-    // leave about 400 B of the 16 KB free as a margin for the stack. (256
-    // bytes beat 512: with 120 bands, checking half as many chunks per band
-    // saves more than the finer chunks skip; at commit ff0e801, 12.29M
-    // against 12.42M instructions per adaptive frame.)
-    band_rows: 2,
+    // One row (960 B) and 256 bytes of bins (chunks of 13 triangles): with
+    // two rows the stack overflowed the 16 KB by a few hundred bytes since
+    // the Gouraud tier and the multi-frame firmware. (256 bytes beat 512:
+    // with many bands, checking half as many chunks per band saves more
+    // than the finer chunks skip; at commit ff0e801, 12.29M against 12.42M
+    // instructions per adaptive frame.)
+    band_rows: 1,
     binned: true,
     bin_bytes: 256,
     ..MAIN
