@@ -45,8 +45,9 @@ use crate::classify::HighlightCone;
 use crate::math::pow::pow_q30;
 use crate::math::rsqrt::InvLength;
 use crate::math::wide::mul_u32;
-use crate::math::{I16F16, Normal, Q30_ONE};
+use crate::math::{I16F16, Normal, Q30_ONE, normalize_q15};
 use crate::target::OutputColor;
+use crate::transform::Pose;
 
 /// Most directional lights a [`Shading`] can have.
 pub const MAX_LIGHTS: usize = 4;
@@ -389,6 +390,41 @@ pub(crate) struct PixelShader {
 }
 
 impl PixelShader {
+    /// The shader of one frame of `shading` at `pose`: for each light, `L` in
+    /// model space and the half vector `H = normalize(L + V)` towards the
+    /// viewer `V` (a light exactly opposite the viewer, `L = -V`, has no half
+    /// vector and never a highlight).
+    pub(crate) fn for_frame<C: OutputColor>(shading: &Shading<C>, pose: &Pose) -> Self {
+        let viewer = pose.viewer_in_model().unwrap_or([0, 0, 0]);
+        let mut lights = Vec::<FrameLight, MAX_LIGHTS>::new();
+        for terms in shading.lights() {
+            let l = pose.to_model(terms.direction()).unwrap_or([0, 0, 0]);
+            let sum = core::array::from_fn(|k| i64::from(l[k]) + i64::from(viewer[k]));
+            // L = -V: no half vector, no highlight from this light.
+            let (h, cut) = match normalize_q15(sum) {
+                Some(h) => (h, terms.cutoff().cos_q30()),
+                None => ([0, 0, 0], Cutoff::NEVER),
+            };
+            let light = FrameLight {
+                l,
+                h,
+                diffuse: terms.diffuse,
+                specular: terms.specular,
+                cut,
+                cone: HighlightCone::new(h, cut, terms.cutoff().margin_q30()),
+            };
+            // Shading holds at most MAX_LIGHTS lights.
+            let _ = lights.push(light);
+        }
+        Self {
+            ambient: shading.ambient,
+            lights,
+            shininess: shading.shininess(),
+            max_code: C::MAX_CODE,
+            gouraud: shading.gouraud,
+        }
+    }
+
     /// The vertex codes of a triangle for the Gouraud tier (see
     /// [`GouraudBound`]), `codes[k][ch]` with `shift` fraction bits, or
     /// `None` if the tier's bound does not hold for it. `p_min` is the least
@@ -576,28 +612,17 @@ mod tests {
         }
     }
 
-    /// The per-frame shader of `shading` with the lights as given (model
-    /// space = view space).
+    /// The per-frame shader of `shading` with the model unrotated, so the
+    /// lights' model-space directions are their view-space ones.
     fn shader_of<C: OutputColor>(shading: &Shading<C>) -> PixelShader {
-        let mut lights = Vec::new();
-        for t in shading.lights() {
-            let l = t.direction();
-            let _ = lights.push(FrameLight {
-                l,
-                h: l,
-                diffuse: t.diffuse,
-                specular: t.specular,
-                cut: Cutoff::NEVER,
-                cone: HighlightCone::new(l, Cutoff::NEVER, 0),
-            });
-        }
-        PixelShader {
-            ambient: shading.ambient,
-            lights,
-            shininess: shading.shininess(),
-            max_code: C::MAX_CODE,
-            gouraud: shading.gouraud,
-        }
+        let pose = Pose::turntable(
+            crate::math::Vec3::ZERO,
+            I16F16::ONE,
+            crate::math::trig::Angle::ZERO,
+            crate::math::trig::Angle::ZERO,
+            I16F16::from_num(3),
+        );
+        PixelShader::for_frame(shading, &pose)
     }
 
     /// Random small triangles with nearby normals under random lights: at

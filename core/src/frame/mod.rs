@@ -15,12 +15,11 @@
 //!
 //! | module | owns |
 //! |---|---|
-//! | this one | [`Frame`]: the per-frame set-up and the single band walk |
+//! | this one | [`Frame`]: the per-frame set-up (the vertex pass, and the lights in model space through `PixelShader::for_frame` in `shade`) and the single band walk |
 //! | [`bands`] | band geometry, the home-band rule, the binning pass, [`Bins`] |
 //! | `triangle` | the cull predicate of the pass and the walk, locate, set-up and clipping hand-off |
 //! | `tiers` | each triangle's lights and tier per mode, and the per-tier piece drawer |
 //! | `counting` | the counters: per triangle and per piece |
-//! | `shader` | the per-frame [`PixelShader`](crate::shade) (lights in model space) |
 //! | `coverage` | [`Frame::draw_coverage`] |
 //! | [`storage`] | [`RenderStorage`] and [`RenderBuffers`]: the buffers and whole-frame rendering |
 
@@ -40,7 +39,6 @@ use crate::transform::{Camera, Pose, PoseError, ProjectedVertex, Transform, View
 pub mod bands;
 mod counting;
 mod coverage;
-mod shader;
 pub mod storage;
 mod tiers;
 mod triangle;
@@ -205,7 +203,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             mesh,
             vertices,
             transform,
-            shader: shader::frame_shader(scene.shading, pose),
+            shader: PixelShader::for_frame(scene.shading, pose),
             options,
             viewport: scene.camera.viewport(),
             stats,
