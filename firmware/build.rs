@@ -84,6 +84,7 @@ fn main() {
     println!("cargo:rerun-if-env-changed=GLISTEN_BAND_ROWS");
     println!("cargo:rerun-if-env-changed=GLISTEN_BINNED");
     println!("cargo:rerun-if-env-changed=GLISTEN_BIN_BYTES");
+    println!("cargo:rerun-if-env-changed=GLISTEN_FRAME_COUNT");
 
     let chosen: Vec<&Machine> = MACHINES
         .iter()
@@ -99,7 +100,13 @@ fn main() {
         "{} cannot hold the peer scene: build it for an385 or an386",
         machine.name
     );
-    let scene = if peer { scenes::PEER } else { machine.scene };
+    let mut scene = if peer { scenes::PEER } else { machine.scene };
+    // Fewer frames, for profile.sh: the figures are then the mean over them.
+    if let Ok(v) = env::var("GLISTEN_FRAME_COUNT") {
+        scene.frame_count = v
+            .parse()
+            .expect("GLISTEN_FRAME_COUNT must be a number of frames");
+    }
     let target = env::var("TARGET").expect("cargo sets TARGET");
 
     fs::copy(machine.memory, out.join("memory.x")).expect("copy memory.x");

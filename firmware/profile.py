@@ -40,14 +40,14 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + "/"
 # order, that matches any frame's function name or file.
 STAGES = [
     ("output (CRC display)", r"CrcDisplay|TimedDisplay|crc::|fill_contiguous"),
-    ("vertex pass", r"frame::Frame<.*>::new|project_vertex"),
+    ("vertex pass", r"frame::Frame<.*>::new|project_vertex|Pose::project"),
     ("shading", r"shade\.rs|rsqrt\.rs|pow\.rs|from_codes|PixelShader"),
     ("rasterization (span loop)", r"Setup::walk|Setup::rasterize|Frame<.*>::rasterize"),
     ("triangle setup", r"Setup::new|Setup::set_normals|Footprint|Reciprocal|perspective_factors|pixel_rows|gouraud"),
-    ("classification", r"classify"),
+    ("classification", r"classify|frame/tiers\.rs"),
     ("clipping", r"clip\.rs|prepare_clipped|frame::fan"),
     ("band clear", r"BandBuffer.*clear"),
-    ("triangle walk (per band)", r"frame\.rs|render_band"),
+    ("triangle walk (per band)", r"frame/|render_band"),
 ]
 LIBRARY = re.compile(r"^(__aeabi|__udiv|__div|__mod|__umod|__mul|__ashl|__lshr|__ashr|"
                      r"compiler_builtins|memset|memcpy|memmove|__clz|__popcount)")

@@ -5,7 +5,10 @@
 # inline chain (see profile.py). A development tool (needs python3 and GNU
 # binutils' addr2line and nm); run.sh must have run once (QEMU, targets).
 #
-#   firmware/profile.sh [an385|an386]      (default an385: the v6-M build)
+#   firmware/profile.sh [an385|an386] [peer]   (default an385: the v6-M build)
+#
+# With `peer`, the peer scene, one frame (frame 8) instead of the mean of
+# 32 (GLISTEN_FRAME_COUNT overrides).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 cache="$(dirname "$here")/.cache/qemu"
@@ -14,12 +17,17 @@ case "$feature" in
 an385) machine=mps2-an385 target=thumbv6m-none-eabi ;;
 an386) machine=mps2-an386 target=thumbv7em-none-eabihf ;;
 *)
-    echo "usage: $0 [an385|an386]" >&2
+    echo "usage: $0 [an385|an386] [peer]" >&2
     exit 2
     ;;
 esac
 export LD_LIBRARY_PATH="$cache/root/usr/lib/x86_64-linux-gnu:$cache/root/lib/x86_64-linux-gnu"
-(cd "$here" && cargo build --quiet --release --target "$target" --features "$feature")
+features=$feature
+if [ "${2:-}" = peer ]; then
+    features="$feature,peer"
+    export GLISTEN_FRAME_COUNT=${GLISTEN_FRAME_COUNT:-1}
+fi
+(cd "$here" && cargo build --quiet --release --target "$target" --features "$features")
 elf="$here/target/$target/release/glisten-firmware"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
