@@ -5,7 +5,7 @@
 # inline chain (see profile.py). A development tool (needs python3 and GNU
 # binutils' addr2line and nm); run.sh must have run once (QEMU, targets).
 #
-#   firmware/profile.sh [an385|an386] [peer]   (default an385: the v6-M build)
+#   firmware/profile.sh [an385|an386|microbit] [peer]   (default an385: v6-M)
 #
 # With `peer`, the peer scene, one frame (frame 8) instead of the mean of
 # 32 (GLISTEN_FRAME_COUNT overrides).
@@ -16,8 +16,9 @@ feature=${1:-an385}
 case "$feature" in
 an385) machine=mps2-an385 target=thumbv6m-none-eabi ;;
 an386) machine=mps2-an386 target=thumbv7em-none-eabihf ;;
+microbit) machine=microbit target=thumbv6m-none-eabi ;;
 *)
-    echo "usage: $0 [an385|an386] [peer]" >&2
+    echo "usage: $0 [an385|an386|microbit] [peer]" >&2
     exit 2
     ;;
 esac

@@ -22,7 +22,8 @@ pub mod target;
 pub mod transform;
 
 pub use frame::{
-    Bins, Frame, RenderBuffers, RenderError, RenderOptions, RenderParts, RenderStorage, Scene,
+    Bins, Frame, MAX_OBJECTS, Object, RenderBuffers, RenderError, RenderOptions, RenderParts,
+    RenderStorage, Scene,
 };
 pub use mesh::{Mesh, MeshError};
 pub use setup::SetupError;

@@ -21,6 +21,7 @@
 //! | `tiers` | each triangle's lights and tier per mode, and the per-tier piece drawer |
 //! | `counting` | the counters: per triangle and per piece |
 //! | `coverage` | [`Frame::draw_coverage`] |
+//! | [`objects`] | [`Object`]: several meshes, each with its pose and material, in one frame |
 //! | [`storage`] | [`RenderStorage`] and [`RenderBuffers`]: the buffers and whole-frame rendering |
 
 use core::convert::Infallible;
@@ -39,11 +40,13 @@ use crate::transform::{Camera, Pose, PoseError, ProjectedVertex, Transform, View
 pub mod bands;
 mod counting;
 mod coverage;
+pub mod objects;
 pub mod storage;
 mod tiers;
 mod triangle;
 
 pub use bands::{Bins, MAX_BINNED_BANDS};
+pub use objects::{MAX_OBJECTS, Object};
 pub use storage::{RenderBuffers, RenderParts, RenderStorage};
 pub use tiers::CLASSIFY_MIN_AREA2;
 
@@ -113,6 +116,13 @@ pub enum RenderError<E> {
         /// Band width.
         band: usize,
     },
+    /// More objects than a frame renders at once.
+    TooManyObjects {
+        /// Objects given.
+        objects: usize,
+        /// The most a frame renders ([`MAX_OBJECTS`]).
+        max: usize,
+    },
     /// The draw target failed.
     Draw(E),
 }
@@ -126,6 +136,9 @@ impl<E: fmt::Debug> fmt::Display for RenderError<E> {
                 f,
                 "band rows are {band} pixels wide but the viewport is {viewport}"
             ),
+            Self::TooManyObjects { objects, max } => {
+                write!(f, "{objects} objects, but a frame renders at most {max}")
+            }
             Self::Draw(e) => write!(f, "draw target error: {e:?}"),
         }
     }
@@ -146,6 +159,7 @@ impl RenderError<Infallible> {
             Self::Buffer(e) => RenderError::Buffer(e),
             Self::Pose(e) => RenderError::Pose(e),
             Self::BandWidth { viewport, band } => RenderError::BandWidth { viewport, band },
+            Self::TooManyObjects { objects, max } => RenderError::TooManyObjects { objects, max },
             Self::Draw(never) => match never {},
         }
     }
@@ -384,18 +398,32 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         bins: &Bins<'_>,
         bands: (u8, u8),
     ) -> Result<usize, RenderError<Infallible>> {
-        let range = self.begin_band(band, first_row)?;
+        let range = begin_band(self.viewport, self.options.background, band, first_row)?;
         if range.rows == 0 {
             return Ok(0);
         }
+        self.walk_rows(band, &range, bins, bands);
+        Ok(range.rows as usize)
+    }
+
+    /// The triangle walk of a cleared band: draws this frame's triangles of
+    /// `bins` that reach `range` (the bins' bands `bands`) over what the
+    /// band holds, through its depth buffer.
+    #[inline(always)]
+    fn walk_rows(
+        &mut self,
+        band: &mut BandBuffer<'_, C>,
+        range: &BandRange,
+        bins: &Bins<'_>,
+        bands: (u8, u8),
+    ) {
         // One copy of the loop each, so the binned one carries no test for
         // the counting it leaves to the pass.
         if bins.is_binned() {
-            self.walk_chunks::<true>(band, &range, bins, bands);
+            self.walk_chunks::<true>(band, range, bins, bands);
         } else {
-            self.walk_chunks::<false>(band, &range, bins, bands);
+            self.walk_chunks::<false>(band, range, bins, bands);
         }
-        Ok(range.rows as usize)
     }
 
     /// The triangles of `bins`' chunks that reach `range`; `BINNED`: the
@@ -461,27 +489,28 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             )
         })
     }
+}
 
-    /// Checks `band` against the viewport, clears its rows from
-    /// `first_row` down to the frame's bottom, and returns their range.
-    fn begin_band(
-        &self,
-        band: &mut BandBuffer<'_, C>,
-        first_row: u16,
-    ) -> Result<BandRange, RenderError<Infallible>> {
-        let vp = self.viewport;
-        if band.width != usize::from(vp.width()) {
-            return Err(RenderError::BandWidth {
-                viewport: vp.width(),
-                band: band.width,
-            });
-        }
-        let height = i32::from(vp.height());
-        let y0 = i32::from(first_row);
-        let rows = (band.rows as i32).min(height - y0).max(0);
-        band.clear(rows as usize, self.options.background);
-        Ok(BandRange::new(y0, rows.max(1), height).with_rows(rows))
+/// Checks `band` against the viewport `vp`, clears its rows from
+/// `first_row` down to the frame's bottom to `background`, and returns their
+/// range.
+fn begin_band<C: OutputColor>(
+    vp: Viewport,
+    background: C,
+    band: &mut BandBuffer<'_, C>,
+    first_row: u16,
+) -> Result<BandRange, RenderError<Infallible>> {
+    if band.width != usize::from(vp.width()) {
+        return Err(RenderError::BandWidth {
+            viewport: vp.width(),
+            band: band.width,
+        });
     }
+    let height = i32::from(vp.height());
+    let y0 = i32::from(first_row);
+    let rows = (band.rows as i32).min(height - y0).max(0);
+    band.clear(rows as usize, background);
+    Ok(BandRange::new(y0, rows.max(1), height).with_rows(rows))
 }
 
 #[cfg(test)]

@@ -215,7 +215,7 @@ impl<'a, C: OutputColor> RenderBuffers<'a, C> {
     }
 
     /// The same buffers, for a shorter borrow.
-    fn reborrow(&mut self) -> RenderBuffers<'_, C> {
+    pub(super) fn reborrow(&mut self) -> RenderBuffers<'_, C> {
         RenderBuffers::new(
             &mut *self.vertices,
             &mut *self.color,

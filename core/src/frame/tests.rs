@@ -342,3 +342,192 @@ fn bands_past_the_bottom_render_nothing() {
     );
     assert!(stats.pixels_shaded < 48 * 4);
 }
+
+/// Renders `objects` through buffers of `rows`-row bands and `bins` bytes
+/// of bins, returning the pixels and the counters.
+fn objects_drawn(
+    camera: &Camera,
+    objects: &[Object<'_, Rgb565>],
+    options: RenderOptions<Rgb565>,
+    rows: u16,
+    bins: usize,
+) -> (Vec<Option<Rgb565>>, Stats) {
+    let vertex_count = objects.iter().map(|o| o.mesh.vertex_count()).sum();
+    let mut vertices = vec![ProjectedVertex::default(); vertex_count];
+    let pixels_n = usize::from(SIZE) * usize::from(rows);
+    let (mut color, mut depth) = (vec![Rgb565::BLACK; pixels_n], vec![0; pixels_n]);
+    let mut bins = vec![0u8; bins];
+    let mut buffers = RenderBuffers::new(&mut vertices, &mut color, &mut depth, &mut bins);
+    let mut d = display();
+    let stats = buffers
+        .render_objects(camera, objects, options, &mut d)
+        .unwrap();
+    (pixels(&d), stats)
+}
+
+/// `pose` shrunk to `scale` of its size and moved by `dx` units sideways
+/// and `dz` units away from the camera.
+fn placed(mut pose: Pose, scale: f32, dx: f32, dz: f32) -> Pose {
+    use crate::math::I16F16;
+    pose.scale = pose.scale * I16F16::from_num(scale);
+    pose.position.x += I16F16::from_num(dx);
+    pose.position.z -= I16F16::from_num(dz);
+    pose
+}
+
+#[test]
+fn one_object_renders_what_render_renders() {
+    let fx = Fixture::torus();
+    let pose = fx.pose(4, 3.3);
+    for mode in MODES {
+        let options = RenderOptions::new(Rgb565::BLACK).with_mode(mode);
+        for (rows, bins) in [(SIZE, 0), (8, 64), (1, 4096)] {
+            let whole = drawn(&fx, &pose, options, rows, |f, b, d| {
+                f.draw_binned(b, &mut vec![0; bins.max(2)], d).unwrap()
+            });
+            let object = Object {
+                mesh: fx.mesh(),
+                shading: &fx.shading,
+                pose,
+            };
+            let one = objects_drawn(&fx.camera, &[object], options, rows, bins);
+            assert_eq!(one, whole, "{mode:?}, {rows} rows, {bins} B of bins");
+        }
+    }
+}
+
+#[test]
+fn objects_side_by_side_are_each_drawn_as_alone() {
+    // A shiny sphere on the left, a matte torus on the right, far enough
+    // apart that no pixel is both's: together they draw what each draws
+    // alone, and count the sums, with each material's own cut-offs.
+    let sphere = Fixture::icosphere();
+    let torus = Fixture::torus();
+    let matte = Shading::new(
+        &Material::new([0.2, 0.5, 0.9], 0.1, 0.8, 0.3, 8),
+        &demo::lighting(),
+        Budget::default(),
+    )
+    .unwrap();
+    let objects = [
+        Object {
+            mesh: sphere.mesh(),
+            shading: &sphere.shading,
+            pose: placed(sphere.pose(0, 3.3), 0.45, -0.6, 0.0),
+        },
+        Object {
+            mesh: torus.mesh(),
+            shading: &matte,
+            pose: placed(torus.pose(3, 3.3), 0.45, 0.6, 0.0),
+        },
+    ];
+    let camera = &sphere.camera;
+    let mut blinn = None;
+    for mode in MODES {
+        let options = RenderOptions::new(Rgb565::BLACK).with_mode(mode);
+        let both = objects_drawn(camera, &objects, options, 8, 64);
+        let left = objects_drawn(camera, &objects[..1], options, 8, 64);
+        let right = objects_drawn(camera, &objects[1..], options, 8, 64);
+        let (mut sum, mut union) = (left.1, left.0.clone());
+        sum += right.1;
+        for (i, (l, r)) in left.0.iter().zip(&right.0).enumerate() {
+            let background = Some(Rgb565::BLACK);
+            assert!(*l == background || *r == background, "pixel {i} is both's");
+            if *l == background {
+                union[i] = *r;
+            }
+        }
+        assert!(left.1.pixels_shaded > 100 && right.1.pixels_shaded > 100);
+        assert_eq!(both, (union, sum), "{mode:?}");
+        match mode {
+            // MODES has blinn first.
+            ShadingMode::Blinn => blinn = Some(both),
+            ShadingMode::Adaptive => {
+                let (pixels, stats) = blinn.clone().unwrap();
+                // The floor, and within 1 LSB of blinn per channel.
+                assert!(stats.specular_significant.unwrap() > 0);
+                assert_eq!(Some(both.1.specular_evaluated), stats.specular_significant);
+                for (a, b) in both.0.iter().zip(&pixels) {
+                    let (a, b) = (a.unwrap(), b.unwrap());
+                    assert!(a.r().abs_diff(b.r()) <= 1, "{a:?} vs {b:?}");
+                    assert!(a.g().abs_diff(b.g()) <= 1, "{a:?} vs {b:?}");
+                    assert!(a.b().abs_diff(b.b()) <= 1, "{a:?} vs {b:?}");
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+#[test]
+fn the_nearer_object_hides_the_farther() {
+    // The same sphere twice, one half a unit behind the other and a little
+    // to the side: in either order, the front one is whole and the back one
+    // shows only beside it.
+    let fx = Fixture::icosphere();
+    let front = placed(fx.pose(0, 3.3), 0.5, 0.0, 0.0);
+    let back = placed(fx.pose(0, 3.3), 0.5, 0.4, 0.5);
+    let object = |pose| Object {
+        mesh: fx.mesh(),
+        shading: &fx.shading,
+        pose,
+    };
+    let options = RenderOptions::new(Rgb565::BLACK);
+    let alone = objects_drawn(&fx.camera, &[object(front)], options, 8, 64);
+    let behind = objects_drawn(&fx.camera, &[object(back)], options, 8, 64);
+    let one_way = objects_drawn(&fx.camera, &[object(front), object(back)], options, 8, 64);
+    let other_way = objects_drawn(&fx.camera, &[object(back), object(front)], options, 8, 64);
+    assert_eq!(one_way.0, other_way.0);
+    let background = Some(Rgb565::BLACK);
+    let mut hidden = 0;
+    for (i, (both, (front, back))) in one_way
+        .0
+        .iter()
+        .zip(alone.0.iter().zip(&behind.0))
+        .enumerate()
+    {
+        if *front != background {
+            assert_eq!(both, front, "pixel {i}");
+            hidden += usize::from(*back != background);
+        } else {
+            assert_eq!(both, back, "pixel {i}");
+        }
+    }
+    assert!(hidden > 100, "{hidden}");
+}
+
+#[test]
+fn objects_capacity_errors() {
+    let fx = Fixture::icosphere();
+    let object = || Object {
+        mesh: fx.mesh(),
+        shading: &fx.shading,
+        pose: fx.pose(0, 3.3),
+    };
+    let options = RenderOptions::new(Rgb565::BLACK);
+    let mut d = display();
+    // Two icospheres need 324 vertices.
+    let mut storage = RenderStorage::<Rgb565, 300, { 48 * 6 }, 32>::new(Rgb565::BLACK);
+    assert_eq!(
+        storage.render_objects(&fx.camera, &[object(), object()], options, &mut d),
+        Err(RenderError::Buffer(BufferError::VertexBufferTooSmall {
+            needed: 324,
+            available: 300
+        }))
+    );
+    let many: [Object<'_, Rgb565>; MAX_OBJECTS + 1] = core::array::from_fn(|_| object());
+    assert_eq!(
+        storage.render_objects(&fx.camera, &many, options, &mut d),
+        Err(RenderError::TooManyObjects {
+            objects: MAX_OBJECTS + 1,
+            max: MAX_OBJECTS
+        })
+    );
+    assert!(pixels(&d).iter().all(Option::is_none));
+    // No objects: the background.
+    let stats = storage
+        .render_objects(&fx.camera, &[], options, &mut d)
+        .unwrap();
+    assert_eq!(stats, Stats::default());
+    assert!(pixels(&d).iter().all(|p| *p == Some(Rgb565::BLACK)));
+}
