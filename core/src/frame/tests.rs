@@ -369,7 +369,7 @@ fn objects_drawn(
 /// and `dz` units away from the camera.
 fn placed(mut pose: Pose, scale: f32, dx: f32, dz: f32) -> Pose {
     use crate::math::I16F16;
-    pose.scale = pose.scale * I16F16::from_num(scale);
+    pose.scale *= I16F16::from_num(scale);
     pose.position.x += I16F16::from_num(dx);
     pose.position.z -= I16F16::from_num(dz);
     pose
