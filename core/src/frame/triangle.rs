@@ -10,12 +10,12 @@
 //! [`Footprint`](crate::raster::Footprint) is empty: back-facing, zero area,
 //! or between rows or columns of pixel centres.
 
-use crate::clip::clip_triangle;
-use crate::math::Normal;
+use crate::clip::{MAX_CLIPPED, clip_triangle};
+use crate::math::{Normal, Vec3};
 use crate::mesh::Triangle;
 use crate::raster::{ScreenVertex, Setup};
 use crate::target::OutputColor;
-use crate::transform::{Outcode, ProjectedVertex};
+use crate::transform::{Outcode, ProjectedVertex, Transform};
 
 use super::Frame;
 use super::bands::BandRange;
@@ -151,7 +151,9 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     }
 
     /// The rare path of [`Self::visit`]: a triangle crossing the near or far
-    /// plane or the guard band.
+    /// plane or the guard band. Out of line, so that its polygon buffers are
+    /// not in the stack frame of every visit.
+    #[inline(never)]
     fn visit_clipped(
         &self,
         idx: [usize; 3],
@@ -161,12 +163,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         piece: &mut dyn FnMut(&Setup, Classes),
     ) -> Outcome {
         let positions = idx.map(|i| self.mesh.positions()[i]);
-        let poly = clip_triangle(
-            &self.transform,
-            positions,
-            normals.map(Normal::to_i32),
-            clip_bits,
-        );
+        let poly = clipped_polygon(&self.transform, positions, normals, clip_bits);
         let home = match poly.iter().map(|v| v.y).min() {
             Some(y) if poly.len() >= 3 => band.is_home(y),
             _ => band.y0 == 0,
@@ -189,4 +186,17 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             home: Some(home),
         }
     }
+}
+
+/// The clipped polygon of a triangle: [`clip_triangle`] in a frame of its
+/// own, so that its working polygons are off the stack again before the
+/// pieces are rasterized (on a 16 KB part that decides the band height).
+#[inline(never)]
+fn clipped_polygon(
+    transform: &Transform,
+    positions: [Vec3; 3],
+    normals: [Normal; 3],
+    clip_bits: u16,
+) -> heapless::Vec<ScreenVertex, MAX_CLIPPED> {
+    clip_triangle(transform, positions, normals.map(Normal::to_i32), clip_bits)
 }
