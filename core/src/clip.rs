@@ -3,9 +3,9 @@
 //! - A triangle whose three vertices are beyond the same viewport, near or
 //!   far plane ([`Outcode::REJECT`]) is culled without further work.
 //! - A triangle with a vertex behind the near plane, beyond the far plane or
-//!   outside the guard band ([`Outcode::CLIP`]) is clipped against those
-//!   planes in clip space (Sutherland-Hodgman), not dropped, and the
-//!   resulting convex polygon is fanned into triangles.
+//!   outside the guard band ([`Outcode::CLIP`]) is clipped in clip space
+//!   (Sutherland-Hodgman), not dropped, and the resulting convex polygon is
+//!   fanned into triangles.
 //! - Back-facing and zero-area triangles are culled by the rasterizer's
 //!   setup, from the sign of the area it computes anyway.
 //!
@@ -16,11 +16,60 @@
 //! guard: G w 2^8 -+ K x,   G w 2^8 -+ K y     (K in Q8, G = 16368 sub-pixels)
 //! ```
 //!
-//! and an edge crossing one is cut at `p = p_in + (p_out - p_in) d_in / (d_in - d_out)`,
-//! always from the inside vertex, in exact `i128` products rounded once, so
-//! two triangles sharing an edge cut it at the same point. The normal of a
-//! new vertex is the same blend of the two vertex normals (not renormalised:
-//! it stays a positive combination, which is all the shading needs).
+//! and they are applied in that order: near first, so that every point the
+//! guard planes see has `w >= near > 0`, where `d >= 0` means
+//! `|K x / w| <= G` on the screen.
+//!
+//! **Which planes.** A vertex in front of the near plane has exact outcode
+//! bits for the others, so a triangle whose vertices all are is clipped
+//! against the planes its outcodes name. A vertex behind the near plane is
+//! only flagged [`Outcode::NEAR`]: its far and guard bits would mean nothing
+//! (for `w <= 0`, `x / w` has no screen position), and the vertices the near
+//! plane makes on its edges are at `K x / near` sub-pixels, anywhere on the
+//! screen. So a triangle with such a vertex is clipped against all six
+//! planes. Each new vertex is then inside every plane up to the rounding of
+//! its cut (below), and the projection's clamp to the guard band only
+//! absorbs that rounding; before, a vertex made on the near plane far outside
+//! the band was clamped to it whole, which moved it along the band's edge
+//! and bent the triangle's sides (cracks, pixels drawn twice, a floor drawn
+//! as a wedge).
+//!
+//! **The cut.** An edge crossing a plane is cut at
+//! `p = p_in + (p_out - p_in) d_in / (d_in - d_out)`, always from the inside
+//! vertex, in exact `i128` products rounded once. On the near and far planes
+//! `d` is `w` less a constant, so `(w_out - w_in) d_in / (d_in - d_out)` is
+//! exactly `-d_in` and the new `w` is exactly `near` or `far`; on a guard
+//! plane each coordinate is within half a 16.16 unit of the exact cut, so
+//! the new vertex projects within `K / (2^17 w)` sub-pixels (per coordinate)
+//! of the band's edge and the clamp moves it by no more.
+//!
+//! **Shared edges.** Two triangles sharing an edge cut it at the same
+//! points: the cut depends only on the edge's two ends (from the inside one,
+//! whichever way the triangle runs), and both triangles cut it against the
+//! same planes. If an end is behind the near plane both are clipped against
+//! all six; otherwise both ends have exact outcodes, every plane the edge
+//! crosses is named by one of them and so by both triangles, and a plane only
+//! one triangle names has both ends of the edge inside it and leaves the edge
+//! alone. (An unclipped triangle's edges are inside every plane, and a vertex
+//! shared with one projects in the clipper as in the vertex pass. The guard
+//! bits come from the rounded screen position, the cuts from the exact
+//! plane: the two can disagree only within a sub-pixel of the band's edge,
+//! 1023 pixels from the centre, where no pixel centre is.)
+//!
+//! **What rounding still does.** The polygon's vertices are rounded to the
+//! sub-pixel grid when projected. Where the near plane cuts a triangle just
+//! behind one of its vertices, the near edge between the two new vertices
+//! can be a sub-pixel long, at a shallow angle to the edges it joins; then
+//! rounding can twist the polygon (the near edge points the wrong way), and
+//! a fan piece crosses the edge shared with the neighbour, so a pixel there
+//! may be drawn twice. No fan of snapped vertices avoids it: the two shared
+//! edges then cross between sub-pixels. It takes the rasterizer drawing the
+//! clipped polygon from its edge lines to remove it (`tests/clipping.rs`,
+//! `twisted_near_edge`, keeps the case).
+//!
+//! The normal of a new vertex is the same blend of the two vertex normals
+//! (not renormalised: it stays a positive combination, which is all the
+//! shading needs).
 
 use heapless::Vec;
 
@@ -73,9 +122,10 @@ fn lerp(a: i64, b: i64, num: i128, den: i128) -> i64 {
 }
 
 /// Clips a triangle (model-space positions, Q14 normals) against the planes
-/// in `clip_bits` and projects the result: a convex polygon of up to
-/// [`MAX_CLIPPED`] screen vertices in the triangle's winding, or fewer than
-/// three if nothing is left.
+/// in `clip_bits` (the OR of its vertices' outcodes; all six planes if it
+/// holds [`Outcode::NEAR`], see the module doc) and projects the result: a
+/// convex polygon of up to [`MAX_CLIPPED`] screen vertices in the
+/// triangle's winding, or fewer than three if nothing is left.
 pub(crate) fn clip_triangle(
     t: &Transform,
     positions: [Vec3; 3],
@@ -90,6 +140,13 @@ pub(crate) fn clip_triangle(
             normal: n,
         });
     }
+    // Behind the near plane, a vertex's other bits mean nothing and the new
+    // vertices on the near plane can be anywhere: clip against every plane.
+    let clip_bits = if clip_bits & Outcode::NEAR != 0 {
+        Outcode::CLIP
+    } else {
+        clip_bits
+    };
     for (k, &bit) in PLANES.iter().enumerate() {
         if clip_bits & bit == 0 || poly.len() < 3 {
             continue;
