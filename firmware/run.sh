@@ -10,8 +10,10 @@
 #                              the repository; skipped with a line saying so
 #                              when absent) on the M4F, the M3 (thumbv7m) and
 #                              the v6-M build (what CI runs)
-#   firmware/run.sh --bands    also the band-height table (1, 8, 16, 240 rows)
-#                              on mps2-an386 and mps2-an385
+#   firmware/run.sh --bands    also the band-height tables: the demo scene
+#                              at 1, 8, 16 and 240 rows, the peer scene at
+#                              12, 24, 48, 120 and 240, on mps2-an386 and
+#                              mps2-an385 (v6-M)
 #
 # Each scene is its own image (the peer scene with the `peer` feature), so
 # each build's RAM is that scene's alone.
@@ -229,11 +231,17 @@ printf '%s\n' "${summary[@]}"
 
 if $bands; then
     echo "== band heights: RAM and instructions per frame (vertex pass + bands, without output)"
-    for spec in "mps2-an386 thumbv7em-none-eabihf an386" "mps2-an385 thumbv6m-none-eabi an385"; do
-        read -r machine target feature <<<"$spec"
-        for rows in 1 8 16 240; do
-            elf="$out/glisten-$feature-$rows.elf"
-            log="$out/glisten-$feature-$rows.log"
+    tables=("mps2-an386 thumbv7em-none-eabihf an386 1,8,16,240"
+        "mps2-an385 thumbv6m-none-eabi an385 1,8,16,240")
+    if [ -f "$peer_mesh" ]; then
+        tables+=("mps2-an386 thumbv7em-none-eabihf an386,peer 12,24,48,120,240"
+            "mps2-an385 thumbv6m-none-eabi an385,peer 12,24,48,120,240")
+    fi
+    for spec in "${tables[@]}"; do
+        read -r machine target feature heights <<<"$spec"
+        for rows in ${heights//,/ }; do
+            elf="$out/glisten-${feature/,/-}-$rows.elf"
+            log="$out/glisten-${feature/,/-}-$rows.log"
             build "$target" "$feature" "$elf" "$rows"
             status=0
             run "$machine" "$elf" "$log" || status=$?
@@ -242,7 +250,7 @@ if $bands; then
                 failed=$((failed + 1))
                 continue
             fi
-            printf "  %-10s %3d rows:" "$machine" "$rows"
+            printf "  %-10s %-11s %3d rows:" "$machine" "$feature" "$rows"
             sed -n 's/^mode=\([a-z]*\) .* instructions=\([0-9]*\) .*/\1=\2/p' "$log" | tr '\n' ' '
             echo
             memory "$elf" "$log"
