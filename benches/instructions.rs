@@ -7,6 +7,14 @@
 //! `cargo bench --bench instructions`; `benches/run.sh` turns the summaries
 //! into the instruction table of `BENCHMARKS.md`.
 
+// gungraun's `#[library_benchmark]` turns each function into a public module
+// and accepts no other attribute on it (not even a doc comment), so the
+// workspace's `missing_docs` cannot be met item by item in this file.
+#![allow(
+    missing_docs,
+    reason = "gungraun's macros generate public modules that cannot carry docs"
+)]
+
 use std::hint::black_box;
 
 use embedded_graphics::pixelcolor::Rgb565;

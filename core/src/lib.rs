@@ -1,12 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![no_std]
-#![forbid(unsafe_code)]
-#![deny(
-    missing_docs,
-    missing_debug_implementations,
-    trivial_numeric_casts,
-    clippy::float_arithmetic
-)]
+// The rest of the lint header is the workspace's (`[workspace.lints]`).
+#![deny(clippy::float_arithmetic)]
 
 pub mod classify;
 mod clip;

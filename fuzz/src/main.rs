@@ -12,8 +12,6 @@
 //! A failing case is written to `fuzz/crashes/` and the process exits with
 //! status 1; a case is replayed with `--seed` and `--case` (printed).
 
-#![forbid(unsafe_code)]
-
 mod strict;
 
 use std::panic::{AssertUnwindSafe, catch_unwind};

@@ -17,9 +17,6 @@
 //!   key legend), testable without a display;
 //! - `window` (cargo feature `window`): the live SDL2 window.
 
-#![forbid(unsafe_code)]
-#![deny(missing_docs, missing_debug_implementations, trivial_numeric_casts)]
-
 use std::fmt;
 
 pub mod cli;

@@ -6,8 +6,11 @@ use embedded_graphics::prelude::*;
 /// A `width` x `height` image in memory.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Image<C> {
+    /// Width, pixels.
     pub width: u32,
+    /// Height, pixels.
     pub height: u32,
+    /// The pixels, row by row from the top left.
     pub pixels: Vec<C>,
     /// Pixels written more than once per frame would show up here: the
     /// renderer writes every pixel exactly once (one `fill_contiguous` per
@@ -16,6 +19,7 @@ pub struct Image<C> {
 }
 
 impl<C: RgbColor> Image<C> {
+    /// A black image, nothing written yet.
     pub fn new(width: u32, height: u32) -> Self {
         Self {
             width,
@@ -25,6 +29,7 @@ impl<C: RgbColor> Image<C> {
         }
     }
 
+    /// The pixel at column `x`, row `y`.
     pub fn at(&self, x: u32, y: u32) -> C {
         self.pixels[(y * self.width + x) as usize]
     }

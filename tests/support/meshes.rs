@@ -10,13 +10,18 @@ use glisten::setup::{normals, shapes, teapot};
 /// A mesh in `Vec`s.
 #[derive(Clone, Debug)]
 pub struct OwnedMesh {
+    /// What the mesh is, for messages.
     pub name: String,
+    /// Vertex positions, 16.16.
     pub positions: Vec<Vec3>,
+    /// Unit vertex normals, Q1.14.
     pub normals: Vec<Normal>,
+    /// Counter-clockwise triangles.
     pub triangles: Vec<[u16; 3]>,
 }
 
 impl OwnedMesh {
+    /// The core mesh borrowing this data.
     pub fn mesh(&self) -> Mesh<'_> {
         Mesh::new(&self.positions, &self.normals, &self.triangles).expect("valid mesh")
     }
@@ -45,6 +50,7 @@ impl OwnedMesh {
         }
     }
 
+    /// A UV sphere.
     pub fn sphere(slices: u16, stacks: u16) -> Self {
         Self::build(
             &format!("sphere {slices}x{stacks}"),
@@ -53,6 +59,7 @@ impl OwnedMesh {
         )
     }
 
+    /// An icosphere.
     pub fn icosphere(frequency: u16) -> Self {
         Self::build(
             &format!("icosphere {frequency}"),
@@ -61,6 +68,7 @@ impl OwnedMesh {
         )
     }
 
+    /// A torus.
     pub fn torus(major: u16, minor: u16) -> Self {
         Self::build(
             &format!("torus {major}x{minor}"),
@@ -69,12 +77,14 @@ impl OwnedMesh {
         )
     }
 
+    /// The (2, 3) torus knot.
     pub fn knot() -> Self {
         Self::build("torus knot (2,3)", shapes::torus_knot_size(96, 12), |b| {
             shapes::torus_knot(b, 2, 3, 96, 12, 0.1)
         })
     }
 
+    /// The Utah teapot at the default resolution.
     pub fn teapot() -> Self {
         let size = teapot::DEFAULT_SIZE;
         let mut scratch = vec![[0.0f32; 3]; size.0];

@@ -16,8 +16,11 @@ use glisten::{Camera, Mesh, OutputColor, Pose, ProjectedVertex};
 /// The output codes per pixel (`None`: background).
 #[derive(Debug)]
 pub struct ReferenceImage {
+    /// Width, pixels.
     pub width: usize,
+    /// Height, pixels.
     pub height: usize,
+    /// The output code of each pixel, row by row (`None`: background).
     pub codes: Vec<Option<[i32; 3]>>,
     /// Pixels whose result is a tie rather than a shading question: another
     /// triangle is within [`AMBIGUOUS_DEPTH`] of the nearest one (which

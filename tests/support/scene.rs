@@ -12,7 +12,9 @@ use crate::image::Image;
 /// One rendered frame.
 #[derive(Debug)]
 pub struct Rendered<C> {
+    /// The frame.
     pub image: Image<C>,
+    /// The renderer's counters for it.
     pub stats: Stats,
     /// The vertex pass's output, for the reference renderer.
     pub vertices: Vec<ProjectedVertex>,
@@ -21,10 +23,15 @@ pub struct Rendered<C> {
 /// Everything but the mesh and the pose.
 #[derive(Clone, Debug)]
 pub struct Setup {
+    /// The surface.
     pub material: Material,
+    /// Ambient and lights.
     pub lighting: Lighting,
+    /// The frame's size.
     pub viewport: Viewport,
+    /// Vertical field of view, degrees.
     pub fov_y_degrees: f32,
+    /// Camera distance from the model's centre.
     pub distance: f32,
 }
 
@@ -50,6 +57,8 @@ impl Setup {
         self
     }
 
+    /// The perspective camera, its clip planes 1.5 either side of the
+    /// model's centre.
     pub fn camera(&self) -> Camera {
         Camera::perspective(
             self.viewport,
@@ -60,6 +69,8 @@ impl Setup {
         .expect("camera")
     }
 
+    /// The shading of the material and lights, with the default error
+    /// budget.
     pub fn shading<C: OutputColor>(&self) -> Shading<C> {
         Shading::new(&self.material, &self.lighting, Budget::default()).expect("shading")
     }

@@ -7,8 +7,6 @@
 //! `glisten-fuzz-convert-check [DIR]`: the directory of `case0.obj` ..
 //! `case3.obj` (default: the one the sources were included from).
 
-#![forbid(unsafe_code)]
-
 use std::path::PathBuf;
 use std::process::ExitCode;
 
