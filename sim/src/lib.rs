@@ -5,8 +5,9 @@
 //! can use the same loaders and renderer the command line uses:
 //!
 //! - [`cli`]: the command line (clap) and its value parsers;
-//! - [`meshes`]: the built-in meshes and the OBJ loader (tobj), fitted to the
-//!   unit sphere and quantised to the core's formats;
+//! - [`meshes`]: the built-in meshes and OBJ files, through the workspace's
+//!   mesh crate `glisten-mesh` (one owned mesh type, one OBJ loader fitted
+//!   to the unit sphere and quantised to the core's formats);
 //! - [`scene`]: material, lights, camera and poses from the options;
 //! - [`run`]: rendering a turntable, the `--compare` reference render, and
 //!   the counters summed over the frames;

@@ -148,7 +148,7 @@ where
         let loaded = meshes::load_with_warnings(&args.mesh)?;
         warn(&loaded.warnings);
         let owned = loaded.mesh;
-        let mesh = owned.mesh()?;
+        let mesh = meshes::core_mesh(&owned)?;
         #[cfg(feature = "window")]
         return glisten_sim::window::run::<C>(mesh, &scene, args);
         #[cfg(not(feature = "window"))]
@@ -182,7 +182,7 @@ where
     }
     warn(&loaded.warnings);
     let owned = loaded.mesh;
-    let mesh = owned.mesh()?;
+    let mesh = meshes::core_mesh(&owned)?;
     let settings = RenderSettings {
         mode: args.mode,
         band: args.band,
