@@ -966,7 +966,8 @@ pub fn write(
          over a {FRAMES}-frame turntable (one full turn, tilted 15 degrees), rendered in bands of \
          {BAND_ROWS} rows (15 KiB of band memory) with `Frame::draw_binned` into a frame buffer. Meshes: glisten's \
          built-in Utah teapot, the OBJ files `teapot.obj`, `suzanne.obj` and `spot.obj` of \
-         `../shared/meshes/` (smooth area-weighted normals), a 48x24 UV sphere and a coarse \
+         `../shared/meshes/` (loaded as `glisten-sim --mesh FILE.obj` loads them: seams welded, \
+         smooth angle-weighted normals), a 48x24 UV sphere and a coarse \
          12x6 sphere. The three-light row adds a warm fill light and a cool rim light to the \
          demo light; the 1-LSB budget is then split between the three.\n\n\
          Modes (`glisten::ShadingMode`): **blinn** evaluates the specular term on every (pixel, \

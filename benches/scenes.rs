@@ -20,7 +20,7 @@ use glisten::setup::{DirectionalLight, Material, demo};
 use glisten::{
     Camera, Pose, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode, Stats,
 };
-use glisten_tests::meshes::OwnedMesh;
+use glisten_tests::meshes::{self, OwnedMesh};
 use glisten_tests::scene::{Setup, light_for_half_vector};
 
 /// Width and height of every frame, pixels.
@@ -39,7 +39,9 @@ pub const SHININESS: [u16; 3] = [8, 64, 512];
 pub enum Model {
     /// glisten's built-in Utah teapot (2,256 triangles).
     Teapot,
-    /// An OBJ file of `../shared/meshes/`, with smooth area-weighted normals.
+    /// An OBJ file of `../shared/meshes/`, loaded as the simulator loads it
+    /// (`glisten_mesh::obj::Fit::SIMULATOR`: seams welded, angle-weighted
+    /// normals).
     Obj(&'static str),
     /// A UV sphere of `slices` x `stacks`.
     Sphere(u16, u16),
@@ -72,9 +74,9 @@ impl Model {
     /// absent.
     pub fn load(self) -> Option<OwnedMesh> {
         match self {
-            Self::Teapot => Some(OwnedMesh::teapot()),
-            Self::Obj(file) => OwnedMesh::shared_obj(file),
-            Self::Sphere(s, t) => Some(OwnedMesh::sphere(s, t)),
+            Self::Teapot => Some(meshes::teapot()),
+            Self::Obj(file) => meshes::shared_obj(file),
+            Self::Sphere(s, t) => Some(meshes::sphere(s, t)),
         }
     }
 }
@@ -310,7 +312,7 @@ impl Renderer {
         let mesh = case.model.load()?;
         let material = Material::PLASTIC.with_shininess(case.shininess);
         let setup = Setup::demo(SIZE, material);
-        let m = mesh.mesh();
+        let m = mesh.mesh().expect("valid mesh");
         let poses: Vec<Pose> = (0..FRAMES)
             .map(|f| demo::pose(&m, Angle::ZERO, f, FRAMES, setup.distance))
             .collect();
@@ -342,7 +344,7 @@ impl Renderer {
     /// ([`Stats::specular_missed`]).
     pub fn frame(&mut self, index: usize, mode: ShadingMode, audit: bool) -> Stats {
         let scene = Scene {
-            mesh: self.mesh.mesh(),
+            mesh: self.mesh.mesh().expect("valid mesh"),
             shading: &self.shading,
             camera: &self.camera,
         };

@@ -11,7 +11,7 @@ use glisten::math::trig::Angle;
 use glisten::setup::{DirectionalLight, Material, demo};
 use glisten::{OutputColor, ShadingMode};
 use glisten_tests::image::max_difference;
-use glisten_tests::meshes::OwnedMesh;
+use glisten_tests::meshes::{self, OwnedMesh};
 use glisten_tests::scene::{Setup, check_stats, render};
 
 const SHININESS: [u16; 5] = [1, 8, 64, 512, 2048];
@@ -46,7 +46,7 @@ fn check<C: OutputColor + RgbColor>(mesh: &OwnedMesh, size: u16, poses: u32) -> 
             let setup = Setup::demo(size, Material::PLASTIC.with_shininess(n)).with_lights(&ls);
             let shading = setup.shading::<C>();
             let camera = setup.camera();
-            let m = mesh.mesh();
+            let m = mesh.mesh().expect("valid mesh");
             let pose = demo::pose(
                 &m,
                 Angle::from_degrees(7 * n as i32),
@@ -99,31 +99,31 @@ fn check_both(mesh: &OwnedMesh, size: u16, poses: u32) {
 
 #[test]
 fn uv_spheres() {
-    check_both(&OwnedMesh::sphere(32, 16), 96, 6);
-    check_both(&OwnedMesh::sphere(12, 6), 96, 6);
+    check_both(&meshes::sphere(32, 16), 96, 6);
+    check_both(&meshes::sphere(12, 6), 96, 6);
 }
 
 #[test]
 fn icosphere() {
-    check_both(&OwnedMesh::icosphere(6), 96, 6);
+    check_both(&meshes::icosphere(6), 96, 6);
 }
 
 #[test]
 fn torus_and_knot() {
-    check_both(&OwnedMesh::torus(48, 24), 96, 6);
-    check_both(&OwnedMesh::knot(), 96, 6);
+    check_both(&meshes::torus(48, 24), 96, 6);
+    check_both(&meshes::knot(), 96, 6);
 }
 
 #[test]
 fn teapot() {
-    check_both(&OwnedMesh::teapot(), 128, 6);
+    check_both(&meshes::teapot(), 128, 6);
 }
 
 #[test]
 #[ignore = "needs ../shared/meshes"]
 fn shared_meshes() {
     for file in ["teapot.obj", "suzanne.obj", "spot.obj"] {
-        if let Some(mesh) = OwnedMesh::shared_obj(file) {
+        if let Some(mesh) = meshes::shared_obj(file) {
             check_both(&mesh, 128, 6);
         }
     }

@@ -8,13 +8,13 @@ use glisten::ShadingMode;
 use glisten::math::trig::Angle;
 use glisten::setup::{DirectionalLight, Material, demo};
 use glisten_tests::image::max_difference;
-use glisten_tests::meshes::OwnedMesh;
+use glisten_tests::meshes;
 use glisten_tests::scene::{Setup, light_for_half_vector, render};
 
 #[test]
 fn edges_only_test_loses_a_highlight_inside_a_face() {
-    let sphere = OwnedMesh::sphere(12, 6);
-    let mesh = sphere.mesh();
+    let sphere = meshes::sphere(12, 6);
+    let mesh = sphere.mesh().expect("valid mesh");
     let mut setup = Setup::demo(240, Material::PLASTIC.with_shininess(1000));
     let pose = demo::pose(&mesh, Angle::from_degrees(10), 0, 1, setup.distance);
     // The face whose centre normal faces the camera most directly, in view

@@ -12,6 +12,7 @@ use glisten::{
     Camera, Frame, Mesh, Pose, ProjectedVertex, RenderOptions, Scene, Shading, ShadingMode,
     Viewport,
 };
+use glisten_mesh::OwnedMesh;
 use glisten_tests::image::{Image, max_difference};
 use glisten_tests::scene::{check_stats, render, render_with};
 
@@ -23,21 +24,9 @@ fn vec3(p: [f64; 3]) -> Vec3 {
     Vec3::from_bits(bits(p[0]), bits(p[1]), bits(p[2]))
 }
 
-struct Owned {
-    positions: Vec<Vec3>,
-    normals: Vec<Normal>,
-    triangles: Vec<[u16; 3]>,
-}
-
-impl Owned {
-    fn mesh(&self) -> Mesh<'_> {
-        Mesh::new(&self.positions, &self.normals, &self.triangles).unwrap()
-    }
-}
-
 /// An `n` x `n` grid of quads in the z = 0 plane over [-s, s]^2 facing +z,
 /// interior vertices jittered by up to `jitter` of a cell (xorshift seed).
-fn grid(n: usize, s: f64, jitter: f64, seed: u64) -> Owned {
+fn grid(n: usize, s: f64, jitter: f64, seed: u64) -> OwnedMesh {
     let mut state = seed | 1;
     let mut rnd = || {
         state ^= state << 13;
@@ -71,7 +60,8 @@ fn grid(n: usize, s: f64, jitter: f64, seed: u64) -> Owned {
             triangles.push([at(i, j), at(i + 1, j + 1), at(i, j + 1)]);
         }
     }
-    Owned {
+    OwnedMesh {
+        name: format!("grid {n}x{n}"),
         normals: vec![Normal::PLUS_Z; positions.len()],
         positions,
         triangles,
@@ -136,7 +126,7 @@ fn shared_edges_are_watertight() {
     for seed in 1..=20u64 {
         // 1.2 units at distance 4 fill most of the 64 px view.
         let g = grid(8, 1.2, 0.8, seed);
-        let covered = coverage(g.mesh(), &facing(4.0));
+        let covered = coverage(g.mesh().unwrap(), &facing(4.0));
         // The grid's outer boundary projects to about +-26 px: everything
         // within 22 px of the centre must be covered (no cracks).
         for y in 10..54 {
@@ -161,12 +151,13 @@ fn fans_around_a_vertex_are_watertight() {
         let triangles = (0..k)
             .map(|i| [0, 1 + i as u16, 1 + ((i + 1) % k) as u16])
             .collect();
-        let fan = Owned {
+        let fan = OwnedMesh {
             normals: vec![Normal::PLUS_Z; positions.len()],
             positions,
             triangles,
+            ..OwnedMesh::default()
         };
-        let covered = coverage(fan.mesh(), &facing(3.0));
+        let covered = coverage(fan.mesh().unwrap(), &facing(3.0));
         for y in 24..40 {
             for x in 24..40 {
                 assert!(covered[y * 64 + x], "hole at ({x}, {y})");
@@ -206,18 +197,22 @@ fn small_and_sliver_triangles_cover_exactly_their_pixel_centres() {
         [[0.0, -1.0, 0.0], [0.02, 1.0, 0.0], [0.0, 1.0, 0.0]],
     ];
     for tri in cases {
-        let mesh = Owned {
+        let mesh = OwnedMesh {
             positions: tri.iter().map(|&p| vec3(p)).collect(),
             normals: vec![Normal::PLUS_Z; 3],
             triangles: vec![[0, 1, 2]],
+            ..OwnedMesh::default()
         };
         let pose = facing(4.0);
-        let covered = coverage(mesh.mesh(), &pose).iter().filter(|&&c| c).count();
+        let covered = coverage(mesh.mesh().unwrap(), &pose)
+            .iter()
+            .filter(|&&c| c)
+            .count();
         // The same count from the projected vertices.
         let shading = shading::<Rgb888>();
         let camera = camera(64);
         let scene = Scene {
-            mesh: mesh.mesh(),
+            mesh: mesh.mesh().unwrap(),
             shading: &shading,
             camera: &camera,
         };
@@ -244,14 +239,15 @@ fn fill_rule_pattern() {
     // constant is read back by projecting a probe point 40 units out.
     let shading = shading::<Rgb888>();
     let camera = camera(16);
-    let probe = Owned {
+    let probe = OwnedMesh {
         positions: vec![vec3([40.0 / 16.0, 0.0, 0.0])],
         normals: vec![Normal::PLUS_Z],
         triangles: vec![],
+        ..OwnedMesh::default()
     };
     let mut v = vec![ProjectedVertex::default(); 1];
     let scene = Scene {
-        mesh: probe.mesh(),
+        mesh: probe.mesh().unwrap(),
         shading: &shading,
         camera: &camera,
     };
@@ -267,7 +263,7 @@ fn fill_rule_pattern() {
     // x = K * (40/16) / 4, so one sub-pixel is 4 / K model units.
     let unit = 4.0 * 40.0 / 16.0 / 4.0 / f64::from(v[0].x);
     let corner = |x: f64, y: f64| vec3([x * unit, -y * unit, 0.0]);
-    let tri = Owned {
+    let tri = OwnedMesh {
         // Screen (x, y down) (-64, -64), (-64, 64), (64, -64): counter-clockwise
         // in the y-up model.
         positions: vec![
@@ -277,9 +273,10 @@ fn fill_rule_pattern() {
         ],
         normals: vec![Normal::PLUS_Z; 3],
         triangles: vec![[0, 1, 2]],
+        ..OwnedMesh::default()
     };
     let scene = Scene {
-        mesh: tri.mesh(),
+        mesh: tri.mesh().unwrap(),
         shading: &shading,
         camera: &camera,
     };
@@ -335,17 +332,18 @@ fn far_off_screen_and_huge_triangles_stay_inside_the_target() {
         [[1.5, -4000.0, 0.0], [1.6, 4000.0, 0.0], [-3000.0, 0.0, 0.0]],
     ];
     for tri in cases {
-        let mesh = Owned {
+        let mesh = OwnedMesh {
             positions: tri.iter().map(|&p| vec3(p)).collect(),
             normals: vec![Normal::PLUS_Z; 3],
             triangles: vec![[0, 1, 2]],
+            ..OwnedMesh::default()
         };
         // MockDisplay panics on any pixel outside it.
-        coverage(mesh.mesh(), &facing(4.0));
+        coverage(mesh.mesh().unwrap(), &facing(4.0));
         let shading = shading::<Rgb565>();
         let camera = camera(64);
         let r = render(
-            mesh.mesh(),
+            mesh.mesh().unwrap(),
             &shading,
             &camera,
             &facing(4.0),
@@ -369,7 +367,14 @@ fn triangles_crossing_the_near_plane_are_clipped_not_dropped() {
     };
     let shading = shading::<Rgb565>();
     let camera = camera(64);
-    let r = render(g.mesh(), &shading, &camera, &pose, ShadingMode::Adaptive, 0);
+    let r = render(
+        g.mesh().unwrap(),
+        &shading,
+        &camera,
+        &pose,
+        ShadingMode::Adaptive,
+        0,
+    );
     check_stats(&r.stats, 1);
     assert!(r.stats.triangles_clipped > 0, "{:?}", r.stats);
     // The near plane (0.5) cuts the wall at x = -0.515 in its own frame,
@@ -389,7 +394,7 @@ fn triangles_crossing_the_near_plane_are_clipped_not_dropped() {
     }
     // The pieces share edges watertightly (MockDisplay panics on
     // overdraw) and cover what the renderer shaded.
-    let covered = coverage(g.mesh(), &pose);
+    let covered = coverage(g.mesh().unwrap(), &pose);
     let count = covered.iter().filter(|&&c| c).count();
     assert_eq!(r.stats.pixels_shaded as usize, count);
 }
@@ -404,7 +409,7 @@ fn band_height_does_not_change_the_image_or_the_counters() {
         ..facing(3.0)
     };
     let full = render_with(
-        g.mesh(),
+        g.mesh().unwrap(),
         &shading,
         &camera,
         &pose,
@@ -417,7 +422,7 @@ fn band_height_does_not_change_the_image_or_the_counters() {
         // triangles (two bytes for the whole mesh, then eight chunks).
         for binned in [None, Some(2 * g.triangles.len()), Some(2), Some(16)] {
             let banded = render_with(
-                g.mesh(),
+                g.mesh().unwrap(),
                 &shading,
                 &camera,
                 &pose,

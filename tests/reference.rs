@@ -7,7 +7,7 @@ use glisten::math::trig::Angle;
 use glisten::setup::{Material, demo};
 use glisten::{OutputColor, ShadingMode};
 use glisten_tests::image::channels;
-use glisten_tests::meshes::OwnedMesh;
+use glisten_tests::meshes::{self, OwnedMesh};
 use glisten_tests::reference::render_reference;
 use glisten_tests::scene::{Setup, render};
 
@@ -22,7 +22,7 @@ fn errors<C: OutputColor + RgbColor>(mesh: &OwnedMesh, n: u16, poses: u32) -> (i
         let setup = Setup::demo(160, Material::PLASTIC.with_shininess(n));
         let shading = setup.shading::<C>();
         let camera = setup.camera();
-        let m = mesh.mesh();
+        let m = mesh.mesh().expect("valid mesh");
         let pose = demo::pose(&m, Angle::from_degrees(13), i, poses, setup.distance);
         let fixed = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 0);
         let reference = render_reference::<C>(
@@ -62,9 +62,9 @@ fn errors<C: OutputColor + RgbColor>(mesh: &OwnedMesh, n: u16, poses: u32) -> (i
 #[test]
 fn within_one_lsb_of_the_f64_reference() {
     let meshes = [
-        OwnedMesh::sphere(48, 24),
-        OwnedMesh::torus(48, 24),
-        OwnedMesh::teapot(),
+        meshes::sphere(48, 24),
+        meshes::torus(48, 24),
+        meshes::teapot(),
     ];
     for mesh in &meshes {
         for n in [1u16, 8, 64, 512, 2048] {

@@ -4,9 +4,12 @@
 //! by default (`cargo test --workspace -- --ignored` runs them; CI does) and
 //! still pass with a message when the file is absent.
 //!
-//! Both meshes are normalised alike before comparing: moved so the centre of
-//! their vertices' bounding box is the origin and scaled so the largest side
-//! of that box is 1 (`glisten_tests::obj::normalize`). Distances are then
+//! `teapot.obj` is read by the one OBJ loader (`glisten_mesh::obj`) with the
+//! firmware peer scene's fit, `Fit::PEER`, which keeps the file's positions
+//! (seams not welded) and rounds them to 16.16 on the unit sphere, as the
+//! built-in teapot's are. Both meshes are then normalised alike before
+//! comparing: moved so the centre of their vertices' bounding box is the
+//! origin and scaled so the largest side of that box is 1 ([`normalize`]). Distances are then
 //! fractions of the model's size; the bound is 1%. Distances are exact
 //! point-to-triangle distances, found through a uniform grid of cells, each
 //! listing the triangles within reach of it.
@@ -21,14 +24,10 @@
 //! size from the built-in teapot's triangles, on the spout just outside the
 //! body, the most tightly curved part that 6 cells per patch must follow.
 
-use std::path::Path;
-
 use glisten::math::{Normal, Vec3};
 use glisten::mesh::MeshBuilder;
 use glisten::setup::teapot::{DEFAULT_SUBDIVISIONS, teapot, teapot_size};
-use glisten_tests::obj::{self, ObjMesh};
-
-const TEAPOT_OBJ: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/meshes/teapot.obj");
+use glisten_mesh::obj::Fit;
 
 /// Largest allowed distance, as a fraction of the model's size.
 const TOLERANCE: f64 = 0.01;
@@ -36,15 +35,57 @@ const TOLERANCE: f64 = 0.01;
 /// The reference mesh, normalised, or `None` (after saying so) if the file
 /// is not there.
 fn reference() -> Option<ObjMesh> {
-    if !Path::new(TEAPOT_OBJ).exists() {
-        println!("skipped: {TEAPOT_OBJ} not found");
-        return None;
+    let mesh = glisten_tests::meshes::shared_obj_with("teapot.obj", Fit::PEER)?;
+    Some(ObjMesh {
+        positions: normalize(
+            &mesh
+                .positions
+                .iter()
+                .map(|p| unfixed(*p))
+                .collect::<Vec<_>>(),
+        ),
+        triangles: mesh.triangles.iter().map(|t| t.map(u32::from)).collect(),
+    })
+}
+
+/// A triangle mesh in `f64`, for the distances.
+#[derive(Clone, Debug, PartialEq)]
+struct ObjMesh {
+    /// Vertex positions.
+    positions: Vec<[f64; 3]>,
+    /// Triangles, indices into `positions`.
+    triangles: Vec<[u32; 3]>,
+}
+
+/// A 16.16 position in `f64`.
+fn unfixed(p: Vec3) -> [f64; 3] {
+    p.to_bits().map(|c| f64::from(c) / 65536.0)
+}
+
+/// The axis-aligned bounds `(min, max)` of `points`.
+fn bounds(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
     }
-    Some(
-        obj::load(TEAPOT_OBJ)
-            .expect("teapot.obj loads")
-            .normalized(),
-    )
+    (lo, hi)
+}
+
+/// `points` moved so the centre of their bounding box is the origin and
+/// scaled so its largest side is 1 (so distances are fractions of the
+/// model's size).
+fn normalize(points: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let (lo, hi) = bounds(points);
+    let centre: [f64; 3] = std::array::from_fn(|k| (lo[k] + hi[k]) / 2.0);
+    let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    points
+        .iter()
+        .map(|p| std::array::from_fn(|k| (p[k] - centre[k]) / size))
+        .collect()
 }
 
 /// The built-in teapot at `subdivisions`, normalised.
@@ -57,13 +98,9 @@ fn ours(subdivisions: u16) -> ObjMesh {
     let mut builder = MeshBuilder::new(&mut positions, &mut normals, &mut triangles);
     teapot(&mut builder, subdivisions, &mut scratch).expect("teapot builds");
     let mesh = builder.finish().expect("teapot is a valid mesh");
-    let points: Vec<[f64; 3]> = mesh
-        .positions()
-        .iter()
-        .map(|p| p.to_bits().map(|c| f64::from(c) / 65536.0))
-        .collect();
+    let points: Vec<[f64; 3]> = mesh.positions().iter().map(|p| unfixed(*p)).collect();
     ObjMesh {
-        positions: obj::normalize(&points),
+        positions: normalize(&points),
         triangles: mesh.triangles().iter().map(|t| t.map(u32::from)).collect(),
     }
 }
@@ -143,14 +180,14 @@ struct Grid<'m> {
 
 impl<'m> Grid<'m> {
     fn new(mesh: &'m ObjMesh, reach: f64) -> Self {
-        let (lo, hi) = obj::bounds(&mesh.positions);
+        let (lo, hi) = bounds(&mesh.positions);
         let origin = lo.map(|c| c - reach);
         let dims: [usize; 3] =
             std::array::from_fn(|k| ((hi[k] - lo[k] + 2.0 * reach) / reach).ceil() as usize + 1);
         let mut cells = vec![Vec::new(); dims[0] * dims[1] * dims[2]];
         for (index, t) in mesh.triangles.iter().enumerate() {
             let corners = t.map(|i| mesh.positions[i as usize]);
-            let (tlo, thi) = obj::bounds(&corners);
+            let (tlo, thi) = bounds(&corners);
             let first: [usize; 3] = std::array::from_fn(|k| {
                 ((tlo[k] - reach - origin[k]) / reach).floor().max(0.0) as usize
             });

@@ -1,19 +1,26 @@
-//! Support code shared by glisten's cross-crate tests and benchmarks: an
-//! in-memory draw target, scene helpers, and an f64 reference renderer.
+//! Support code shared by glisten's tests and benchmarks (the root
+//! package's `tests/` and `benches/`, and `glisten-sim`'s tests): an
+//! in-memory draw target, scene helpers, an f64 reference renderer, the
+//! meshes they render, and where the shared meshes are.
+
+use std::path::{Path, PathBuf};
 
 pub mod image;
 pub mod meshes;
-pub mod obj;
 pub mod reference;
 pub mod scene;
 
-/// Path of a mesh in the shared mesh folder beside the project
-/// (`../shared/meshes/NAME`), or `None` (with a line on stderr saying the
-/// test is skipped) when that folder is absent, as in a user's clone.
-pub fn shared_mesh(name: &str) -> Option<std::path::PathBuf> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/meshes")
-        .join(name);
+/// The shared mesh folder beside the repository (`../shared/meshes/`: real
+/// OBJ files, absent from a user's clone), whether or not it exists.
+pub fn shared_meshes_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/meshes")
+}
+
+/// Path of a mesh in the shared mesh folder ([`shared_meshes_dir`]), or
+/// `None` (with a line on stderr saying the test is skipped) when it is
+/// absent, as in a user's clone.
+pub fn shared_mesh(name: &str) -> Option<PathBuf> {
+    let path = shared_meshes_dir().join(name);
     if path.is_file() {
         Some(path)
     } else {

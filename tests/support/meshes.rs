@@ -1,130 +1,50 @@
-//! Owned meshes for tests and benchmarks: the built-in shapes, and the OBJ
-//! files of `../shared/meshes/` fitted to the unit cube with smooth
-//! area-weighted normals.
+//! The meshes of the tests and benchmarks, from the workspace's one mesh
+//! crate, `glisten-mesh`: the built-in shapes at the sizes the tests use, and
+//! the OBJ files of `../shared/meshes/` loaded exactly as the simulator
+//! loads them (`glisten_mesh::obj::Fit::SIMULATOR`: fitted to the unit
+//! sphere, seams welded, angle-weighted normals), so a figure of
+//! `teapot.obj` is of the mesh `glisten-sim --mesh teapot.obj` renders.
 
-use glisten::Mesh;
-use glisten::math::{Normal, Vec3};
-use glisten::mesh::{MeshBuilder, MeshError};
-use glisten::setup::{normals, shapes, teapot};
+use glisten::setup::teapot;
+pub use glisten_mesh::OwnedMesh;
+use glisten_mesh::obj::{self, Fit};
 
-/// A mesh in `Vec`s.
-#[derive(Clone, Debug)]
-pub struct OwnedMesh {
-    /// What the mesh is, for messages.
-    pub name: String,
-    /// Vertex positions, 16.16.
-    pub positions: Vec<Vec3>,
-    /// Unit vertex normals, Q1.14.
-    pub normals: Vec<Normal>,
-    /// Counter-clockwise triangles.
-    pub triangles: Vec<[u16; 3]>,
+/// A UV sphere of `slices` x `stacks`.
+pub fn sphere(slices: u16, stacks: u16) -> OwnedMesh {
+    OwnedMesh::uv_sphere(slices, stacks).expect("sphere")
 }
 
-impl OwnedMesh {
-    /// The core mesh borrowing this data.
-    pub fn mesh(&self) -> Mesh<'_> {
-        Mesh::new(&self.positions, &self.normals, &self.triangles).expect("valid mesh")
-    }
+/// An icosphere of `frequency`.
+pub fn icosphere(frequency: u16) -> OwnedMesh {
+    OwnedMesh::icosphere(frequency).expect("icosphere")
+}
 
-    fn build(
-        name: &str,
-        (v, t): (usize, usize),
-        make: impl FnOnce(&mut MeshBuilder<'_>) -> Result<(), MeshError>,
-    ) -> Self {
-        let mut positions = vec![Vec3::ZERO; v];
-        let mut normals = vec![Normal::PLUS_Z; v];
-        let mut triangles = vec![[0u16; 3]; t];
-        let (nv, nt) = {
-            let mut b = MeshBuilder::new(&mut positions, &mut normals, &mut triangles);
-            make(&mut b).expect("shape");
-            (b.vertex_count(), b.triangle_count())
-        };
-        positions.truncate(nv);
-        normals.truncate(nv);
-        triangles.truncate(nt);
-        Self {
-            name: name.to_string(),
-            positions,
-            normals,
-            triangles,
-        }
-    }
+/// A torus of `major` x `minor` segments (the simulator's tube radius).
+pub fn torus(major: u16, minor: u16) -> OwnedMesh {
+    OwnedMesh::torus(major, minor).expect("torus")
+}
 
-    /// A UV sphere.
-    pub fn sphere(slices: u16, stacks: u16) -> Self {
-        Self::build(
-            &format!("sphere {slices}x{stacks}"),
-            shapes::uv_sphere_size(slices, stacks),
-            |b| shapes::uv_sphere(b, slices, stacks),
-        )
-    }
+/// The (2, 3) torus knot, 96 segments along it and 12 around a tube of
+/// radius 0.1.
+pub fn knot() -> OwnedMesh {
+    OwnedMesh::torus_knot(2, 3, 96, 12, 0.1).expect("torus knot")
+}
 
-    /// An icosphere.
-    pub fn icosphere(frequency: u16) -> Self {
-        Self::build(
-            &format!("icosphere {frequency}"),
-            shapes::icosphere_size(frequency),
-            |b| shapes::icosphere(b, frequency),
-        )
-    }
+/// The Utah teapot at the core's default resolution (the demo's).
+pub fn teapot() -> OwnedMesh {
+    OwnedMesh::teapot(teapot::DEFAULT_SUBDIVISIONS).expect("teapot")
+}
 
-    /// A torus.
-    pub fn torus(major: u16, minor: u16) -> Self {
-        Self::build(
-            &format!("torus {major}x{minor}"),
-            shapes::torus_size(major, minor),
-            |b| shapes::torus(b, major, minor, 0.3),
-        )
-    }
+/// An OBJ file of `../shared/meshes/` loaded with the simulator's fit, named
+/// by its file name, or `None` when it is absent ([`crate::shared_mesh`]).
+pub fn shared_obj(file: &str) -> Option<OwnedMesh> {
+    shared_obj_with(file, Fit::SIMULATOR)
+}
 
-    /// The (2, 3) torus knot.
-    pub fn knot() -> Self {
-        Self::build("torus knot (2,3)", shapes::torus_knot_size(96, 12), |b| {
-            shapes::torus_knot(b, 2, 3, 96, 12, 0.1)
-        })
-    }
-
-    /// The Utah teapot at the default resolution.
-    pub fn teapot() -> Self {
-        let size = teapot::DEFAULT_SIZE;
-        let mut scratch = vec![[0.0f32; 3]; size.0];
-        Self::build("teapot", size, |b| {
-            teapot::teapot(b, teapot::DEFAULT_SUBDIVISIONS, &mut scratch)
-        })
-    }
-
-    /// An OBJ file from `../shared/meshes/`, or `None` when it is absent.
-    pub fn shared_obj(file: &str) -> Option<Self> {
-        let path = crate::shared_mesh(file)?;
-        let obj = crate::obj::load(&path).expect("readable OBJ").normalized();
-        let positions: Vec<Vec3> = obj
-            .positions
-            .iter()
-            .map(|p| {
-                let b = p.map(|c| (c * 2.0 * 65536.0).round() as i32);
-                Vec3::from_bits(b[0], b[1], b[2])
-            })
-            .collect();
-        let triangles: Vec<[u16; 3]> = obj
-            .triangles
-            .iter()
-            .map(|t| t.map(|i| u16::try_from(i).expect("fewer than 65536 vertices")))
-            .collect();
-        let mut acc = vec![[0.0f32; 3]; positions.len()];
-        let mut nrm = vec![Normal::PLUS_Z; positions.len()];
-        normals::vertex_normals(
-            &positions,
-            &triangles,
-            normals::NormalWeighting::Area,
-            &mut acc,
-            &mut nrm,
-        )
-        .expect("normals");
-        Some(Self {
-            name: file.to_string(),
-            positions,
-            normals: nrm,
-            triangles,
-        })
-    }
+/// [`shared_obj`] with another fit of the one loader (the firmware's peer
+/// scene uses `Fit::PEER`).
+pub fn shared_obj_with(file: &str, fit: Fit) -> Option<OwnedMesh> {
+    let path = crate::shared_mesh(file)?;
+    let loaded = obj::load_obj(&path, fit).unwrap_or_else(|e| panic!("{e}"));
+    Some(loaded.mesh)
 }
