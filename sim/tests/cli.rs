@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{TempDir, int, run_ok, shared_meshes, stats};
+use common::{TempDir, int, run_ok, stats};
 use glisten::ShadingMode;
 use serde_json::{Map, Value};
 
@@ -365,10 +365,11 @@ fn shared_meshes_load_and_render() {
     // Reads ../shared/meshes/ (teapot.obj without normals, suzanne.obj with
     // quads and normals, spot.obj with texture coordinates); skipped when the
     // directory is absent.
-    let Some(meshes) = shared_meshes() else {
+    let meshes = glisten_tests::shared_meshes_dir();
+    if !meshes.is_dir() {
         println!("skipped: ../shared/meshes/ is absent");
         return;
-    };
+    }
     let dir = TempDir::new("shared");
     for name in ["teapot.obj", "suzanne.obj", "spot.obj"] {
         let path = meshes.join(name);

@@ -1,5 +1,7 @@
-//! Helpers shared by the integration tests: running the built binary,
-//! private temporary directories, and reading `--stats-json`.
+//! Helpers shared by the integration tests of the binary: running it,
+//! private temporary directories, and reading `--stats-json`. What the
+//! workspace's tests share beyond this crate (where the shared meshes are)
+//! is in the test-support crate, `glisten_tests`.
 
 #![allow(dead_code)] // Each test crate uses a different subset.
 
@@ -17,12 +19,6 @@ pub fn package_dir() -> PathBuf {
 /// A test fixture in `sim/tests/data/`.
 pub fn data(name: &str) -> PathBuf {
     package_dir().join("tests/data").join(name)
-}
-
-/// The shared meshes (`../shared/meshes/` beside the repository), if present.
-pub fn shared_meshes() -> Option<PathBuf> {
-    let dir = package_dir().join("../../shared/meshes");
-    dir.is_dir().then_some(dir)
 }
 
 /// A fresh, empty directory for one test, removed when dropped.
