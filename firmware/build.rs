@@ -3,10 +3,12 @@
 //!
 //! The scene is the machine's own (`scenes::MAIN` or `scenes::MICROBIT`), or
 //! with the `peer` feature `scenes::PEER`, whose mesh is read here from
-//! `../shared/meshes/teapot.obj` beside the repository. The mesh is generated
-//! on the host with the same `glisten` code the host test uses
-//! (`scenes.rs`), so both render the same triangles. Everything is written to
-//! `OUT_DIR` (build output, never committed).
+//! `../shared/meshes/teapot.obj` beside the repository. The mesh is made on
+//! the host by the workspace's mesh crate, `glisten-mesh`, as the host test
+//! makes it (`scenes.rs`), so both render the same triangles, and written as
+//! Rust by that crate's one generator (`glisten_mesh::rust`, which
+//! `glisten-sim convert` uses too). Everything is written to `OUT_DIR`
+//! (build output, never committed).
 
 use std::env;
 use std::fmt::Write as _;
@@ -22,7 +24,8 @@ mod scenes {
     include!("scenes.rs");
 }
 
-use scenes::{MeshData, SceneSpec};
+use glisten_mesh::OwnedMesh;
+use scenes::SceneSpec;
 
 /// The modes the firmware renders, in order, with their names in
 /// `expected-crc.txt`.
@@ -168,7 +171,9 @@ fn main() {
     if let Some(file) = scene.mesh.file(root) {
         println!("cargo:rerun-if-changed={}", file.display());
     }
-    let mesh = MeshData::generate(scene.mesh, root)
+    let mesh = scene
+        .mesh
+        .load(root)
         .unwrap_or_else(|e| panic!("scene {}: {e}", scene.name));
     let machine_name = core_name(machine, &target);
     fs::write(
@@ -185,12 +190,14 @@ fn main() {
     .expect("write scene.rs");
 }
 
-/// The generated module: scene constants, the mesh as `static` arrays and
-/// the expected CRCs.
+/// The generated module: scene constants, the expected CRCs, and the mesh
+/// as `glisten_mesh::rust` writes it (`static` arrays `POSITIONS`,
+/// `NORMALS`, `TRIANGLES` and the `const MESH`, validated when it is
+/// compiled).
 fn scene_source(
     scene: &SceneSpec,
     machine: &str,
-    mesh: &MeshData,
+    mesh: &OwnedMesh,
     band_rows: usize,
     bins: Option<usize>,
     crcs: &[u32],
@@ -235,37 +242,15 @@ fn scene_source(
     let _ = writeln!(w, "pub const VERTICES: usize = {};", mesh.positions.len());
     let _ = writeln!(w, "/// Expected CRC of each mode, in the order of `MODES`.");
     let _ = writeln!(w, "pub const EXPECTED_CRC: [u32; 4] = {:#010x?};", crcs);
-    let _ = writeln!(w, "/// Positions, 16.16.");
-    let _ = writeln!(
-        w,
-        "pub static POSITIONS: [Vec3; {}] = [",
-        mesh.positions.len()
-    );
-    for p in &mesh.positions {
-        let [x, y, z] = p.to_bits();
-        let _ = writeln!(w, "    Vec3::from_bits({x}, {y}, {z}),");
-    }
-    let _ = writeln!(w, "];");
-    let _ = writeln!(w, "/// Unit normals, Q1.14.");
-    let _ = writeln!(
-        w,
-        "pub static NORMALS: [Normal; {}] = [",
-        mesh.normals.len()
-    );
-    for n in &mesh.normals {
-        let [x, y, z] = n.to_i32();
-        let _ = writeln!(w, "    Normal::from_bits({x}, {y}, {z}),");
-    }
-    let _ = writeln!(w, "];");
-    let _ = writeln!(w, "/// Triangles.");
-    let _ = writeln!(
-        w,
-        "pub static TRIANGLES: [[u16; 3]; {}] = [",
-        mesh.triangles.len()
-    );
-    for t in &mesh.triangles {
-        let _ = writeln!(w, "    {t:?},");
-    }
-    let _ = writeln!(w, "];");
+    let _ = writeln!(w);
+    s.push_str(&glisten_mesh::rust::rust_source(
+        mesh,
+        &format!(
+            "The mesh of scene {}: {} vertices, {} triangles.",
+            scene.name,
+            mesh.positions.len(),
+            mesh.triangles.len()
+        ),
+    ));
     s
 }

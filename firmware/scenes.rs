@@ -7,7 +7,8 @@
 // must match on every target.
 //
 // Plain `std` code (it runs on the host only). The including crate must have
-// `src/setup.rs` as its module `setup`.
+// `src/setup.rs` as its module `setup` and depend on `glisten-mesh`, the
+// workspace's mesh crate (built-in shapes and the one OBJ loader).
 
 use std::path::{Path, PathBuf};
 
@@ -57,9 +58,11 @@ pub enum MeshKind {
         subdivisions: u16,
     },
     /// A Wavefront OBJ file of `../shared/meshes/` (beside the repository,
-    /// so it may be absent), read with [`parse_obj`], centred on its
-    /// bounding-box centre and scaled to bounding radius 1 by [`fit`], with
-    /// area-weighted vertex normals (`glisten::setup::normals`).
+    /// so it may be absent), read by the workspace's one OBJ loader
+    /// (`glisten_mesh::obj`) with the peer fit, `Fit::PEER`: centred on its
+    /// bounding-box centre and scaled to bounding radius 1, one vertex per
+    /// position of the file (seams not welded), area-weighted vertex
+    /// normals.
     SharedObj {
         /// File name in `../shared/meshes/`.
         file: &'static str,
@@ -73,6 +76,22 @@ impl MeshKind {
         match self {
             Self::Teapot { .. } => None,
             Self::SharedObj { file } => Some(shared_mesh(root, file)),
+        }
+    }
+
+    /// The mesh of this kind, for a repository at `root` (where a
+    /// [`MeshKind::SharedObj`] is looked for): an error names a file that is
+    /// absent, unreadable or not a mesh the core accepts.
+    pub fn load(self, root: &Path) -> Result<glisten_mesh::OwnedMesh, String> {
+        match self {
+            Self::Teapot { subdivisions } => {
+                glisten_mesh::OwnedMesh::teapot(subdivisions).map_err(|e| format!("teapot: {e}"))
+            }
+            Self::SharedObj { file } => {
+                let path = shared_mesh(root, file);
+                glisten_mesh::obj::load_obj(&path, glisten_mesh::obj::Fit::PEER)
+                    .map(|loaded| loaded.mesh)
+            }
         }
     }
 }
@@ -130,188 +149,6 @@ pub const PEER: SceneSpec = SceneSpec {
 /// Every scene, for the host test.
 pub const SCENES: [SceneSpec; 3] = [MAIN, MICROBIT, PEER];
 
-/// A mesh as plain vectors, ready to validate with `glisten::Mesh::new` or to
-/// write out as `static` arrays.
-#[derive(Clone, Debug, Default)]
-pub struct MeshData {
-    /// Positions, 16.16 bits.
-    pub positions: Vec<glisten::math::Vec3>,
-    /// Unit normals, Q1.14.
-    pub normals: Vec<glisten::math::Normal>,
-    /// Triangles, counter-clockwise from the front.
-    pub triangles: Vec<[u16; 3]>,
-}
-
-impl MeshData {
-    /// The mesh of `kind`, for a repository at `root` (where a
-    /// [`MeshKind::SharedObj`] is looked for): an error names a file that is
-    /// absent, unreadable or not a mesh the core accepts.
-    pub fn generate(kind: MeshKind, root: &Path) -> Result<Self, String> {
-        match kind {
-            MeshKind::Teapot { subdivisions } => Ok(Self::teapot(subdivisions)),
-            MeshKind::SharedObj { file } => {
-                let path = shared_mesh(root, file);
-                let text = std::fs::read_to_string(&path)
-                    .map_err(|e| format!("{}: {e}", path.display()))?;
-                parse_obj(&text)
-                    .and_then(|obj| Self::from_obj(&obj))
-                    .map_err(|e| format!("{}: {e}", path.display()))
-            }
-        }
-    }
-
-    /// The built-in teapot at `subdivisions` cells per patch side.
-    fn teapot(subdivisions: u16) -> Self {
-        use glisten::math::{Normal, Vec3};
-        use glisten::mesh::MeshBuilder;
-        use glisten::setup::teapot;
-        let (vertices, triangles) = teapot::teapot_size(subdivisions);
-        let mut m = Self {
-            positions: vec![Vec3::ZERO; vertices],
-            normals: vec![Normal::PLUS_Z; vertices],
-            triangles: vec![[0; 3]; triangles],
-        };
-        let mut scratch = vec![[0.0f32; 3]; vertices];
-        let mut builder = MeshBuilder::new(&mut m.positions, &mut m.normals, &mut m.triangles);
-        teapot::teapot(&mut builder, subdivisions, &mut scratch).expect("teapot");
-        let (v, t) = (builder.vertex_count(), builder.triangle_count());
-        m.positions.truncate(v);
-        m.normals.truncate(v);
-        m.triangles.truncate(t);
-        m
-    }
-
-    /// A mesh from OBJ positions and triangles: every vertex as in the file
-    /// (used or not), [`fit`] to the unit sphere and rounded to 16.16, with
-    /// area-weighted normals computed from the rounded positions.
-    fn from_obj(obj: &ObjMesh) -> Result<Self, String> {
-        use glisten::math::{Normal, Vec3};
-        use glisten::setup::normals::{NormalWeighting, vertex_normals};
-        let positions: Vec<Vec3> = fit(&obj.positions)
-            .iter()
-            .map(|p| {
-                let [x, y, z] = p.map(|c| (c * 65536.0).round() as i32);
-                Vec3::from_bits(x, y, z)
-            })
-            .collect();
-        let triangles = obj
-            .triangles
-            .iter()
-            .map(|t| {
-                let index = |i: u32| u16::try_from(i).map_err(|_| "more than 65,536 vertices");
-                Ok([index(t[0])?, index(t[1])?, index(t[2])?])
-            })
-            .collect::<Result<Vec<[u16; 3]>, &str>>()?;
-        let mut normals = vec![Normal::PLUS_Z; positions.len()];
-        let mut scratch = vec![[0.0f32; 3]; positions.len()];
-        vertex_normals(
-            &positions,
-            &triangles,
-            NormalWeighting::Area,
-            &mut scratch,
-            &mut normals,
-        )
-        .map_err(|e| format!("normals: {e:?}"))?;
-        glisten::Mesh::new(&positions, &normals, &triangles).map_err(|e| format!("{e:?}"))?;
-        Ok(Self {
-            positions,
-            normals,
-            triangles,
-        })
-    }
-}
-
-/// `points` moved so that the centre of their bounding box is the origin
-/// and scaled so that the farthest of them is 1 away (bounding radius 1
-/// about that centre). Empty or all-equal points are only moved.
-pub fn fit(points: &[[f64; 3]]) -> Vec<[f64; 3]> {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
-    let centre: [f64; 3] = std::array::from_fn(|k| (lo[k] + hi[k]) / 2.0);
-    let moved: Vec<[f64; 3]> = points
-        .iter()
-        .map(|p| std::array::from_fn(|k| p[k] - centre[k]))
-        .collect();
-    let radius = moved
-        .iter()
-        .map(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
-        .fold(0.0, f64::max);
-    let scale = if radius > 0.0 { 1.0 / radius } else { 1.0 };
-    moved.iter().map(|p| p.map(|c| c * scale)).collect()
-}
-
-/// The vertex positions and triangles of a Wavefront OBJ text: `v x y z`
-/// lines (a fourth coordinate is ignored) and `f` lines, whose corners are
-/// `i`, `i/t`, `i//n` or `i/t/n` with `i` counted from 1 (or, negative,
-/// back from the last vertex read so far). A polygon becomes a fan of
-/// triangles from its first corner. Every other line (normals, texture
-/// coordinates, groups, materials, lines, comments) is ignored.
-pub fn parse_obj(text: &str) -> Result<ObjMesh, String> {
-    let mut positions = Vec::new();
-    let mut triangles = Vec::new();
-    for (number, line) in text.lines().enumerate() {
-        let line = line.split('#').next().unwrap_or("");
-        let at = |what: &str| format!("line {}: {what}", number + 1);
-        let mut words = line.split_whitespace();
-        match words.next() {
-            Some("v") => {
-                let mut c = [0.0; 3];
-                for ck in &mut c {
-                    *ck = words
-                        .next()
-                        .and_then(|w| w.parse::<f64>().ok())
-                        .filter(|x| x.is_finite())
-                        .ok_or_else(|| at("a vertex needs three finite coordinates"))?;
-                }
-                positions.push(c);
-            }
-            Some("f") => {
-                let corners = words
-                    .map(|w| {
-                        let i: i64 = w
-                            .split('/')
-                            .next()
-                            .and_then(|i| i.parse().ok())
-                            .ok_or_else(|| at("a face corner needs a vertex index"))?;
-                        let n = positions.len() as i64;
-                        let index = if i < 0 { n + i } else { i - 1 };
-                        u32::try_from(index)
-                            .ok()
-                            .filter(|&index| i64::from(index) < n)
-                            .ok_or_else(|| at("a face refers to a vertex not read yet"))
-                    })
-                    .collect::<Result<Vec<u32>, String>>()?;
-                if corners.len() < 3 {
-                    return Err(at("a face needs three corners"));
-                }
-                for k in 1..corners.len() - 1 {
-                    triangles.push([corners[0], corners[k], corners[k + 1]]);
-                }
-            }
-            _ => {}
-        }
-    }
-    Ok(ObjMesh {
-        positions,
-        triangles,
-    })
-}
-
-/// What [`parse_obj`] reads: positions as in the file, and triangles of
-/// indices into them.
-#[derive(Clone, Debug, Default)]
-pub struct ObjMesh {
-    /// Vertex positions.
-    pub positions: Vec<[f64; 3]>,
-    /// Triangles, counted from 0.
-    pub triangles: Vec<[u32; 3]>,
-}
 /// The micro:bit's scene: the largest that fits its 16 KB of RAM. The
 /// renderer keeps 10 bytes of vertex state per mesh vertex and needs about
 /// 5.5 KB of stack, so the default teapot (1,178 vertices: 11.8 KB) does not

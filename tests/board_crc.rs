@@ -52,7 +52,7 @@ const HEADER: &str = "\
 
 /// CRC of frame `n` of the board's turntable, rendered as the board does
 /// (its band height and bins).
-fn frame_crc(data: &scenes::MeshData, n: u32) -> u32 {
+fn frame_crc(data: &glisten_mesh::OwnedMesh, n: u32) -> u32 {
     let spec = scenes::MAIN;
     let mesh = Mesh::new(&data.positions, &data.normals, &data.triangles).expect("valid mesh");
     let viewport = glisten::Viewport::new(spec.width, spec.height).expect("viewport");
@@ -83,7 +83,7 @@ fn frame_crc(data: &scenes::MeshData, n: u32) -> u32 {
 fn board_crcs_match_the_host() {
     let text = std::fs::read_to_string(EXPECTED_PATH).unwrap_or_default();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let data = scenes::MeshData::generate(scenes::MAIN.mesh, root).expect("the demo mesh");
+    let data = scenes::MAIN.mesh.load(root).expect("the demo mesh");
     let name = format!("{} turntable{}", scenes::MAIN.name, turntable::FRAMES);
     let lines: Vec<String> = (0..turntable::HOST_FRAMES)
         .map(|n| format!("{name} {n} {:#010x}", frame_crc(&data, n)))

@@ -32,7 +32,8 @@ mod scenes {
 }
 
 use crc::{Crc32, CrcDisplay};
-use scenes::{MeshData, SceneSpec};
+use glisten_mesh::OwnedMesh;
+use scenes::SceneSpec;
 
 const EXPECTED_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/firmware/expected-crc.txt");
 
@@ -54,7 +55,7 @@ const MODES: [ShadingMode; 4] = [
 /// renders it, and the number of shaded pixels.
 fn render(
     spec: &SceneSpec,
-    data: &MeshData,
+    data: &OwnedMesh,
     mode: ShadingMode,
     band_rows: usize,
     bins: Option<usize>,
@@ -108,7 +109,7 @@ fn firmware_crcs_match_the_host() {
             );
             continue;
         }
-        let data = MeshData::generate(spec.mesh, root()).expect("mesh");
+        let data = spec.mesh.load(root()).expect("mesh");
         for mode in MODES {
             let bins = spec.binned.then_some(spec.bin_bytes);
             let (crc, pixels) = render(&spec, &data, mode, spec.band_rows, bins);
@@ -154,7 +155,7 @@ fn measured_frames_render_whole() {
             println!("skipped: scene {}: {} is absent", spec.name, file.display());
             continue;
         }
-        let data = MeshData::generate(spec.mesh, root()).expect("mesh");
+        let data = spec.mesh.load(root()).expect("mesh");
         let frames = spec.frame..spec.frame + spec.frame_count;
         let pixels: u32 = frames
             .clone()
@@ -177,7 +178,7 @@ fn measured_frames_render_whole() {
 #[test]
 fn band_height_and_binning_do_not_change_the_pixels() {
     let spec = scenes::MAIN;
-    let data = MeshData::generate(spec.mesh, root()).expect("mesh");
+    let data = spec.mesh.load(root()).expect("mesh");
     let rows = usize::from(spec.height);
     let whole = render(&spec, &data, ShadingMode::Adaptive, rows, None);
     // No bins, the firmware's bins, and bins that cover several triangles.
