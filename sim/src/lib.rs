@@ -5,8 +5,9 @@
 //! can use the same loaders and renderer the command line uses:
 //!
 //! - [`cli`]: the command line (clap) and its value parsers;
-//! - [`meshes`]: the built-in meshes and the OBJ loader (tobj), fitted to the
-//!   unit sphere and quantised to the core's formats;
+//! - [`meshes`]: the built-in meshes and OBJ files, through the workspace's
+//!   mesh crate `glisten-mesh` (one owned mesh type, one OBJ loader fitted
+//!   to the unit sphere and quantised to the core's formats);
 //! - [`scene`]: material, lights, camera and poses from the options;
 //! - [`run`]: rendering a turntable, the `--compare` reference render, and
 //!   the counters summed over the frames;
@@ -16,9 +17,6 @@
 //! - [`live`]: what the live window shows (its frames, status lines and
 //!   key legend), testable without a display;
 //! - `window` (cargo feature `window`): the live SDL2 window.
-
-#![forbid(unsafe_code)]
-#![deny(missing_docs, missing_debug_implementations, trivial_numeric_casts)]
 
 use std::fmt;
 
