@@ -117,12 +117,14 @@ pub const MAIN: SceneSpec = SceneSpec {
     frame_count: 1,
     frames: 1,
     background: [0, 0, 0],
-    // 11.5 KB of band: with the vertex state, the bins and the stack, under
-    // 32 KB. 512 bytes of bins (chunks of nine triangles) are the fastest
-    // measured on both cores (at commit ff0e801: v6-M adaptive 10.05M
-    // instructions per frame, against 10.07M with 256, 10.09M with 1,024 and
-    // 10.30M with 2,256).
-    band_rows: 12,
+    // 15.4 KB of band: with the vertex state (11.8 KB), the bins and the
+    // stack (4.5 KB since the clipping path went out of line), 32,144 B,
+    // under 32 KB; 12 rows cost 1.8% more instructions (M4F adaptive
+    // 5,473,080 against 5,372,680 at 9a789e0). 512 bytes of bins (chunks
+    // of nine triangles) are the fastest measured on both cores (at commit
+    // ff0e801: v6-M adaptive 10.05M instructions per frame, against 10.07M
+    // with 256, 10.09M with 1,024 and 10.30M with 2,256).
+    band_rows: 16,
     binned: true,
     bin_bytes: 512,
 };
@@ -140,9 +142,9 @@ pub const PEER: SceneSpec = SceneSpec {
     frame: 8,
     frame_count: 32,
     frames: 40,
-    // The demo scene's 12-row bands and 512 bytes of bins (256 chunks: 25
+    // The demo scene's 16-row bands and 512 bytes of bins (256 chunks: 25
     // triangles a chunk here), so that the figures compare with it; the
-    // mps2 machines' 4 MB of RAM would allow more.
+    // mps2 machines' 4 MB of RAM would allow more (`run.sh --bands`).
     ..MAIN
 };
 
