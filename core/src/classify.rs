@@ -52,7 +52,7 @@
 //! - All normals equal (a flat triangle): vertices only.
 //! - Normals more than 90 degrees apart (`p_ij < 0`): the interpolated
 //!   normal can get arbitrarily short, and the renderer's error bound
-//!   assumes `|m| >= 1/sqrt(3)` (see `setup::lighting::DIRECTION_ERROR`), so
+//!   assumes `|m| >= 1/sqrt(3)` (see `raster::DIRECTION_ERROR`), so
 //!   the triangle is classed Blinn.
 
 use crate::math::Normal;

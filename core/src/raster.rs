@@ -73,6 +73,42 @@ pub(crate) struct ScreenVertex {
 /// `[2^15, 2^16)`, never down, so a [`Blend`] steps along a row with no loss.
 pub(crate) const EXACT_WEIGHTS_AREA2: i32 = 1 << 16;
 
+/// Bound on how far the renderer's per-pixel direction can be from the
+/// exact interpolated direction, as a chord: `2^-9`.
+///
+/// The interpolated normal `n` (Q15, see the module doc) is a sum of the vertex
+/// normals weighted by the scaled edge functions and perspective weights.
+/// Its components are off by at most 1 LSB from the final shift, plus, for
+/// triangles above 256 pixels^2, up to 1.5 LSB times the angle between the
+/// vertex normals from the weights' truncation (at most 2.4 LSB for angles
+/// up to 90 degrees); the vertex normals' premultiplication by their
+/// perspective weights rounds each by at most 1 LSB of Q14, which moves its
+/// direction by at most `2^-13.3`. So `|eps| <= sqrt(3) * 3.4 * 2^-15`. In the
+/// triangles the classifier decides (vertex normals at most 90 degrees
+/// apart and a depth ratio at most 5/4, which `direction_error_holds`
+/// tests; the frame sends the others to Blinn),
+/// `|n| >= 2^-1 * 4/5 * 1/sqrt(3) = 0.23` of full scale: the weights are
+/// scaled so `|n| >= 2^14 |m'|`, the perspective weights differ by at most
+/// 5/4, and a convex combination `m` of unit vectors at most 90 degrees
+/// apart has `|m|^2 >= 1/3`. The direction is then off by a chord of at
+/// most `2 |eps| / |n| + 2^-13.3 = 1.65e-3 < 2^-9`; the tests
+/// (`specular_missed` in blinn mode, over every test scene) confirm that no
+/// significant term falls in a triangle classed Lambert.
+pub const DIRECTION_ERROR: f32 = 1.0 / 512.0;
+
+/// Whether [`DIRECTION_ERROR`] holds for the pixels of an unclipped triangle
+/// with perspective weights `inv_w`: the depth ratio, the largest weight
+/// over the smallest, is at most 5/4. (Its other condition, vertex normals
+/// at most 90 degrees apart, is the classifier's to check.)
+#[inline(always)]
+pub(crate) fn direction_error_holds(inv_w: [u16; 3]) -> bool {
+    let (lo, hi) = (
+        inv_w[0].min(inv_w[1]).min(inv_w[2]),
+        inv_w[0].max(inv_w[1]).max(inv_w[2]),
+    );
+    4 * u32::from(hi) <= 5 * u32::from(lo)
+}
+
 /// Fraction bits the depth plane carries beyond its Q14 fraction.
 const PLANE_FRACTION: u32 = 8;
 

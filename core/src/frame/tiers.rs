@@ -4,7 +4,7 @@
 
 use crate::classify::{Test, TriangleNormals};
 use crate::math::Normal;
-use crate::raster::{EXACT_WEIGHTS_AREA2, Setup};
+use crate::raster::{EXACT_WEIGHTS_AREA2, Setup, direction_error_holds};
 use crate::shade::{Cutoff, PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
 use crate::stats::Stats;
 use crate::target::{BandBuffer, OutputColor};
@@ -34,8 +34,9 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     /// and whether it is shaded Gouraud. `inv_w`: the perspective weights of
     /// an unclipped triangle; `None` for a clipped one. A clipped triangle,
     /// or one whose depth ratio exceeds 5/4, is classed Blinn: the
-    /// classifier's margin (`setup::lighting::DIRECTION_ERROR`) assumes
-    /// neither. `area2`: twice its area, sub-pixels^2.
+    /// classifier's margin assumes the rasterizer's `DIRECTION_ERROR`, which
+    /// holds for neither (`raster::direction_error_holds`). `area2`: twice
+    /// its area, sub-pixels^2.
     ///
     /// In adaptive mode a triangle of fewer than [`CLASSIFY_MIN_AREA2`]
     /// sub-pixels^2 is not classified: like every triangle in cutoff mode,
@@ -55,10 +56,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             .enumerate()
             .filter(|(_, l)| l.cut != Cutoff::NEVER)
             .fold(0u8, |m, (i, _)| m | 1 << i);
-        let fallback = inv_w.is_none_or(|w| {
-            let (lo, hi) = (w[0].min(w[1]).min(w[2]), w[0].max(w[1]).max(w[2]));
-            4 * u32::from(hi) > 5 * u32::from(lo)
-        });
+        let fallback = inv_w.is_none_or(|w| !direction_error_holds(w));
         let classes = |mask, audit| Classes {
             mask,
             audit,

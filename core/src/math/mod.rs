@@ -14,6 +14,9 @@
 //! stay in 32-bit arithmetic on a Cortex-M0. Wider products are written out as
 //! `i64` where they are needed.
 
+// Set-up only: the constructors' float helpers.
+#[allow(clippy::float_arithmetic)]
+pub(crate) mod float;
 pub mod pow;
 pub mod recip;
 pub mod rsqrt;

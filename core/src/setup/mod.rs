@@ -1,8 +1,10 @@
-//! Everything built once, before the first frame: the camera, the lighting
-//! (with the cut-offs), meshes and their normals. This is the only module
-//! where floats are allowed (`clippy::float_arithmetic` is denied everywhere
-//! else in the crate); what it produces is fixed point, and the per-frame
-//! code never sees a float.
+//! Everything built once, before the first frame besides the camera and
+//! the shading: the built-in meshes (procedural shapes and the Utah teapot),
+//! smooth normals for any mesh, and the demo scene. Its code may use floats
+//! (`clippy::float_arithmetic` is denied everywhere else in the crate but in
+//! the constructors [`Camera::perspective`](crate::Camera::perspective) and
+//! [`Shading::new`](crate::Shading::new)); what it produces is fixed point,
+//! and the per-frame code never sees a float.
 //!
 //! Floats here are IEEE single precision, computed with `micromath`'s
 //! software routines and the basic operations only (no fused multiply-add),
@@ -10,17 +12,21 @@
 
 use core::fmt;
 
-use micromath::F32Ext;
-
-mod camera;
 pub mod demo;
-pub mod lighting;
 pub mod normals;
 pub mod shapes;
 pub mod teapot;
 mod teapot_data;
 
-pub use lighting::{Budget, DirectionalLight, Lighting, Material};
+pub use crate::shade::{Budget, DirectionalLight, Lighting, Material};
+
+/// The old home of the materials, lights and budget (now in
+/// [`crate::shade`]) and of [`DIRECTION_ERROR`](lighting::DIRECTION_ERROR)
+/// (now the rasterizer's); these paths are kept.
+pub mod lighting {
+    pub use crate::raster::DIRECTION_ERROR;
+    pub use crate::shade::{Budget, DirectionalLight, Lighting, Material};
+}
 
 /// Why a camera, material or light was rejected.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -64,91 +70,3 @@ impl fmt::Display for SetupError {
 }
 
 impl core::error::Error for SetupError {}
-
-/// `x` rounded to the nearest integer (ties away from zero), saturating at
-/// the `i64` range; zero for NaN.
-pub(crate) fn round(x: f32) -> i64 {
-    // From 2^23 up every f32 is an integer; `as` saturates (and maps NaN to
-    // zero).
-    if x.abs() >= 8_388_608.0 {
-        return x as i64;
-    }
-    // `as` truncates towards zero; the fraction x - trunc(x) is exact.
-    let t = x as i64;
-    let fraction = x - t as f32;
-    if fraction >= 0.5 {
-        t + 1
-    } else if fraction <= -0.5 {
-        t - 1
-    } else {
-        t
-    }
-}
-
-/// `sqrt(x)` for `x >= 0`, accurate to about 1 ulp: micromath's bit-level
-/// estimate (within 5%) refined by three Newton steps `g = (g + x/g) / 2`
-/// (relative error 5% -> 1.3e-3 -> 8e-7 -> f32 rounding). Basic operations
-/// only, so it gives the same bits on every target. Zero for zero and for
-/// negative or NaN input.
-pub(crate) fn sqrt(x: f32) -> f32 {
-    if x.is_nan() || x <= 0.0 {
-        return 0.0;
-    }
-    if x == f32::INFINITY {
-        return x;
-    }
-    let mut g = F32Ext::sqrt(x);
-    for _ in 0..3 {
-        g = 0.5 * (g + x / g);
-    }
-    g
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sqrt_is_within_an_ulp() {
-        for x in [
-            1e-38f32,
-            1e-10,
-            0.25,
-            1.0,
-            2.0,
-            3.0,
-            10.0,
-            12345.678,
-            1e30,
-            f32::MAX,
-        ] {
-            let exact = f64::from(x).sqrt();
-            let got = f64::from(sqrt(x));
-            assert!(
-                (got - exact).abs() <= exact * 1.2e-7,
-                "{x}: {got} vs {exact}"
-            );
-        }
-        assert_eq!(sqrt(0.0), 0.0);
-        assert_eq!(sqrt(-1.0), 0.0);
-        assert_eq!(sqrt(f32::NAN), 0.0);
-    }
-
-    #[test]
-    fn rounding_to_integers() {
-        let cases = [
-            (0.49f32, 0i64),
-            (0.5, 1),
-            (-0.5, -1),
-            (-0.49, 0),
-            (2.5, 3),
-            (8_388_609.0, 8_388_609),
-            (16_777_216.0, 16_777_216),
-            (-1e20, i64::MIN),
-            (f32::NAN, 0),
-        ];
-        for (x, r) in cases {
-            assert_eq!(round(x), r, "{x}");
-        }
-    }
-}

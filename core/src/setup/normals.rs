@@ -31,7 +31,7 @@
 //! cancel exactly (a sheet folded back onto itself), gets the documented
 //! fallback [`Normal::PLUS_Z`].
 
-use super::{round, sqrt};
+use crate::math::float::{round, sqrt};
 
 use crate::math::{Normal, Vec3};
 use crate::mesh::{MAX_COORDINATE, MeshBuilder, MeshError, Triangle};

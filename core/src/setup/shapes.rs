@@ -31,7 +31,7 @@ use crate::math::{Normal, Vec3};
 use crate::mesh::{MAX_VERTICES, MeshBuilder, MeshError, Triangle};
 
 use super::normals::{add, length, scale, unit_normal};
-use super::round;
+use crate::math::float::round;
 
 /// Vertices and triangles of [`uv_sphere`]: `(slices * (stacks - 1) + 2,
 /// 2 * slices * (stacks - 1))`, saturating at `usize::MAX` (only meaningful

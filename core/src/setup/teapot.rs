@@ -78,8 +78,8 @@ use crate::mesh::{MeshBuilder, MeshError};
 
 use super::normals::{add, dot, scale, unit_normal};
 use super::shapes::{position, reserve, saturate};
-use super::sqrt;
 use super::teapot_data::{PATCH_COUNT, PATCHES, POINTS};
+use crate::math::float::sqrt;
 
 /// The resolution of the demo model: 6 cells per patch side,
 /// [`DEFAULT_SIZE`] = 1,178 vertices and 2,256 triangles (35 KB as a mesh,

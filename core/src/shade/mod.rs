@@ -25,7 +25,7 @@
 //! those whose computed cosine is below a cut-off: [`Cutoff::cos_q30`], the
 //! smallest Q30 cosine whose term, computed exactly as the shader computes
 //! it, is significant. It is found once per material and light by bisection
-//! over [`pow_q30`] itself (`Shading::new` in [`crate::setup`]), so skipping
+//! over [`pow_q30`] itself ([`Shading::new`], [`Cutoff`]), so skipping
 //! every term below it changes no channel by more than 1 LSB in total. The
 //! closed form `2^(-q/n)`, `q = log2(Il ks (2^bits - 1) k / E)`, is kept
 //! alongside for reference ([`Cutoff::q`]).
@@ -40,14 +40,23 @@
 use core::marker::PhantomData;
 
 use heapless::Vec;
+use micromath::F32Ext;
 
+use crate::SetupError;
 use crate::classify::HighlightCone;
-use crate::math::pow::pow_q30;
+use crate::math::float::round;
+use crate::math::pow::{MAX_SHININESS, pow_q30};
 use crate::math::rsqrt::InvLength;
 use crate::math::wide::mul_u32;
-use crate::math::{I16F16, Normal, Q30_ONE, normalize_q15};
+use crate::math::{I16F16, Normal, normalize_q15};
 use crate::target::OutputColor;
 use crate::transform::Pose;
+
+mod cutoff;
+mod lighting;
+
+pub use cutoff::{COS_ONE, Cutoff};
+pub use lighting::{Budget, DirectionalLight, Lighting, Material};
 
 /// Most directional lights a [`Shading`] can have.
 pub const MAX_LIGHTS: usize = 4;
@@ -103,54 +112,6 @@ impl ShadingMode {
     }
 }
 
-/// The cut-off of one material and light: which computed cosines give a
-/// significant specular term. See the module doc.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Cutoff {
-    /// Smallest Q30 cosine with a significant term; [`Cutoff::NEVER`] when
-    /// even `cos = 1` is below the budget (for example `ks = 0`).
-    pub(crate) cos_q30: i32,
-    /// What the classifier subtracts from the cut-off to cover the
-    /// renderer's per-pixel rounding, Q30 (see `Shading::new`).
-    pub(crate) margin_q30: i32,
-    /// `q` of the closed form `cos = 2^(-q/n)`, 16.16.
-    pub(crate) q: I16F16,
-}
-
-#[cfg(feature = "defmt")]
-impl defmt::Format for Cutoff {
-    fn format(&self, f: defmt::Formatter<'_>) {
-        defmt::write!(
-            f,
-            "Cutoff {{ cos_q30: {=i32}, margin_q30: {=i32}, q: {=i32} (16.16) }}",
-            self.cos_q30,
-            self.margin_q30,
-            self.q.to_bits()
-        );
-    }
-}
-
-impl Cutoff {
-    /// The cosine of a light whose specular term never reaches the budget.
-    pub const NEVER: i32 = i32::MAX;
-
-    /// Smallest Q30 cosine whose specular term is significant, or
-    /// [`Cutoff::NEVER`].
-    pub const fn cos_q30(&self) -> i32 {
-        self.cos_q30
-    }
-
-    /// The classifier's margin, Q30.
-    pub const fn margin_q30(&self) -> i32 {
-        self.margin_q30
-    }
-
-    /// `q` in the closed form `cos(gamma_n) = 2^(-q/n)`.
-    pub const fn q(&self) -> I16F16 {
-        self.q
-    }
-}
-
 /// One directional light's precomputed terms.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
@@ -178,8 +139,8 @@ impl LightTerms {
 }
 
 /// A material lit by up to [`MAX_LIGHTS`] directional lights, precomputed in
-/// fixed point for output colour format `C`: built once in [`crate::setup`]
-/// (`Shading::new`), used every frame.
+/// fixed point for output colour format `C`: built once by [`Shading::new`],
+/// used every frame.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Shading<C> {
     /// `Ia ka C` per channel, Q16.
@@ -193,6 +154,122 @@ pub struct Shading<C> {
 }
 
 impl<C: OutputColor> Shading<C> {
+    /// Precomputes `material` under `lighting` for output format `C`: the
+    /// factors in fixed point, the light directions, and each light's cut-off
+    /// under `budget` (see [`crate::shade`]).
+    ///
+    /// The cut-off is found by bisection over the renderer's own
+    /// [`pow_q30`]: the smallest Q30 cosine whose term, computed exactly as
+    /// the shader does, is significant. `q` of the closed form
+    /// `2^(-q/n)` is computed alongside with `micromath` for reference.
+    ///
+    /// Not inlined: it runs once, and inlined into a firmware's `main` its
+    /// float temporaries would stay on the stack for the whole program.
+    #[inline(never)]
+    #[allow(clippy::float_arithmetic)] // set-up, once per material
+    pub fn new(
+        material: &Material,
+        lighting: &Lighting,
+        budget: Budget,
+    ) -> Result<Self, SetupError> {
+        let m = material;
+        let unit = |x: f32| x.is_finite() && (0.0..=1.0).contains(&x);
+        let coefficient = |x: f32| x.is_finite() && (0.0..=16.0).contains(&x);
+        if !m.color.iter().all(|&c| unit(c)) {
+            return Err(SetupError::Material("colour channels must be within 0..=1"));
+        }
+        if !coefficient(m.ka) || !coefficient(m.kd) || !coefficient(m.ks) {
+            return Err(SetupError::Material("ka, kd and ks must be within 0..=16"));
+        }
+        if m.shininess == 0 || m.shininess > MAX_SHININESS {
+            return Err(SetupError::Material("shininess must be within 1..=2048"));
+        }
+        let positive = |e: f32| e.is_finite() && e > 0.0;
+        match budget {
+            Budget::Lsb(e) | Budget::ExplicitQ(e) if !positive(e) => {
+                return Err(SetupError::Budget);
+            }
+            Budget::Split { specular, gouraud }
+                if !(positive(specular) && gouraud.is_finite() && gouraud >= 0.0) =>
+            {
+                return Err(SetupError::Budget);
+            }
+            Budget::ExplicitQ(q) if q >= 30.0 => return Err(SetupError::Budget),
+            _ => {}
+        }
+        if !lighting.ambient.iter().all(|&a| coefficient(a)) {
+            return Err(SetupError::Material(
+                "ambient intensity must be within 0..=16",
+            ));
+        }
+        // Q16 ambient, Q12 per-light factors, each below 16x full scale.
+        let q16 = |x: f32| round(x * 65536.0).clamp(0, 16 << 16) as u32;
+        let q12 = |x: f32, index: usize| -> Result<u32, SetupError> {
+            let v = round(x * 4096.0);
+            if v > 0xFFFF {
+                return Err(SetupError::Light {
+                    index,
+                    reason: "intensity times coefficient must stay below 16",
+                });
+            }
+            Ok(v.max(0) as u32)
+        };
+        let ambient = core::array::from_fn(|ch| q16(lighting.ambient[ch] * m.ka * m.color[ch]));
+        let mut shading = Self {
+            ambient,
+            lights: Vec::new(),
+            shininess: m.shininess,
+            gouraud: None,
+            _color: PhantomData,
+        };
+        let count = lighting.lights().len();
+        for (index, light) in lighting.lights().iter().enumerate() {
+            if !light.intensity.iter().all(|&i| coefficient(i)) {
+                return Err(SetupError::Light {
+                    index,
+                    reason: "intensity must be within 0..=16",
+                });
+            }
+            let d = light.direction;
+            let scale = d.iter().fold(0f32, |a, &c| a.max(F32Ext::abs(c)));
+            if !d.iter().all(|c| c.is_finite()) || scale == 0.0 {
+                return Err(SetupError::Light {
+                    index,
+                    reason: "direction must be finite and non-zero",
+                });
+            }
+            let direction = normalize_q15(d.map(|c| round(c / scale * (1 << 24) as f32))).ok_or(
+                SetupError::Light {
+                    index,
+                    reason: "direction must be finite and non-zero",
+                },
+            )?;
+            let mut diffuse = [0; 3];
+            let mut specular = [0; 3];
+            for ch in 0..3 {
+                diffuse[ch] = q12(light.intensity[ch] * m.kd * m.color[ch], index)?;
+                specular[ch] = q12(light.intensity[ch] * m.ks, index)?;
+            }
+            let mut terms = LightTerms {
+                direction,
+                diffuse,
+                specular,
+                cutoff: Cutoff {
+                    cos_q30: Cutoff::NEVER,
+                    margin_q30: 0,
+                    q: I16F16::ZERO,
+                },
+            };
+            terms.cutoff = Cutoff::new(&shading, &terms, light, m.ks, count as u32, budget);
+            // At most MAX_LIGHTS lights: Lighting's Vec has the same capacity.
+            let _ = shading.lights.push(terms);
+        }
+        if let Budget::Split { gouraud, .. } = budget {
+            shading.gouraud = GouraudBound::new::<C>(&shading.lights, gouraud);
+        }
+        Ok(shading)
+    }
+
     /// The precomputed lights.
     pub fn lights(&self) -> &[LightTerms] {
         &self.lights
@@ -258,7 +335,7 @@ impl<C: OutputColor> Shading<C> {
 ///    `acos(0.85)` (the tier's floor on `p`), depth ratios within 5/4 and the
 ///    exact weights of small triangles, the renderer's per-pixel direction is
 ///    within a chord of `2 sqrt(3) 2^-15 / 0.38 + 2^-13.3 = 3.8e-4` of the
-///    exact one (the derivation of `DIRECTION_ERROR` in `setup::lighting`
+///    exact one (the derivation of `DIRECTION_ERROR` in `raster`
 ///    with `|m| >= 0.95`), its coarse reciprocal square root within `2^-14`,
 ///    and `|m| - 1 <= 2^-12` when the quantised normals are long: below
 ///    `A 2^-10` in all. Each light's Q16 product truncates by a unit on
@@ -312,9 +389,10 @@ impl GouraudBound {
         let rounding = a / 1024.0
             + 2.0 * (lights.len() as f32 + 1.0) * widest as f32 / 65536.0
             + (1u32 << 16) as f32 / (1u32 << shift) as f32;
-        let share = crate::setup::round((share.min(16.0) - rounding) * (1u32 << 20) as f32 - 1.0);
+        let share =
+            crate::math::float::round((share.min(16.0) - rounding) * (1u32 << 20) as f32 - 1.0);
         (share > 0).then_some(Self {
-            diffuse: crate::setup::round(a * 16.0 / (2.0 - 0.101) + 1.0) as u32,
+            diffuse: crate::math::float::round(a * 16.0 / (2.0 - 0.101) + 1.0) as u32,
             share: share as u32,
             shift,
         })
@@ -582,9 +660,6 @@ impl PixelShader {
 fn dot(n: [i32; 3], v: [i32; 3]) -> i32 {
     n[0] * v[0] + n[1] * v[1] + n[2] * v[2]
 }
-
-/// 1.0 as a Q30 cosine, for callers comparing with [`Cutoff::cos_q30`].
-pub const COS_ONE: i32 = Q30_ONE as i32;
 
 #[cfg(test)]
 #[allow(clippy::float_arithmetic)] // tests compare against f64 references
