@@ -142,9 +142,9 @@ impl Footprint {
             return None;
         }
         let (w, h) = (i32::from(viewport.width()), i32::from(viewport.height()));
-        let (y_min, y_max) = pixel_rows(y0.min(y1).min(y2), y0.max(y1).max(y2), h);
+        let (y_min, y_max) = pixel_range(y0.min(y1).min(y2), y0.max(y1).max(y2), h);
         let (y_min, y_max) = (y_min.max(0), y_max.min(h - 1));
-        let (x_min, x_max) = pixel_rows(x0.min(x1).min(x2), x0.max(x1).max(x2), w);
+        let (x_min, x_max) = pixel_range(x0.min(x1).min(x2), x0.max(x1).max(x2), w);
         let (x_min, x_max) = (x_min.max(0), x_max.min(w - 1));
         (x_min <= x_max && y_min <= y_max).then_some(Self {
             area2,
@@ -159,7 +159,7 @@ impl Footprint {
 /// A front-facing triangle ready to rasterize: its pixel bounding box, its
 /// edge functions, the weighted vertex normals and the depth plane.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Setup {
+pub(crate) struct RasterTriangle {
     /// Inclusive pixel bounds, clamped to the viewport (may be empty:
     /// `x_min > x_max`).
     pub x_min: i32,
@@ -199,9 +199,9 @@ pub(crate) trait Varying {
     /// Carried from pixel to pixel along a row.
     type State: Copy;
     /// The state at a row's first covered pixel, with edge values `e`.
-    fn start(&self, setup: &Setup, e: &[i32; 3]) -> Self::State;
+    fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> Self::State;
     /// The value at a covered pixel with edge values `e`.
-    fn value(&self, setup: &Setup, state: &Self::State, e: &[i32; 3]) -> [i32; 3];
+    fn value(&self, raster: &RasterTriangle, state: &Self::State, e: &[i32; 3]) -> [i32; 3];
     /// The state one pixel to the right.
     fn step(&self, state: &mut Self::State);
 }
@@ -217,13 +217,15 @@ impl Varying for InterpolatedNormal {
     type State = ();
 
     #[inline(always)]
-    fn start(&self, _: &Setup, _: &[i32; 3]) {}
+    fn start(&self, _: &RasterTriangle, _: &[i32; 3]) {}
 
     #[inline(always)]
-    fn value(&self, setup: &Setup, _: &(), e: &[i32; 3]) -> [i32; 3] {
-        let w = setup.weights(e);
-        let [n0, n1, n2] = &setup.normals;
-        core::array::from_fn(|c| (w[0] * n0[c] + w[1] * n1[c] + w[2] * n2[c]) >> setup.normal_shift)
+    fn value(&self, raster: &RasterTriangle, _: &(), e: &[i32; 3]) -> [i32; 3] {
+        let w = raster.weights(e);
+        let [n0, n1, n2] = &raster.normals;
+        core::array::from_fn(|c| {
+            (w[0] * n0[c] + w[1] * n1[c] + w[2] * n2[c]) >> raster.normal_shift
+        })
     }
 
     #[inline(always)]
@@ -233,7 +235,7 @@ impl Varying for InterpolatedNormal {
 /// The Gouraud tier's colour codes: three per-vertex vectors `a_k` blended
 /// with the triangle's barycentric weights, `S = sum_k w_k a_k + bias` per
 /// channel, where `w_k` are the scaled edge values (`sum_k w_k = 2 area`,
-/// scaled into `[2^15, 2^16)`), made by [`Setup::gouraud_blend`].
+/// scaled into `[2^15, 2^16)`), made by [`RasterTriangle::gouraud_blend`].
 ///
 /// For a triangle of doubled area below [`EXACT_WEIGHTS_AREA2`]
 /// the weights are the edge functions times a power of two, exactly affine
@@ -268,12 +270,12 @@ impl Varying for Blend {
     type State = [i32; 3];
 
     #[inline(always)]
-    fn start(&self, setup: &Setup, e: &[i32; 3]) -> [i32; 3] {
-        self.at(&setup.weights(e))
+    fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
+        self.at(&raster.weights(e))
     }
 
     #[inline(always)]
-    fn value(&self, _: &Setup, s: &[i32; 3], _: &[i32; 3]) -> [i32; 3] {
+    fn value(&self, _: &RasterTriangle, s: &[i32; 3], _: &[i32; 3]) -> [i32; 3] {
         *s
     }
 
@@ -330,13 +332,13 @@ pub(crate) fn perspective_factors(inv_w: [i32; 3]) -> [i32; 3] {
 /// coordinates from the centre of a viewport `size` pixels across), not
 /// clamped: pixel `i` has its centre at `16 i + 8 - 8 size`, so they are
 /// `ceil((lo - 8 + 8 size) / 16)` and `floor((hi - 8 + 8 size) / 16)`.
-pub(crate) fn pixel_rows(lo: i32, hi: i32, size: i32) -> (i32, i32) {
+pub(crate) fn pixel_range(lo: i32, hi: i32, size: i32) -> (i32, i32) {
     let first = (lo - 8 + 8 * size + SUBPIXELS - 1).div_euclid(SUBPIXELS);
     let last = (hi - 8 + 8 * size).div_euclid(SUBPIXELS);
     (first, last)
 }
 
-impl Setup {
+impl RasterTriangle {
     /// Sets up a triangle for a `viewport`; `None` if it is back-facing or
     /// has zero area.
     #[inline(always)]

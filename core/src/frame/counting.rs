@@ -5,28 +5,28 @@
 use crate::shade::{PixelCounts, ShadingMode};
 use crate::stats::Stats;
 
-use super::triangle::Outcome;
+use super::triangle::Visited;
 
 /// Counts a triangle in its home band: culled if no piece of it was
 /// rasterized, else rasterized (and clipped), in the Blinn or the Lambert
 /// tier (and of those, Gouraud).
-pub(super) fn count_triangle(stats: &mut Stats, mode: ShadingMode, outcome: Outcome) {
-    if !outcome.rasterized {
+pub(super) fn count_triangle(stats: &mut Stats, mode: ShadingMode, visited: Visited) {
+    if !visited.rasterized {
         stats.triangles_culled += 1;
         return;
     }
     stats.triangles_rasterized += 1;
-    stats.triangles_clipped += u32::from(outcome.clipped);
+    stats.triangles_clipped += u32::from(visited.clipped);
     let blinn = match mode {
         ShadingMode::Blinn | ShadingMode::Cutoff => true,
         ShadingMode::Lambert => false,
-        ShadingMode::Adaptive | ShadingMode::Paper => outcome.classes.is_some_and(|c| c.mask != 0),
+        ShadingMode::Adaptive | ShadingMode::Paper => visited.classes.is_some_and(|c| c.mask != 0),
     };
     if blinn {
         stats.triangles_blinn += 1;
     } else {
         stats.triangles_lambert += 1;
-        stats.triangles_gouraud += u32::from(outcome.classes.is_some_and(|c| c.gouraud.is_some()));
+        stats.triangles_gouraud += u32::from(visited.classes.is_some_and(|c| c.gouraud.is_some()));
     }
 }
 

@@ -29,9 +29,9 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             let Locate::Visit { clip_bits, .. } = self.locate(tri, &range) else {
                 continue;
             };
-            self.visit(tri, clip_bits, &range, &mut |setup, classes| {
+            self.visit(tri, clip_bits, &range, &mut |raster, classes| {
                 let c = color(index, classes.mask != 0);
-                setup.walk(0, height - 1, |x, y, _, _| {
+                raster.walk(0, height - 1, |x, y, _, _| {
                     if result.is_ok() {
                         result = target.draw_iter(core::iter::once(Pixel(Point::new(x, y), c)));
                     }

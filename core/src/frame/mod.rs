@@ -53,7 +53,7 @@ pub use tiers::CLASSIFY_MIN_AREA2;
 use bands::{BandIndex, BandRange};
 use counting::count_triangle;
 use tiers::rasterize;
-use triangle::{Locate, Outcome};
+use triangle::{Locate, Visited};
 
 /// What to render: a mesh, its shading and the camera.
 #[derive(Debug)]
@@ -453,10 +453,10 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                         stats.triangles_culled += u32::from(home && !BINNED);
                     }
                     Locate::Visit { home, clip_bits } => {
-                        let outcome = self.draw_triangle(tri, clip_bits, &range, band, &mut stats);
-                        let counted = !BINNED || outcome.rasterized || outcome.clipped;
-                        if counted && outcome.home.unwrap_or(home) {
-                            count_triangle(&mut stats, self.options.mode, outcome);
+                        let visited = self.draw_triangle(tri, clip_bits, &range, band, &mut stats);
+                        let counted = !BINNED || visited.rasterized || visited.clipped;
+                        if counted && visited.home.unwrap_or(home) {
+                            count_triangle(&mut stats, self.options.mode, visited);
                         }
                     }
                 }
@@ -475,13 +475,13 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         range: &BandRange,
         band: &mut BandBuffer<'_, C>,
         stats: &mut Stats,
-    ) -> Outcome {
-        self.visit(tri, clip_bits, range, &mut |setup, classes| {
+    ) -> Visited {
+        self.visit(tri, clip_bits, range, &mut |raster, classes| {
             rasterize(
                 &self.shader,
                 &self.options,
                 stats,
-                setup,
+                raster,
                 classes,
                 band,
                 range.y0,

@@ -4,8 +4,8 @@
 
 use crate::classify::{Test, TriangleNormals};
 use crate::math::Normal;
-use crate::raster::{EXACT_WEIGHTS_AREA2, Setup, direction_error_holds};
-use crate::shade::{Cutoff, PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
+use crate::raster::{EXACT_WEIGHTS_AREA2, RasterTriangle, direction_error_holds};
+use crate::shade::{COS_NEVER, PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
 use crate::stats::Stats;
 use crate::target::{BandBuffer, OutputColor};
 
@@ -54,7 +54,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let live = lights
             .iter()
             .enumerate()
-            .filter(|(_, l)| l.cut != Cutoff::NEVER)
+            .filter(|(_, l)| l.cut != COS_NEVER)
             .fold(0u8, |m, (i, _)| m | 1 << i);
         let fallback = inv_w.is_none_or(|w| !direction_error_holds(w));
         let classes = |mask, audit| Classes {
@@ -114,7 +114,7 @@ pub(super) fn rasterize<C: OutputColor>(
     shader: &PixelShader,
     options: &RenderOptions<C>,
     stats: &mut Stats,
-    setup: &Setup,
+    raster: &RasterTriangle,
     classes: Classes,
     band: &mut BandBuffer<'_, C>,
     y0: i32,
@@ -131,14 +131,14 @@ pub(super) fn rasterize<C: OutputColor>(
         .filter(|_| classes.mask != 0)
         .map(OutputColor::to_codes);
     let shaded = if let Some((codes, shift)) = classes.gouraud {
-        let blend = setup.gouraud_blend(codes, shift);
-        let shaded = setup.rasterize_gouraud(band, y0, rows, &blend, shift);
+        let blend = raster.gouraud_blend(codes, shift);
+        let shaded = raster.rasterize_gouraud(band, y0, rows, &blend, shift);
         stats.pixels_gouraud += shaded;
         shaded
     } else if classes.mask == 0 && classes.audit.is_none() {
-        setup.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n)))
+        raster.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n)))
     } else {
-        setup.rasterize(band, y0, rows, |n| {
+        raster.rasterize(band, y0, rows, |n| {
             let codes = shader.shade(n, classes.mask, policy, classes.audit, &mut counts);
             C::from_codes(match tint {
                 None => codes,

@@ -13,7 +13,7 @@
 use crate::clip::{MAX_CLIPPED, clip_triangle};
 use crate::math::{Normal, Vec3};
 use crate::mesh::Triangle;
-use crate::raster::{ScreenVertex, Setup};
+use crate::raster::{RasterTriangle, ScreenVertex};
 use crate::target::OutputColor;
 use crate::transform::{Outcode, ProjectedVertex, Transform};
 
@@ -68,7 +68,7 @@ pub(super) enum Locate {
 
 /// What became of a visited triangle.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Outcome {
+pub(super) struct Visited {
     /// Some piece was front-facing with a non-zero area.
     pub rasterized: bool,
     pub clipped: bool,
@@ -113,8 +113,8 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         tri: &Triangle,
         clip_bits: u16,
         band: &BandRange,
-        piece: &mut dyn FnMut(&Setup, Classes),
-    ) -> Outcome {
+        piece: &mut dyn FnMut(&RasterTriangle, Classes),
+    ) -> Visited {
         let idx = tri.map(usize::from);
         let normals = idx.map(|i| self.mesh.normals()[i]);
         if clip_bits != 0 {
@@ -128,8 +128,8 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             inv_w: i32::from(pv[k].inv_w),
             normal: normals[k].to_i32(),
         });
-        let Some(mut setup) = Setup::new(&sv, self.viewport) else {
-            return Outcome {
+        let Some(mut raster) = RasterTriangle::new(&sv, self.viewport) else {
+            return Visited {
                 rasterized: false,
                 clipped: false,
                 classes: None,
@@ -137,12 +137,12 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             };
         };
         let inv_w = pv.map(|v| v.inv_w);
-        let classes = self.classify(normals, Some(inv_w), setup.area2());
+        let classes = self.classify(normals, Some(inv_w), raster.area2());
         if classes.gouraud.is_none() {
-            setup.set_normals(&sv);
+            raster.set_normals(&sv);
         }
-        piece(&setup, classes);
-        Outcome {
+        piece(&raster, classes);
+        Visited {
             rasterized: true,
             clipped: false,
             classes: Some(classes),
@@ -160,8 +160,8 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         normals: [Normal; 3],
         clip_bits: u16,
         band: &BandRange,
-        piece: &mut dyn FnMut(&Setup, Classes),
-    ) -> Outcome {
+        piece: &mut dyn FnMut(&RasterTriangle, Classes),
+    ) -> Visited {
         let positions = idx.map(|i| self.mesh.positions()[i]);
         let poly = clipped_polygon(&self.transform, positions, normals, clip_bits);
         let home = match poly.iter().map(|v| v.y).min() {
@@ -173,13 +173,13 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let mut rasterized = false;
         for i in 1..poly.len().saturating_sub(1) {
             let piece_vertices = [poly[0], poly[i], poly[i + 1]];
-            if let Some(mut setup) = Setup::new(&piece_vertices, self.viewport) {
-                setup.set_normals(&piece_vertices);
+            if let Some(mut raster) = RasterTriangle::new(&piece_vertices, self.viewport) {
+                raster.set_normals(&piece_vertices);
                 rasterized = true;
-                piece(&setup, classes);
+                piece(&raster, classes);
             }
         }
-        Outcome {
+        Visited {
             rasterized,
             clipped: true,
             classes: rasterized.then_some(classes),

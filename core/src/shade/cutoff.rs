@@ -16,7 +16,7 @@ use crate::target::OutputColor;
 /// significant specular term. See the module doc.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Cutoff {
-    /// Smallest Q30 cosine with a significant term; [`Cutoff::NEVER`] when
+    /// Smallest Q30 cosine with a significant term; [`COS_NEVER`] when
     /// even `cos = 1` is below the budget (for example `ks = 0`).
     pub(crate) cos_q30: i32,
     /// What the classifier subtracts from the cut-off to cover the
@@ -40,11 +40,8 @@ impl defmt::Format for Cutoff {
 }
 
 impl Cutoff {
-    /// The cosine of a light whose specular term never reaches the budget.
-    pub const NEVER: i32 = i32::MAX;
-
     /// Smallest Q30 cosine whose specular term is significant, or
-    /// [`Cutoff::NEVER`].
+    /// [`COS_NEVER`].
     pub const fn cos_q30(&self) -> i32 {
         self.cos_q30
     }
@@ -90,7 +87,7 @@ impl Cutoff {
                 (q, first_significant(|c| pow_q30(c as u32, n) >= threshold))
             }
         };
-        let margin = if cos_q30 == Cutoff::NEVER {
+        let margin = if cos_q30 == COS_NEVER {
             0
         } else {
             margin_q30(cos_q30 as f32 / Q30_ONE as f32)
@@ -105,6 +102,10 @@ impl Cutoff {
 
 /// 1.0 as a Q30 cosine, for callers comparing with [`Cutoff::cos_q30`].
 pub const COS_ONE: i32 = Q30_ONE as i32;
+
+/// The [`Cutoff::cos_q30`] of a light whose specular term never reaches the
+/// budget (for example `ks = 0`): above every Q30 cosine.
+pub const COS_NEVER: i32 = i32::MAX;
 
 /// The classifier's margin for cut-off `c`: a direction off by a chord `e`
 /// changes `n.H` by at most `e sin(gamma) + e^2/2`, and at the pixels that
@@ -136,11 +137,11 @@ fn exp2(x: f32) -> f32 {
 
 /// The smallest Q30 cosine `c` in `0..=2^30` with `significant(c)`, by
 /// bisection (`significant` must be monotone, as it is through
-/// [`pow_q30`]), or [`Cutoff::NEVER`] if even `c = 1` is not.
+/// [`pow_q30`]), or [`COS_NEVER`] if even `c = 1` is not.
 fn first_significant(significant: impl Fn(i32) -> bool) -> i32 {
     let (mut lo, mut hi) = (0i32, Q30_ONE as i32);
     if !significant(hi) {
-        return Cutoff::NEVER;
+        return COS_NEVER;
     }
     if significant(lo) {
         return lo;
@@ -226,7 +227,7 @@ mod tests {
         // ks = 0: never significant.
         let dull = Material::new([1.0; 3], 0.0, 1.0, 0.0, 64);
         let s = Shading::<Rgb888>::new(&dull, &l, Budget::Lsb(1.0)).unwrap();
-        assert_eq!(s.lights()[0].cutoff().cos_q30(), Cutoff::NEVER);
+        assert_eq!(s.lights()[0].cutoff().cos_q30(), COS_NEVER);
     }
 
     #[test]

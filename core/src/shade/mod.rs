@@ -55,7 +55,7 @@ use crate::transform::Pose;
 mod cutoff;
 mod lighting;
 
-pub use cutoff::{COS_ONE, Cutoff};
+pub use cutoff::{COS_NEVER, COS_ONE, Cutoff};
 pub use lighting::{Budget, DirectionalLight, Lighting, Material};
 
 /// Most directional lights a [`Shading`] can have.
@@ -255,7 +255,7 @@ impl<C: OutputColor> Shading<C> {
                 diffuse,
                 specular,
                 cutoff: Cutoff {
-                    cos_q30: Cutoff::NEVER,
+                    cos_q30: COS_NEVER,
                     margin_q30: 0,
                     q: I16F16::ZERO,
                 },
@@ -427,7 +427,7 @@ pub(crate) struct FrameLight {
     pub h: [i32; 3],
     pub diffuse: [u32; 3],
     pub specular: [u32; 3],
-    /// Cut-off cosine, Q30 ([`Cutoff::NEVER`] if none).
+    /// Cut-off cosine, Q30 ([`COS_NEVER`] if none).
     pub cut: i32,
     /// The classifier's half of the test.
     pub cone: HighlightCone,
@@ -481,7 +481,7 @@ impl PixelShader {
             // L = -V: no half vector, no highlight from this light.
             let (h, cut) = match normalize_q15(sum) {
                 Some(h) => (h, terms.cutoff().cos_q30()),
-                None => ([0, 0, 0], Cutoff::NEVER),
+                None => ([0, 0, 0], COS_NEVER),
             };
             let light = FrameLight {
                 l,
@@ -666,7 +666,7 @@ fn dot(n: [i32; 3], v: [i32; 3]) -> i32 {
 mod tests {
     use super::*;
     use crate::classify::TriangleNormals;
-    use crate::raster::{ScreenVertex, Setup};
+    use crate::raster::{RasterTriangle, ScreenVertex};
     use crate::setup::{Budget, DirectionalLight, Lighting, Material};
     use crate::transform::Viewport;
     use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
@@ -757,11 +757,11 @@ mod tests {
                 sv.swap(1, 2);
                 normals.swap(1, 2);
             }
-            let Some(mut setup) = Setup::new(&sv, viewport) else {
+            let Some(mut raster) = RasterTriangle::new(&sv, viewport) else {
                 continue;
             };
-            setup.set_normals(&sv);
-            if setup.area2() >= crate::raster::EXACT_WEIGHTS_AREA2 {
+            raster.set_normals(&sv);
+            if raster.area2() >= crate::raster::EXACT_WEIGHTS_AREA2 {
                 continue;
             }
             let p_min = TriangleNormals::new(normals).min_dot();
@@ -770,10 +770,10 @@ mod tests {
                 continue;
             };
             accepted += 1;
-            let blend = setup.gouraud_blend(codes, shift);
+            let blend = raster.gouraud_blend(codes, shift);
             let mut gouraud = [[0f64; 3]; 1024];
             let mut count = 0;
-            setup.walk_blend(0, 63, &blend, |_, _, _, s| {
+            raster.walk_blend(0, 63, &blend, |_, _, _, s| {
                 let bias = f64::from(1u32 << (shift - 1));
                 gouraud[count] = s.map(|c| (f64::from(c) - bias) / f64::from(1u32 << shift));
                 count += 1;
@@ -810,7 +810,7 @@ mod tests {
                 })
             };
             let mut index = 0;
-            setup.walk(0, 63, |x, y, _, n| {
+            raster.walk(0, 63, |x, y, _, n| {
                 let acc = shader.diffuse(n).0;
                 let exact = exact_phong(x, y);
                 for ch in 0..3 {
