@@ -18,47 +18,47 @@ use gungraun::prelude::*;
 
 mod scenes;
 
-use scenes::{BAND_ROWS, Case, FRAMES, Renderer, SHININESS};
+use scenes::{BAND_ROWS, Case, FRAMES, Fixture, SHININESS};
 
-/// The renderer for row `row` of `Case::instruction_rows()` (the `row_K`
+/// The fixture for row `row` of `Case::instruction_rows()` (the `row_K`
 /// benchmarks below list its indices), or `None` when its mesh is absent
 /// (the benchmark then renders nothing and the report leaves the row out).
-fn scene(row: usize) -> Option<Renderer> {
-    Renderer::new(Case::instruction_rows()[row], BAND_ROWS)
+fn scene(row: usize) -> Option<Fixture> {
+    Fixture::new(Case::instruction_rows()[row], BAND_ROWS)
 }
 
 /// The turntable in `mode`.
-fn turntable(r: Option<Renderer>, mode: ShadingMode) -> Option<Stats> {
+fn turntable(r: Option<Fixture>, mode: ShadingMode) -> Option<Stats> {
     r.map(|mut r| r.turntable(black_box(mode)))
 }
 
 #[library_benchmark(setup = scene)]
 #[benches::row(args = [0, 1, 2, 3, 4, 5, 6, 7, 8])]
-fn blinn(r: Option<Renderer>) -> Option<Stats> {
+fn blinn(r: Option<Fixture>) -> Option<Stats> {
     black_box(turntable(r, ShadingMode::Blinn))
 }
 
 #[library_benchmark(setup = scene)]
 #[benches::row(args = [0, 1, 2, 3, 4, 5, 6, 7, 8])]
-fn lambert(r: Option<Renderer>) -> Option<Stats> {
+fn lambert(r: Option<Fixture>) -> Option<Stats> {
     black_box(turntable(r, ShadingMode::Lambert))
 }
 
 #[library_benchmark(setup = scene)]
 #[benches::row(args = [0, 1, 2, 3, 4, 5, 6, 7, 8])]
-fn cutoff(r: Option<Renderer>) -> Option<Stats> {
+fn cutoff(r: Option<Fixture>) -> Option<Stats> {
     black_box(turntable(r, ShadingMode::Cutoff))
 }
 
 #[library_benchmark(setup = scene)]
 #[benches::row(args = [0, 1, 2, 3, 4, 5, 6, 7, 8])]
-fn adaptive(r: Option<Renderer>) -> Option<Stats> {
+fn adaptive(r: Option<Fixture>) -> Option<Stats> {
     black_box(turntable(r, ShadingMode::Adaptive))
 }
 
 #[library_benchmark(setup = scene)]
 #[benches::row(args = [0, 1, 2, 3, 4, 5, 6, 7, 8])]
-fn paper(r: Option<Renderer>) -> Option<Stats> {
+fn paper(r: Option<Fixture>) -> Option<Stats> {
     black_box(turntable(r, ShadingMode::Paper))
 }
 
@@ -74,8 +74,8 @@ struct ClassifierInput {
 
 fn classifier_input(n: u16) -> ClassifierInput {
     let case = Case::new(scenes::Model::Teapot, n, scenes::Lights::One);
-    let r = Renderer::new(case, BAND_ROWS).expect("the built-in teapot");
-    let shading = r.setup.shading::<Rgb565>();
+    let r = Fixture::new(case, BAND_ROWS).expect("the built-in teapot");
+    let shading = r.stage.shading::<Rgb565>();
     let light = &shading.lights()[0];
     let cones = (0..FRAMES as usize)
         .map(|f| {

@@ -22,7 +22,7 @@ use glisten_tests::scene::check_stats;
 mod report;
 mod scenes;
 
-use scenes::{BAND_ROWS, Case, FRAMES, Renderer};
+use scenes::{BAND_ROWS, Case, FRAMES, Fixture};
 
 /// The counters of one scene, summed over the turntable, per mode.
 #[derive(Clone, Debug)]
@@ -55,7 +55,7 @@ impl Row {
 /// Renders every frame of `case` in every mode; returns the row and, in
 /// `failures`, every frame that breaks a bound.
 fn measure(case: Case, failures: &mut Vec<String>) -> Option<Row> {
-    let mut r = Renderer::new(case, BAND_ROWS)?;
+    let mut r = Fixture::new(case, BAND_ROWS)?;
     let name = case.model.name();
     let lights = case.lights.count();
     let mut totals = [Stats::default(); 5];

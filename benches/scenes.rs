@@ -1,5 +1,5 @@
 //! The benchmark scenes, shared by `ops.rs`, `instructions.rs` and
-//! `time.rs`: which meshes, shininesses and lights, and a [`Renderer`] that
+//! `time.rs`: which meshes, shininesses and lights, and a [`Fixture`] that
 //! owns everything one scene needs so a frame costs only rendering.
 //!
 //! Every scene is the demo scene of `glisten::setup::demo` (camera, ambient,
@@ -21,7 +21,7 @@ use glisten::{
     Camera, Pose, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode, Stats,
 };
 use glisten_tests::meshes::OwnedMesh;
-use glisten_tests::scene::{Setup, light_for_half_vector};
+use glisten_tests::scene::{Stage, light_for_half_vector};
 
 /// Width and height of every frame, pixels.
 pub const SIZE: u16 = 240;
@@ -282,11 +282,11 @@ impl DrawTarget for FrameSink {
 /// Everything one scene needs, built once: the mesh, the shading, the
 /// camera, the turntable's poses and the vertex, band and frame buffers.
 #[derive(Debug)]
-pub struct Renderer {
+pub struct Fixture {
     /// The mesh.
     pub mesh: OwnedMesh,
     /// The scene's material, lights and viewport.
-    pub setup: Setup,
+    pub stage: Stage,
     shading: Shading<Rgb565>,
     camera: Camera,
     poses: Vec<Pose>,
@@ -303,22 +303,22 @@ pub struct Renderer {
 /// 240x240 teapot (256 chunks; the fastest there of 256 to 2,256 bytes).
 pub const BIN_BYTES: usize = 512;
 
-impl Renderer {
-    /// The renderer for `case` in bands of `band_rows` rows (at most
+impl Fixture {
+    /// The fixture for `case` in bands of `band_rows` rows (at most
     /// [`SIZE`]), or `None` when its mesh is absent.
     pub fn new(case: Case, band_rows: usize) -> Option<Self> {
         let mesh = case.model.load()?;
         let material = Material::PLASTIC.with_shininess(case.shininess);
-        let setup = Setup::demo(SIZE, material);
+        let stage = Stage::demo(SIZE, material);
         let m = mesh.mesh();
         let poses: Vec<Pose> = (0..FRAMES)
-            .map(|f| demo::pose(&m, Angle::ZERO, f, FRAMES, setup.distance))
+            .map(|f| demo::pose(&m, Angle::ZERO, f, FRAMES, stage.distance))
             .collect();
-        let setup = setup.with_lights(&case.lights.lights(&mesh, &poses[0]));
+        let stage = stage.with_lights(&case.lights.lights(&mesh, &poses[0]));
         let pixels = usize::from(SIZE) * band_rows.clamp(1, usize::from(SIZE));
         Some(Self {
-            shading: setup.shading(),
-            camera: setup.camera(),
+            shading: stage.shading(),
+            camera: stage.camera(),
             poses,
             vertices: vec![ProjectedVertex::default(); mesh.positions.len()],
             bins: vec![0; BIN_BYTES],
@@ -326,7 +326,7 @@ impl Renderer {
             depths: vec![0; pixels],
             sink: FrameSink::new(u32::from(SIZE), u32::from(SIZE)),
             mesh,
-            setup,
+            stage,
         })
     }
 

@@ -22,7 +22,7 @@ use glisten::{Pose, ShadingMode};
 
 mod scenes;
 
-use scenes::{BAND_ROWS, Case, FRAMES, Renderer, SIZE, TIME_GROUP};
+use scenes::{BAND_ROWS, Case, FRAMES, Fixture, SIZE, TIME_GROUP};
 
 /// euc's pipeline: the demo camera, pose, material and light in `f32`,
 /// per-pixel Phong with the Blinn half-vector term, as glisten computes it
@@ -61,7 +61,7 @@ fn normalized(a: [f32; 3]) -> [f32; 3] {
 impl<'a> EucPhong<'a> {
     /// The pipeline for one frame of `r`'s scene at `pose`, over the mesh in
     /// `f32` (`positions`, `normals`).
-    fn new(r: &Renderer, pose: &Pose, positions: &'a [[f32; 3]], normals: &'a [[f32; 3]]) -> Self {
+    fn new(r: &Fixture, pose: &Pose, positions: &'a [[f32; 3]], normals: &'a [[f32; 3]]) -> Self {
         let rotation = pose
             .rotation
             .0
@@ -70,14 +70,14 @@ impl<'a> EucPhong<'a> {
         let pivot = pose.pivot.to_bits().map(|b| b as f32 / 65536.0);
         let position = pose.position.to_bits().map(|b| b as f32 / 65536.0);
         let offset = core::array::from_fn(|k| position[k] - scale * dot(rotation[k], pivot));
-        let setup = &r.setup;
-        let f = 1.0 / (setup.fov_y_degrees.to_radians() / 2.0).tan();
-        let (near, far) = (setup.distance - 1.5, setup.distance + 1.5);
+        let stage = &r.stage;
+        let f = 1.0 / (stage.fov_y_degrees.to_radians() / 2.0).tan();
+        let (near, far) = (stage.distance - 1.5, stage.distance + 1.5);
         let light = normalized(demo::LIGHT.direction);
         let half = normalized([light[0], light[1], light[2] + 1.0]);
-        let m = &setup.material;
+        let m = &stage.material;
         let il = demo::LIGHT.intensity;
-        let ia = setup.lighting.ambient;
+        let ia = stage.lighting.ambient;
         Self {
             positions,
             normals,
@@ -149,7 +149,7 @@ struct EucMesh {
 }
 
 impl EucMesh {
-    fn new(r: &Renderer) -> Self {
+    fn new(r: &Fixture) -> Self {
         Self {
             positions: r
                 .mesh
@@ -189,7 +189,7 @@ impl EucFrame {
     }
 
     /// Renders turntable frame `index` of `r`'s scene.
-    fn render(&mut self, r: &Renderer, mesh: &EucMesh, index: usize) {
+    fn render(&mut self, r: &Fixture, mesh: &EucMesh, index: usize) {
         self.color.clear(0);
         self.depth.clear(1.0);
         let pipeline = EucPhong::new(r, r.pose(index), &mesh.positions, &mesh.normals);
@@ -254,8 +254,8 @@ fn compare(glisten: &[Rgb565], euc: &[u16]) -> String {
 }
 
 fn teapot(c: &mut Criterion) {
-    let mut banded = Renderer::new(Case::HEADLINE, BAND_ROWS).expect("the built-in teapot");
-    let mut whole = Renderer::new(Case::HEADLINE, usize::from(SIZE)).expect("the built-in teapot");
+    let mut banded = Fixture::new(Case::HEADLINE, BAND_ROWS).expect("the built-in teapot");
+    let mut whole = Fixture::new(Case::HEADLINE, usize::from(SIZE)).expect("the built-in teapot");
     let mesh = EucMesh::new(&banded);
     let mut euc = EucFrame::new();
 

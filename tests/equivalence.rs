@@ -12,7 +12,7 @@ use glisten::setup::{DirectionalLight, Material, demo};
 use glisten::{OutputColor, ShadingMode};
 use glisten_tests::image::max_difference;
 use glisten_tests::meshes::OwnedMesh;
-use glisten_tests::scene::{Setup, check_stats, render};
+use glisten_tests::scene::{Stage, check_stats, render};
 
 const SHININESS: [u16; 5] = [1, 8, 64, 512, 2048];
 
@@ -43,16 +43,16 @@ fn check<C: OutputColor + RgbColor>(mesh: &OwnedMesh, size: u16, poses: u32) -> 
     for &n in &SHININESS {
         for pose_index in 0..poses {
             let ls = lights(pose_index as usize + usize::from(n));
-            let setup = Setup::demo(size, Material::PLASTIC.with_shininess(n)).with_lights(&ls);
-            let shading = setup.shading::<C>();
-            let camera = setup.camera();
+            let stage = Stage::demo(size, Material::PLASTIC.with_shininess(n)).with_lights(&ls);
+            let shading = stage.shading::<C>();
+            let camera = stage.camera();
             let m = mesh.mesh();
             let pose = demo::pose(
                 &m,
                 Angle::from_degrees(7 * n as i32),
                 pose_index,
                 poses,
-                setup.distance,
+                stage.distance,
             );
             let blinn = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 16);
             let lights = ls.len() as u32;

@@ -9,14 +9,14 @@ use glisten::math::trig::Angle;
 use glisten::setup::{DirectionalLight, Material, demo};
 use glisten_tests::image::max_difference;
 use glisten_tests::meshes::OwnedMesh;
-use glisten_tests::scene::{Setup, light_for_half_vector, render};
+use glisten_tests::scene::{Stage, light_for_half_vector, render};
 
 #[test]
 fn edges_only_test_loses_a_highlight_inside_a_face() {
     let sphere = OwnedMesh::sphere(12, 6);
     let mesh = sphere.mesh();
-    let mut setup = Setup::demo(240, Material::PLASTIC.with_shininess(1000));
-    let pose = demo::pose(&mesh, Angle::from_degrees(10), 0, 1, setup.distance);
+    let mut stage = Stage::demo(240, Material::PLASTIC.with_shininess(1000));
+    let pose = demo::pose(&mesh, Angle::from_degrees(10), 0, 1, stage.distance);
     // The face whose centre normal faces the camera most directly, in view
     // space (rows of the pose's rotation map model to view).
     let rot = pose
@@ -43,9 +43,9 @@ fn edges_only_test_loses_a_highlight_inside_a_face() {
         .map(|t| to_view(centre(t)))
         .max_by(|a, b| a[2].total_cmp(&b[2]))
         .unwrap();
-    setup = setup.with_lights(&[DirectionalLight::white(light_for_half_vector(h), 1.0)]);
-    let shading = setup.shading::<Rgb888>();
-    let camera = setup.camera();
+    stage = stage.with_lights(&[DirectionalLight::white(light_for_half_vector(h), 1.0)]);
+    let shading = stage.shading::<Rgb888>();
+    let camera = stage.camera();
     let blinn = render(mesh, &shading, &camera, &pose, ShadingMode::Blinn, 0);
     let adaptive = render(mesh, &shading, &camera, &pose, ShadingMode::Adaptive, 0);
     let paper = render(mesh, &shading, &camera, &pose, ShadingMode::Paper, 0);

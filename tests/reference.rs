@@ -9,7 +9,7 @@ use glisten::{OutputColor, ShadingMode};
 use glisten_tests::image::channels;
 use glisten_tests::meshes::OwnedMesh;
 use glisten_tests::reference::render_reference;
-use glisten_tests::scene::{Setup, render};
+use glisten_tests::scene::{Stage, render};
 
 /// Largest per-channel error against the reference, a histogram of errors
 /// 0, 1, 2, 3+ over covered pixels, and the number of pixels left out
@@ -19,18 +19,18 @@ fn errors<C: OutputColor + RgbColor>(mesh: &OwnedMesh, n: u16, poses: u32) -> (i
     let mut hist = [0u64; 4];
     let mut ties = 0;
     for i in 0..poses {
-        let setup = Setup::demo(160, Material::PLASTIC.with_shininess(n));
-        let shading = setup.shading::<C>();
-        let camera = setup.camera();
+        let stage = Stage::demo(160, Material::PLASTIC.with_shininess(n));
+        let shading = stage.shading::<C>();
+        let camera = stage.camera();
         let m = mesh.mesh();
-        let pose = demo::pose(&m, Angle::from_degrees(13), i, poses, setup.distance);
+        let pose = demo::pose(&m, Angle::from_degrees(13), i, poses, stage.distance);
         let fixed = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 0);
         let reference = render_reference::<C>(
             m,
             &pose,
             &camera,
-            &setup.material,
-            &setup.lighting,
+            &stage.material,
+            &stage.lighting,
             &fixed.vertices,
         );
         for (k, r) in reference.codes.iter().enumerate() {

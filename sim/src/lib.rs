@@ -7,7 +7,7 @@
 //! - [`cli`]: the command line (clap) and its value parsers;
 //! - [`meshes`]: the built-in meshes and the OBJ loader (tobj), fitted to the
 //!   unit sphere and quantised to the core's formats;
-//! - [`scene`]: material, lights, camera and poses from the options;
+//! - [`stage`]: material, lights, camera and poses from the options;
 //! - [`run`]: rendering a turntable, the `--compare` reference render, and
 //!   the counters summed over the frames;
 //! - [`report`]: the counter table and the `--stats-json` object;
@@ -29,7 +29,7 @@ pub mod meshes;
 pub mod output;
 pub mod report;
 pub mod run;
-pub mod scene;
+pub mod stage;
 #[cfg(feature = "window")]
 pub mod window;
 

@@ -163,13 +163,13 @@ pub const STATUS_COLUMNS: usize = 60;
 mod tests {
     use super::*;
     use crate::run::new_display;
-    use crate::scene::SceneConfig;
+    use crate::stage::Stage;
     use clap::Parser;
     use embedded_graphics::pixelcolor::Rgb565;
 
-    fn scene() -> SceneConfig {
+    fn scene() -> Stage {
         let cli = crate::cli::Cli::try_parse_from(["glisten-sim", "--size", "64x64"]).unwrap();
-        SceneConfig::from_args(&cli.render).unwrap()
+        Stage::from_args(&cli.render).unwrap()
     }
 
     #[test]

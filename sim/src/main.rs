@@ -16,7 +16,7 @@ use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
 use glisten::OutputColor;
 use glisten_sim::cli::{Cli, Command, ConvertArgs, DEFAULT_OUT, Format, RenderArgs};
 use glisten_sim::run::{RenderSettings, render_turntable};
-use glisten_sim::scene::SceneConfig;
+use glisten_sim::stage::Stage;
 use glisten_sim::{Error, convert, meshes, output, report};
 
 /// Turntables of at least this many frames show a progress bar (when
@@ -143,14 +143,14 @@ fn run_render<C>(args: &RenderArgs) -> Result<(), Error>
 where
     C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
 {
-    let scene = SceneConfig::from_args(args)?;
+    let stage = Stage::from_args(args)?;
     if args.window {
         let loaded = meshes::load_with_warnings(&args.mesh)?;
         warn(&loaded.warnings);
         let owned = loaded.mesh;
         let mesh = owned.mesh()?;
         #[cfg(feature = "window")]
-        return glisten_sim::window::run::<C>(mesh, &scene, args);
+        return glisten_sim::window::run::<C>(mesh, &stage, args);
         #[cfg(not(feature = "window"))]
         {
             let _ = mesh;
@@ -188,16 +188,16 @@ where
         band: args.band,
         compare: args.compare,
     };
-    let show_progress = scene.frames >= PROGRESS_MIN_FRAMES && std::io::stderr().is_terminal();
+    let show_progress = stage.frames >= PROGRESS_MIN_FRAMES && std::io::stderr().is_terminal();
     let start = Instant::now();
-    let outcome = render_turntable::<C>(mesh, &scene, settings, |done| {
+    let outcome = render_turntable::<C>(mesh, &stage, settings, |done| {
         // No temporary file exists yet: an interrupt can end the process.
         if let Some(code) = interrupts.received() {
             eprintln!("error: {}", Error::Interrupted(code));
             std::process::exit(i32::from(code));
         }
         if show_progress {
-            progress(done, scene.frames);
+            progress(done, stage.frames);
         }
     })?;
     let elapsed = start.elapsed();
@@ -224,21 +224,21 @@ where
     }
     let written = outputs.commit()?;
 
-    let lights = scene.lighting.lights().len();
+    let lights = stage.lighting.lights().len();
     let mut text = format!(
         "{}: {} vertices, {} triangles; {}x{} {}, {}, {} light{}, n = {}, {} frame{}{}\n",
         owned.name,
         mesh.vertex_count(),
         mesh.triangle_count(),
-        scene.viewport.width(),
-        scene.viewport.height(),
+        stage.viewport.width(),
+        stage.viewport.height(),
         args.format.name(),
         args.mode.name(),
         lights,
         if lights == 1 { "" } else { "s" },
-        scene.material.shininess,
-        scene.frames,
-        if scene.frames == 1 { "" } else { "s" },
+        stage.material.shininess,
+        stage.frames,
+        if stage.frames == 1 { "" } else { "s" },
         args.band
             .map_or(String::new(), |b| format!(", bands of {b} rows")),
     );
@@ -248,9 +248,9 @@ where
         lights,
     ));
     let frames = if args.compare {
-        2 * scene.frames
+        2 * stage.frames
     } else {
-        scene.frames
+        stage.frames
     };
     text.push_str(&format!(
         "time: {:.2} ms per frame ({} frame{} rendered{})\n",

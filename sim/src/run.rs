@@ -12,7 +12,7 @@ use glisten::{
 };
 
 use crate::Error;
-use crate::scene::SceneConfig;
+use crate::stage::Stage;
 
 /// The counters of [`glisten::Stats`], summed over the frames.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -113,7 +113,7 @@ pub fn background<C: RgbColor>() -> C {
     C::BLACK
 }
 
-/// A renderer for one mesh and scene in colour format `C`, with its
+/// A renderer for one mesh and stage in colour format `C`, with its
 /// buffers, reused frame after frame.
 #[derive(Debug)]
 pub struct Renderer<'m, C: OutputColor> {
@@ -128,18 +128,18 @@ pub struct Renderer<'m, C: OutputColor> {
 }
 
 impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
-    /// A renderer for `mesh` in `scene`, in bands of `band` rows (`None`: the
+    /// A renderer for `mesh` in `stage`, in bands of `band` rows (`None`: the
     /// whole frame).
-    pub fn new(mesh: Mesh<'m>, scene: &SceneConfig, band: Option<u16>) -> Result<Self, Error> {
-        let shading = Shading::<C>::new(&scene.material, &scene.lighting, Budget::default())
+    pub fn new(mesh: Mesh<'m>, stage: &Stage, band: Option<u16>) -> Result<Self, Error> {
+        let shading = Shading::<C>::new(&stage.material, &stage.lighting, Budget::default())
             .map_err(|e| Error::input(e.to_string()))?;
-        let (w, h) = (scene.viewport.width(), scene.viewport.height());
+        let (w, h) = (stage.viewport.width(), stage.viewport.height());
         let rows = band.unwrap_or(h).clamp(1, h);
         let pixels = usize::from(w) * usize::from(rows);
         Ok(Self {
             mesh,
             shading,
-            camera: scene.camera()?,
+            camera: stage.camera()?,
             vertices: vec![ProjectedVertex::default(); mesh.vertex_count()],
             bins: vec![0; 2 * mesh.triangle_count()],
             colors: vec![background::<C>(); pixels],
@@ -184,31 +184,31 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
 }
 
 /// A display of the viewport's size, filled with the background.
-pub fn new_display<C: RgbColor>(scene: &SceneConfig) -> SimulatorDisplay<C> {
+pub fn new_display<C: RgbColor>(stage: &Stage) -> SimulatorDisplay<C> {
     SimulatorDisplay::with_default_color(
         Size::new(
-            u32::from(scene.viewport.width()),
-            u32::from(scene.viewport.height()),
+            u32::from(stage.viewport.width()),
+            u32::from(stage.viewport.height()),
         ),
         background::<C>(),
     )
 }
 
-/// Renders the turntable of `scene` with `settings`; `progress` is called
+/// Renders the turntable of `stage` with `settings`; `progress` is called
 /// after each frame with the number of frames done.
 pub fn render_turntable<C: OutputColor + RgbColor>(
     mesh: Mesh<'_>,
-    scene: &SceneConfig,
+    stage: &Stage,
     settings: RenderSettings,
     mut progress: impl FnMut(u32),
 ) -> Result<Outcome<C>, Error> {
-    let mut renderer = Renderer::<C>::new(mesh, scene, settings.band)?;
-    let mut image = new_display::<C>(scene);
-    let mut reference = settings.compare.then(|| new_display::<C>(scene));
+    let mut renderer = Renderer::<C>::new(mesh, stage, settings.band)?;
+    let mut image = new_display::<C>(stage);
+    let mut reference = settings.compare.then(|| new_display::<C>(stage));
     let mut totals = Totals::default();
     let mut comparison = settings.compare.then(Comparison::default);
-    for frame in 0..scene.frames {
-        let pose = scene.pose(&mesh, frame);
+    for frame in 0..stage.frames {
+        let pose = stage.pose(&mesh, frame);
         let stats = renderer.render(&pose, settings.mode, None, &mut image)?;
         totals.add(&stats);
         if let (Some(reference), Some(comparison)) = (reference.as_mut(), comparison.as_mut()) {

@@ -33,7 +33,7 @@ use crate::Error;
 use crate::cli::RenderArgs;
 use crate::live::{LEGEND, LEGEND_PIXELS, View, render_frame, status_lines};
 use crate::run::{Renderer, new_display};
-use crate::scene::SceneConfig;
+use crate::stage::Stage;
 
 /// Frames per turn of the turntable.
 const TURN_FRAMES: u32 = 180;
@@ -57,7 +57,7 @@ struct State {
 }
 
 /// Opens the window and runs until it is closed.
-pub fn run<C>(mesh: Mesh<'_>, scene: &SceneConfig, args: &RenderArgs) -> Result<(), Error>
+pub fn run<C>(mesh: Mesh<'_>, scene: &Stage, args: &RenderArgs) -> Result<(), Error>
 where
     C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
 {

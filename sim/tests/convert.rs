@@ -19,7 +19,7 @@ use glisten::Mesh;
 use glisten_sim::cli::Cli;
 use glisten_sim::meshes::load_obj;
 use glisten_sim::run::{RenderSettings, compare, render_turntable};
-use glisten_sim::scene::SceneConfig;
+use glisten_sim::stage::Stage;
 
 mod box_mesh {
     include!("data/box.rs");
@@ -91,7 +91,7 @@ fn included_meshes_hold_what_the_loader_loads() {
 fn included_meshes_render_like_the_obj_files() {
     use clap::Parser;
     let cli = Cli::try_parse_from(["glisten-sim", "--size", "48x40", "--frames", "6"]).unwrap();
-    let scene = SceneConfig::from_args(&cli.render).unwrap();
+    let scene = Stage::from_args(&cli.render).unwrap();
     let settings = RenderSettings {
         mode: glisten::ShadingMode::Adaptive,
         band: Some(8),

@@ -20,7 +20,7 @@ pub struct Rendered<C> {
 
 /// Everything but the mesh and the pose.
 #[derive(Clone, Debug)]
-pub struct Setup {
+pub struct Stage {
     pub material: Material,
     pub lighting: Lighting,
     pub viewport: Viewport,
@@ -28,7 +28,7 @@ pub struct Setup {
     pub distance: f32,
 }
 
-impl Setup {
+impl Stage {
     /// The demo scene at `size` x `size`, with `material`.
     pub fn demo(size: u16, material: Material) -> Self {
         Self {

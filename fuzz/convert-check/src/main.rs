@@ -18,7 +18,7 @@ use glisten::{Mesh, ShadingMode};
 use glisten_sim::cli::Cli;
 use glisten_sim::meshes::load_obj;
 use glisten_sim::run::{RenderSettings, compare, render_turntable};
-use glisten_sim::scene::SceneConfig;
+use glisten_sim::stage::Stage;
 
 mod case0 {
     include!(concat!(env!("GLISTEN_FUZZ_CASES_DIR"), "/case0.rs"));
@@ -52,7 +52,7 @@ fn main() -> ExitCode {
     }
     let cli = Cli::try_parse_from(["glisten-sim", "--size", "40x32", "--frames", "3"])
         .expect("fixed options parse");
-    let scene = SceneConfig::from_args(&cli.render).expect("fixed scene");
+    let scene = Stage::from_args(&cli.render).expect("fixed scene");
     let mut failed = false;
     for (k, included) in MESHES.into_iter().enumerate() {
         let obj = dir.join(format!("case{k}.obj"));

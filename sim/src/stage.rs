@@ -1,4 +1,4 @@
-//! The scene from the command line: material, lights, camera and the poses
+//! The stage from the command line: material, lights, camera and the poses
 //! of a turntable. Every default is the shared demo scene of
 //! `glisten::setup::demo`, so the simulator renders exactly what the
 //! firmware and the benchmarks render.
@@ -19,7 +19,7 @@ pub const MAX_DISTANCE: f32 = 30000.0;
 
 /// Everything about a render but the mesh and the colour format.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SceneConfig {
+pub struct Stage {
     /// The material (the demo's [`Material::PLASTIC`] with the overrides).
     pub material: Material,
     /// Ambient and directional lights.
@@ -36,7 +36,7 @@ pub struct SceneConfig {
     pub frames: u32,
 }
 
-impl SceneConfig {
+impl Stage {
     /// The scene the options describe.
     pub fn from_args(args: &RenderArgs) -> Result<Self, Error> {
         let mut material = Material::PLASTIC;
