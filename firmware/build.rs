@@ -22,7 +22,7 @@ mod scenes {
     include!("scenes.rs");
 }
 
-use scenes::{MeshData, SceneSpec};
+use scenes::{FirmwareScene, MeshData};
 
 /// The modes the firmware renders, in order, with their names in
 /// `expected-crc.txt`.
@@ -34,7 +34,7 @@ struct Machine {
     feature: &'static str,
     name: &'static str,
     memory: &'static str,
-    scene: SceneSpec,
+    scene: FirmwareScene,
     /// Whether it can hold the peer scene.
     peer: bool,
 }
@@ -172,7 +172,7 @@ fn main() {
         .unwrap_or_else(|e| panic!("scene {}: {e}", scene.name));
     let machine_name = core_name(machine, &target);
     fs::write(
-        out.join("scene.rs"),
+        out.join("baked.rs"),
         scene_source(
             &scene,
             &machine_name,
@@ -182,13 +182,13 @@ fn main() {
             &crcs,
         ),
     )
-    .expect("write scene.rs");
+    .expect("write baked.rs");
 }
 
 /// The generated module: scene constants, the mesh as `static` arrays and
 /// the expected CRCs.
 fn scene_source(
-    scene: &SceneSpec,
+    scene: &FirmwareScene,
     machine: &str,
     mesh: &MeshData,
     band_rows: usize,

@@ -16,7 +16,7 @@ use crate::setup::View;
 /// A scene: a mesh, a view, a viewport and the frames of its turntable that
 /// the firmware renders.
 #[derive(Clone, Copy, Debug)]
-pub struct SceneSpec {
+pub struct FirmwareScene {
     /// Name, as in `expected-crc.txt`.
     pub name: &'static str,
     /// The mesh.
@@ -86,7 +86,7 @@ fn shared_mesh(root: &Path, file: &str) -> PathBuf {
 /// glisten-sim`): the teapot at its default resolution, 240x240, facing the
 /// turntable's start, on black. The M4's scene, and the v6-M build's on
 /// mps2-an385.
-pub const MAIN: SceneSpec = SceneSpec {
+pub const MAIN: FirmwareScene = FirmwareScene {
     name: "teapot-240",
     mesh: MeshKind::Teapot {
         subdivisions: glisten::setup::teapot::DEFAULT_SUBDIVISIONS,
@@ -114,7 +114,7 @@ pub const MAIN: SceneSpec = SceneSpec {
 /// (9 degrees a frame). The firmware's `peer` builds render it on mps2-an386
 /// (M4F), and on mps2-an385 as thumbv7m (M3) and thumbv6m builds; the
 /// micro:bit cannot hold its 36 KB of vertex state.
-pub const PEER: SceneSpec = SceneSpec {
+pub const PEER: FirmwareScene = FirmwareScene {
     name: "peer-teapot",
     mesh: MeshKind::SharedObj { file: "teapot.obj" },
     view: View::Peer,
@@ -128,7 +128,7 @@ pub const PEER: SceneSpec = SceneSpec {
 };
 
 /// Every scene, for the host test.
-pub const SCENES: [SceneSpec; 3] = [MAIN, MICROBIT, PEER];
+pub const SCENES: [FirmwareScene; 3] = [MAIN, MICROBIT, PEER];
 
 /// A mesh as plain vectors, ready to validate with `glisten::Mesh::new` or to
 /// write out as `static` arrays.
@@ -317,7 +317,7 @@ pub struct ObjMesh {
 /// 5.5 KB of stack, so the default teapot (1,178 vertices: 11.8 KB) does not
 /// fit beside a band; the teapot at 5 cells per patch side (822 vertices,
 /// 1,560 triangles) does, at the same 240x240.
-pub const MICROBIT: SceneSpec = SceneSpec {
+pub const MICROBIT: FirmwareScene = FirmwareScene {
     name: "teapot5-240",
     mesh: MeshKind::Teapot { subdivisions: 5 },
     // One row (960 B) and 256 bytes of bins (chunks of 13 triangles): with

@@ -32,7 +32,7 @@ mod scenes {
 }
 
 use crc::{Crc32, CrcDisplay};
-use scenes::{MeshData, SceneSpec};
+use scenes::{FirmwareScene, MeshData};
 
 const EXPECTED_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/firmware/expected-crc.txt");
 
@@ -53,7 +53,7 @@ const MODES: [ShadingMode; 4] = [
 /// rows (with that many bytes of bins if `bins` is given), as the firmware
 /// renders it, and the number of shaded pixels.
 fn render(
-    spec: &SceneSpec,
+    spec: &FirmwareScene,
     data: &MeshData,
     mode: ShadingMode,
     band_rows: usize,
@@ -159,7 +159,7 @@ fn measured_frames_render_whole() {
         let pixels: u32 = frames
             .clone()
             .map(|frame| {
-                let spec = SceneSpec { frame, ..spec };
+                let spec = FirmwareScene { frame, ..spec };
                 let bins = spec.binned.then_some(spec.bin_bytes);
                 render(&spec, &data, ShadingMode::Adaptive, spec.band_rows, bins).1
             })

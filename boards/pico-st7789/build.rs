@@ -68,5 +68,5 @@ fn main() {
         let _ = writeln!(w, "    {tri:?},");
     }
     let _ = writeln!(w, "];");
-    fs::write(out.join("scene.rs"), s).expect("write scene.rs");
+    fs::write(out.join("baked.rs"), s).expect("write baked.rs");
 }

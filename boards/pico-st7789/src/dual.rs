@@ -10,7 +10,7 @@
 //! contention for the bus (see the README).
 
 use crate::clock::Cycles;
-use crate::render::{BAND_ROWS, Error, Setup, Storage, Worker};
+use crate::render::{BAND_ROWS, Error, Prepared, Storage, Worker};
 use crate::{FrameLine, panel};
 use rp2040_hal as hal;
 
@@ -25,10 +25,10 @@ struct Share {
 
 /// Renders the bands of `parity` of frame `n` and sends each to the panel.
 #[cfg_attr(feature = "emulator", allow(dead_code))]
-fn share(setup: &Setup, n: u32, parity: u16, storage: &mut Storage) -> Result<Share, Error> {
+fn share(prepared: &Prepared, n: u32, parity: u16, storage: &mut Storage) -> Result<Share, Error> {
     let mut clock = Cycles::new();
     let mut share = Share::default();
-    let mut worker = Worker::new(setup, n, parity, storage)?;
+    let mut worker = Worker::new(prepared, n, parity, storage)?;
     share.vertex_pass = clock.lap();
     let mut render = share.vertex_pass;
     while let Some((row, colors)) = worker.next_band()? {
@@ -94,13 +94,13 @@ impl<'f> Core1<'f> {
     /// Frame `n` on both cores.
     pub fn frame(
         &mut self,
-        setup: &Setup,
+        prepared: &Prepared,
         n: u32,
         storage: &mut Storage,
     ) -> Result<FrameLine, Error> {
         self.spawn()?;
         self.fifo.write_blocking(n);
-        let mine = share(setup, n, 0, storage)?;
+        let mine = share(prepared, n, 0, storage)?;
         let mut clock = Cycles::new();
         let core1 = self.fifo.read_blocking();
         let pixels1 = self.fifo.read_blocking();
@@ -137,11 +137,11 @@ fn core1_main(storage: &'static mut Storage) {
     };
     let mut sio = hal::Sio::new(pac.SIO);
     crate::clock::start(&mut core.SYST);
-    let setup = Setup::new();
+    let prepared = Prepared::new();
     loop {
         let n = sio.fifo.read_blocking();
-        let result = match &setup {
-            Ok(setup) => share(setup, n, 1, storage),
+        let result = match &prepared {
+            Ok(prepared) => share(prepared, n, 1, storage),
             Err(e) => Err(*e),
         };
         let (cycles, pixels) = result.map_or((u32::MAX, 0), |s| (s.cycles, s.pixels));
@@ -172,15 +172,15 @@ impl Core1 {
     /// Frame `n` as the two cores would render it, interleaved on one.
     pub fn frame(
         &mut self,
-        setup: &Setup,
+        prepared: &Prepared,
         n: u32,
         storage: &mut Storage,
     ) -> Result<FrameLine, Error> {
         let mut clock = Cycles::new();
         let mut shares = [Share::default(); 2];
-        let w0 = Worker::new(setup, n, 0, storage)?;
+        let w0 = Worker::new(prepared, n, 0, storage)?;
         shares[0].vertex_pass = clock.lap();
-        let w1 = Worker::new(setup, n, 1, self.storage)?;
+        let w1 = Worker::new(prepared, n, 1, self.storage)?;
         shares[1].vertex_pass = clock.lap();
         for share in &mut shares {
             share.cycles = share.vertex_pass;

@@ -45,7 +45,7 @@ use hal::pll::{PLLConfig, common_configs::PLL_USB_48MHZ, setup_pll_blocking};
 use hal::uart::{DataBits, StopBits, UartConfig, UartPeripheral};
 
 use clock::Cycles;
-use render::{BAND_ROWS, HEIGHT, Setup, Storage, WIDTH, turntable};
+use render::{BAND_ROWS, HEIGHT, Prepared, Storage, WIDTH, turntable};
 
 /// The second-stage bootloader for the Pico's W25Q080 flash, first in the
 /// image (the bootrom copies it to RAM and runs it; it sets up XIP and
@@ -150,7 +150,7 @@ fn main() -> ! {
         "glisten on pico-st7789: sys {} Hz, spi {} Hz, scene {} {}x{}, {} triangles, bands of {} rows{}",
         clocks.system_clock.freq().to_Hz(),
         spi_hz.to_Hz(),
-        render::scene::NAME,
+        render::baked::NAME,
         WIDTH,
         HEIGHT,
         render::MESH.triangle_count(),
@@ -162,7 +162,7 @@ fn main() -> ! {
         }
     );
 
-    let setup = match Setup::new() {
+    let prepared = match Prepared::new() {
         Ok(s) => s,
         Err(e) => fail(&mut uart, e),
     };
@@ -188,7 +188,7 @@ fn main() -> ! {
         };
         let mut vertex = 0;
         let mut lap = Cycles::new();
-        let result = render::draw_frame(&setup, 0, storage, &mut timed, || vertex = lap.lap());
+        let result = render::draw_frame(&prepared, 0, storage, &mut timed, || vertex = lap.lap());
         let render = timed.render + timed.cycles.lap();
         match result {
             Ok(stats) => {
@@ -214,9 +214,9 @@ fn main() -> ! {
     let mut n = 1u32;
     loop {
         let line = if n % 2 == 1 {
-            single(&setup, n, storage)
+            single(&prepared, n, storage)
         } else {
-            core1.frame(&setup, n, storage)
+            core1.frame(&prepared, n, storage)
         };
         match line {
             Ok(line) => {
@@ -283,7 +283,7 @@ impl core::fmt::Display for FrameLine {
 }
 
 /// Frame `n` on core 0 alone, through the DMA link.
-fn single(setup: &Setup, n: u32, storage: &mut Storage) -> Result<FrameLine, render::Error> {
+fn single(prepared: &Prepared, n: u32, storage: &mut Storage) -> Result<FrameLine, render::Error> {
     let mut target = DmaTarget {
         cycles: Cycles::new(),
         band: 0,
@@ -294,7 +294,7 @@ fn single(setup: &Setup, n: u32, storage: &mut Storage) -> Result<FrameLine, ren
     let stats = {
         let target = &mut target;
         let mut lap = Cycles::new();
-        let result = render::draw_frame(setup, n, storage, target, || {
+        let result = render::draw_frame(prepared, n, storage, target, || {
             vertex = lap.lap();
         });
         result?
