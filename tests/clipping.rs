@@ -187,7 +187,7 @@ fn focal(camera: &Camera) -> f64 {
             .unwrap(),
         );
         let s = f64::from(v[0].x);
-        let clipped = v[0].outcode.0 & glisten::transform::Outcode::CLIP != 0;
+        let clipped = v[0].outcode.intersects(glisten::transform::Outcode::CLIP);
         if s >= 8000.0 || clipped {
             assert!(s >= 8000.0 && !clipped, "probe at {x}: {v:?}");
             return s * w / (f64::from(bits(x)) / 65536.0);

@@ -87,7 +87,7 @@ struct Point {
 }
 
 /// The clip planes, in the order they are applied, with their outcode bits.
-const PLANES: [u16; 6] = [
+const PLANES: [Outcode; 6] = [
     Outcode::NEAR,
     Outcode::FAR,
     Outcode::GUARD_X,
@@ -130,7 +130,7 @@ pub(crate) fn clip_triangle(
     t: &Transform,
     positions: [Vec3; 3],
     normals: [[i32; 3]; 3],
-    clip_bits: u16,
+    clip_bits: Outcode,
 ) -> Vec<ScreenVertex, MAX_CLIPPED> {
     let mut poly: Vec<Point, MAX_CLIPPED> = Vec::new();
     for (p, n) in positions.into_iter().zip(normals) {
@@ -142,13 +142,13 @@ pub(crate) fn clip_triangle(
     }
     // Behind the near plane, a vertex's other bits mean nothing and the new
     // vertices on the near plane can be anywhere: clip against every plane.
-    let clip_bits = if clip_bits & Outcode::NEAR != 0 {
+    let clip_bits = if clip_bits.intersects(Outcode::NEAR) {
         Outcode::CLIP
     } else {
         clip_bits
     };
     for (k, &bit) in PLANES.iter().enumerate() {
-        if clip_bits & bit == 0 || poly.len() < 3 {
+        if !clip_bits.intersects(bit) || poly.len() < 3 {
             continue;
         }
         let mut out: Vec<Point, MAX_CLIPPED> = Vec::new();
@@ -190,7 +190,7 @@ pub(crate) fn clip_triangle(
         return screen;
     }
     for p in &poly {
-        let v = t.project(&p.c, Outcode(0));
+        let v = t.project(&p.c, Outcode::NONE);
         let _ = screen.push(ScreenVertex {
             x: i32::from(v.x),
             y: i32::from(v.y),

@@ -289,35 +289,84 @@ impl Pose {
     }
 }
 
-/// Outcode bits of a projected vertex: which planes it is outside of.
+/// Outcode bits of a projected vertex: which planes it is outside of. The
+/// planes are constants of the type; outcodes combine with `|` and `&`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
-pub struct Outcode(pub u16);
+pub struct Outcode(u16);
 
 impl Outcode {
+    /// Inside every plane.
+    pub const NONE: Self = Self(0);
     /// Left of the viewport.
-    pub const LEFT: u16 = 1 << 0;
+    pub const LEFT: Self = Self(1 << 0);
     /// Right of the viewport.
-    pub const RIGHT: u16 = 1 << 1;
+    pub const RIGHT: Self = Self(1 << 1);
     /// Above the viewport.
-    pub const TOP: u16 = 1 << 2;
+    pub const TOP: Self = Self(1 << 2);
     /// Below the viewport.
-    pub const BOTTOM: u16 = 1 << 3;
+    pub const BOTTOM: Self = Self(1 << 3);
     /// Closer than the near plane (or behind the camera).
-    pub const NEAR: u16 = 1 << 4;
+    pub const NEAR: Self = Self(1 << 4);
     /// Beyond the far plane.
-    pub const FAR: u16 = 1 << 5;
+    pub const FAR: Self = Self(1 << 5);
     /// Outside the guard band horizontally.
-    pub const GUARD_X: u16 = 1 << 6;
+    pub const GUARD_X: Self = Self(1 << 6);
     /// Outside the guard band vertically.
-    pub const GUARD_Y: u16 = 1 << 7;
+    pub const GUARD_Y: Self = Self(1 << 7);
     /// Planes a triangle is rejected for when all three vertices are beyond
     /// the same one.
-    pub const REJECT: u16 =
-        Self::LEFT | Self::RIGHT | Self::TOP | Self::BOTTOM | Self::NEAR | Self::FAR;
+    pub const REJECT: Self = Self(
+        Self::LEFT.0 | Self::RIGHT.0 | Self::TOP.0 | Self::BOTTOM.0 | Self::NEAR.0 | Self::FAR.0,
+    );
     /// Planes a triangle must be clipped against when any vertex is beyond
     /// them.
-    pub const CLIP: u16 = Self::NEAR | Self::FAR | Self::GUARD_X | Self::GUARD_Y;
+    pub const CLIP: Self = Self(Self::NEAR.0 | Self::FAR.0 | Self::GUARD_X.0 | Self::GUARD_Y.0);
+
+    /// The outcode with these bits (those of the constants above).
+    pub const fn from_bits(bits: u16) -> Self {
+        Self(bits)
+    }
+
+    /// Its bits.
+    pub const fn bits(self) -> u16 {
+        self.0
+    }
+
+    /// Whether it is inside every plane.
+    pub const fn is_none(self) -> bool {
+        self.0 == 0
+    }
+
+    /// Whether it is outside any of `planes`.
+    pub const fn intersects(self, planes: Self) -> bool {
+        self.0 & planes.0 != 0
+    }
+}
+
+impl core::ops::BitOr for Outcode {
+    type Output = Self;
+
+    #[inline(always)]
+    fn bitor(self, other: Self) -> Self {
+        Self(self.0 | other.0)
+    }
+}
+
+impl core::ops::BitOrAssign for Outcode {
+    #[inline(always)]
+    fn bitor_assign(&mut self, other: Self) {
+        self.0 |= other.0;
+    }
+}
+
+impl core::ops::BitAnd for Outcode {
+    type Output = Self;
+
+    #[inline(always)]
+    fn bitand(self, other: Self) -> Self {
+        Self(self.0 & other.0)
+    }
 }
 
 /// A vertex after the vertex pass: 10 bytes, one per mesh vertex, kept for the
@@ -404,13 +453,13 @@ impl Transform {
     /// and the outcode bits of the viewport sides and the guard band. With
     /// `kr = (K r) >> k_shift` (in `[2^29, 2^31)`, once per vertex) each
     /// coordinate is one 32 x 32 multiply: `x = v.x kr / 2^(e + 8 - k_shift)`.
-    fn screen(&self, c: &ClipVertex, rc: Reciprocal) -> (i64, i64, u16) {
+    fn screen(&self, c: &ClipVertex, rc: Reciprocal) -> (i64, i64, Outcode) {
         let vp = self.camera.viewport;
         let kr = (mul_i32(self.camera.focal_q8 as i32, rc.mantissa()) >> self.k_shift) as i32;
         let shift = rc.exponent() + 8 - self.k_shift;
         let guard = i64::from(GUARD);
-        let mut code = 0;
-        let mut axis = |v: i64, half: i64, low: u16, high: u16, out: u16| -> i64 {
+        let mut code = Outcode::NONE;
+        let mut axis = |v: i64, half: i64, low: Outcode, high: Outcode, out: Outcode| -> i64 {
             let s = (mul_i32(v as i32, kr) + (1 << (shift - 1))) >> shift;
             if s < -half {
                 code |= low;
@@ -484,22 +533,26 @@ impl Transform {
     pub(crate) fn project_vertex(&self, p: Vec3) -> ProjectedVertex {
         let c = self.clip_coords(p);
         let cam = &self.camera;
-        let flagged = |code: u16| ProjectedVertex {
-            outcode: Outcode(code),
+        let flagged = |outcode: Outcode| ProjectedVertex {
+            outcode,
             ..ProjectedVertex::default()
         };
         if c.w < cam.near {
             return flagged(Outcode::NEAR);
         }
-        let far = if c.w > cam.far { Outcode::FAR } else { 0 };
+        let far = if c.w > cam.far {
+            Outcode::FAR
+        } else {
+            Outcode::NONE
+        };
         let rc = Reciprocal::new(c.w.min(i64::from(i32::MAX)) as u32);
         let (x, y, sides) = self.screen(&c, rc);
         let code = sides | far;
-        if code & Outcode::CLIP != 0 {
+        if code.intersects(Outcode::CLIP) {
             // Not projectable here: the clipper recomputes it from the model.
             flagged(code)
         } else {
-            self.project_with(x, y, rc, Outcode(code))
+            self.project_with(x, y, rc, code)
         }
     }
 
@@ -540,7 +593,7 @@ mod tests {
         let t = Transform::new(&camera_240(), &pose(3));
         let p = t.project_vertex(Vec3::ZERO);
         assert_eq!((p.x, p.y), (0, 0));
-        assert_eq!(p.outcode, Outcode(0));
+        assert_eq!(p.outcode, Outcode::NONE);
         // (1 - 1/3) * 65535 * 5/4 = 54612.5
         assert!((54612..=54613).contains(&p.depth), "{}", p.depth);
         assert_eq!(p.inv_w, 21845);
@@ -553,13 +606,13 @@ mod tests {
     fn flags_near_far_and_guard() {
         let t = Transform::new(&camera_240(), &pose(3));
         let behind = t.project_vertex(Vec3::from_bits(0, 0, 3 << 16));
-        assert_ne!(behind.outcode.0 & Outcode::NEAR, 0);
+        assert!(behind.outcode.intersects(Outcode::NEAR));
         let far = t.project_vertex(Vec3::from_bits(0, 0, -3 << 16));
-        assert_ne!(far.outcode.0 & Outcode::FAR, 0);
+        assert!(far.outcode.intersects(Outcode::FAR));
         let wide = t.project_vertex(Vec3::from_bits(20 << 16, 0, 0));
-        assert_ne!(wide.outcode.0 & Outcode::GUARD_X, 0);
-        assert_ne!(wide.outcode.0 & Outcode::RIGHT, 0);
-        assert_eq!(wide.outcode.0 & Outcode::GUARD_Y, 0);
+        assert!(wide.outcode.intersects(Outcode::GUARD_X));
+        assert!(wide.outcode.intersects(Outcode::RIGHT));
+        assert!(!wide.outcode.intersects(Outcode::GUARD_Y));
     }
 
     #[test]

@@ -112,9 +112,9 @@ pub fn render_reference<C: OutputColor>(
     for tri in mesh.triangles() {
         let idx = tri.map(usize::from);
         let pv = idx.map(|i| vertices[i]);
-        let or = pv.iter().fold(0, |a, v| a | v.outcode.0);
+        let or = pv.iter().fold(0, |a, v| a | v.outcode.bits());
         assert_eq!(
-            or & Outcode::CLIP,
+            or & Outcode::CLIP.bits(),
             0,
             "the reference renders unclipped scenes only"
         );

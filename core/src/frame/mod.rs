@@ -35,7 +35,7 @@ use crate::mesh::Mesh;
 use crate::shade::{PixelShader, Shading, ShadingMode};
 use crate::stats::Stats;
 use crate::target::{BandBuffer, BufferError, OutputColor};
-use crate::transform::{Camera, Pose, PoseError, ProjectedVertex, Transform, Viewport};
+use crate::transform::{Camera, Outcode, Pose, PoseError, ProjectedVertex, Transform, Viewport};
 
 pub mod bands;
 mod counting;
@@ -471,7 +471,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
     fn draw_triangle(
         &self,
         tri: &crate::mesh::Triangle,
-        clip_bits: u16,
+        clip_bits: Outcode,
         range: &BandRange,
         band: &mut BandBuffer<'_, C>,
         stats: &mut Stats,

@@ -29,7 +29,7 @@ const NO_VERTEX: ProjectedVertex = ProjectedVertex {
     y: 0,
     depth: 0,
     inv_w: 0,
-    outcode: Outcode(0),
+    outcode: Outcode::NONE,
 };
 
 /// The buffers of a renderer, in the type: `VERTICES` vertex-pass entries

@@ -29,7 +29,7 @@ pub(super) enum Reach {
     Outside,
     /// Crosses the near or far plane or the guard band: clip against these
     /// planes.
-    Clip(u16),
+    Clip(Outcode),
     /// Within the guard band and the depth range.
     Inside,
 }
@@ -37,11 +37,11 @@ pub(super) enum Reach {
 /// The outcode tests of a triangle with these vertices.
 #[inline(always)]
 pub(super) fn reach(a: &ProjectedVertex, b: &ProjectedVertex, c: &ProjectedVertex) -> Reach {
-    let and = a.outcode.0 & b.outcode.0 & c.outcode.0;
-    let or = a.outcode.0 | b.outcode.0 | c.outcode.0;
-    if and & Outcode::REJECT != 0 {
+    let and = a.outcode & b.outcode & c.outcode;
+    let or = a.outcode | b.outcode | c.outcode;
+    if and.intersects(Outcode::REJECT) {
         Reach::Outside
-    } else if or & Outcode::CLIP != 0 {
+    } else if or.intersects(Outcode::CLIP) {
         Reach::Clip(or & Outcode::CLIP)
     } else {
         Reach::Inside
@@ -62,7 +62,7 @@ pub(super) enum Locate {
         /// their polygon).
         home: bool,
         /// The planes it must be clipped against, if any.
-        clip_bits: u16,
+        clip_bits: Outcode,
     },
 }
 
@@ -101,7 +101,10 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         if !home && (y_hi < band.centre_lo || y_lo > band.centre_hi) {
             return Locate::Skip;
         }
-        Locate::Visit { home, clip_bits: 0 }
+        Locate::Visit {
+            home,
+            clip_bits: Outcode::NONE,
+        }
     }
 
     /// Sets up a triangle located in `band` (clipping it first if
@@ -111,13 +114,13 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     pub(super) fn visit(
         &self,
         tri: &Triangle,
-        clip_bits: u16,
+        clip_bits: Outcode,
         band: &BandRange,
         piece: &mut dyn FnMut(&RasterTriangle, Classes),
     ) -> Visited {
         let idx = tri.map(usize::from);
         let normals = idx.map(|i| self.mesh.normals()[i]);
-        if clip_bits != 0 {
+        if !clip_bits.is_none() {
             return self.visit_clipped(idx, normals, clip_bits, band, piece);
         }
         let pv = idx.map(|i| &self.vertices[i]);
@@ -158,7 +161,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         &self,
         idx: [usize; 3],
         normals: [Normal; 3],
-        clip_bits: u16,
+        clip_bits: Outcode,
         band: &BandRange,
         piece: &mut dyn FnMut(&RasterTriangle, Classes),
     ) -> Visited {
@@ -196,7 +199,7 @@ fn clipped_polygon(
     transform: &Transform,
     positions: [Vec3; 3],
     normals: [Normal; 3],
-    clip_bits: u16,
+    clip_bits: Outcode,
 ) -> heapless::Vec<ScreenVertex, MAX_CLIPPED> {
     clip_triangle(transform, positions, normals.map(Normal::to_i32), clip_bits)
 }
