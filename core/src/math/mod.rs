@@ -8,6 +8,7 @@
 //! | cosines, `pow` | `u32` / `i32` | Q30: 1.0 = 2^30 |
 //! | rotations | [`Rotation`] | Q30 in `i32` |
 //! | intensities | `u32` | Q16: 1.0 = full scale = 65536 |
+//! | diffuse and specular factors | [`Q12`] | Q12 in `u32`: 1.0 = 4096, below 16 |
 //!
 //! Products of two Q15 values are Q30 and fit an `i32` as long as the vectors
 //! have length at most 1 (plus rounding), which is why the per-pixel path can
@@ -31,6 +32,47 @@ pub const Q14_ONE: i32 = 1 << 14;
 pub const Q15_ONE: i32 = 1 << 15;
 /// 1.0 in Q30 (cosines and `pow`).
 pub const Q30_ONE: u32 = 1 << 30;
+
+/// A light's diffuse or specular factor for one channel (`Il kd C` or
+/// `Il ks`), in Q12: 4096 = 1.0, at most `0xFFFF` (below 16). Its one
+/// operation scales a Q16 intensity, so a factor cannot be added to an
+/// intensity or taken for another format by mistake.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[repr(transparent)]
+pub struct Q12(u32);
+
+impl Q12 {
+    /// Zero.
+    pub const ZERO: Self = Self(0);
+
+    /// The factor with these bits (`bits / 4096`); `None` above `0xFFFF`.
+    pub const fn from_bits(bits: u32) -> Option<Self> {
+        if bits > 0xFFFF {
+            None
+        } else {
+            Some(Self(bits))
+        }
+    }
+
+    /// [`Self::from_bits`] for bits the caller has checked (at most
+    /// `0xFFFF`).
+    pub(crate) const fn from_checked_bits(bits: u32) -> Self {
+        Self(bits)
+    }
+
+    /// Its bits: the factor times 4096.
+    pub const fn to_bits(self) -> u32 {
+        self.0
+    }
+
+    /// `x` (Q16, at most `1 << 16`) times the factor, in Q16, truncated:
+    /// `(x f) >> 12`, below 2^32 because both are at most 2^16.
+    #[inline(always)]
+    pub const fn scale_q16(self, x: u32) -> u32 {
+        (x * self.0) >> 12
+    }
+}
 
 /// A point or direction in model or view space, in 16.16 fixed point.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -230,6 +272,17 @@ pub fn normalize_q15(v: [i64; 3]) -> Option<[i32; 3]> {
 #[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
     use super::*;
+
+    #[test]
+    fn q12_factors() {
+        assert_eq!(Q12::from_bits(0x1_0000), None);
+        let max = Q12::from_bits(0xFFFF).unwrap();
+        // Full scale times the largest factor: just below 16x, no overflow.
+        assert_eq!(max.scale_q16(1 << 16), 0xFFFF << 4);
+        let half = Q12::from_bits(2048).unwrap();
+        assert_eq!(half.scale_q16(3), 1); // truncated
+        assert_eq!(Q12::ZERO.scale_q16(1 << 16), 0);
+    }
 
     #[test]
     fn from_direction_is_unit_and_rounds_each_component() {

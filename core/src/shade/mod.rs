@@ -12,8 +12,9 @@
 //!
 //! Intensities are Q16 (`65536` = full scale) and saturate at full scale;
 //! each channel is then rounded to its code, `code = (I (2^bits - 1) + 2^15) >> 16`.
-//! The diffuse and specular factors are Q12 (up to 16x full scale), so each
-//! light's terms are `(max(0, cos)_q16 * factor_q12) >> 12`.
+//! The diffuse and specular factors are Q12 ([`Q12`], up to 16x full scale),
+//! so each light's terms are `(max(0, cos)_q16 * factor_q12) >> 12`
+//! ([`Q12::scale_q16`]).
 //!
 //! # The error budget and the cut-off
 //!
@@ -48,7 +49,7 @@ use crate::math::float::round;
 use crate::math::pow::{MAX_SHININESS, pow_q30};
 use crate::math::rsqrt::InvLength;
 use crate::math::wide::mul_u32;
-use crate::math::{I16F16, Normal, normalize_q15};
+use crate::math::{I16F16, Normal, Q12, normalize_q15};
 use crate::target::OutputColor;
 use crate::transform::Pose;
 
@@ -118,10 +119,10 @@ impl ShadingMode {
 pub struct LightTerms {
     /// Direction towards the light, view space, Q15 unit.
     pub(crate) direction: [i32; 3],
-    /// `Il kd C` per channel, Q12.
-    pub(crate) diffuse: [u32; 3],
-    /// `Il ks` per channel, Q12.
-    pub(crate) specular: [u32; 3],
+    /// `Il kd C` per channel.
+    pub(crate) diffuse: [Q12; 3],
+    /// `Il ks` per channel.
+    pub(crate) specular: [Q12; 3],
     /// The cut-off.
     pub(crate) cutoff: Cutoff,
 }
@@ -204,7 +205,7 @@ impl<C: OutputColor> Shading<C> {
         }
         // Q16 ambient, Q12 per-light factors, each below 16x full scale.
         let q16 = |x: f32| round(x * 65536.0).clamp(0, 16 << 16) as u32;
-        let q12 = |x: f32, index: usize| -> Result<u32, SetupError> {
+        let q12 = |x: f32, index: usize| -> Result<Q12, SetupError> {
             let v = round(x * 4096.0);
             if v > 0xFFFF {
                 return Err(SetupError::Light {
@@ -212,7 +213,7 @@ impl<C: OutputColor> Shading<C> {
                     reason: "intensity times coefficient must stay below 16",
                 });
             }
-            Ok(v.max(0) as u32)
+            Ok(Q12::from_checked_bits(v.max(0) as u32))
         };
         let ambient = core::array::from_fn(|ch| q16(lighting.ambient[ch] * m.ka * m.color[ch]));
         let mut shading = Self {
@@ -244,8 +245,8 @@ impl<C: OutputColor> Shading<C> {
                     reason: "direction must be finite and non-zero",
                 },
             )?;
-            let mut diffuse = [0; 3];
-            let mut specular = [0; 3];
+            let mut diffuse = [Q12::ZERO; 3];
+            let mut specular = [Q12::ZERO; 3];
             for ch in 0..3 {
                 diffuse[ch] = q12(light.intensity[ch] * m.kd * m.color[ch], index)?;
                 specular[ch] = q12(light.intensity[ch] * m.ks, index)?;
@@ -284,7 +285,7 @@ impl<C: OutputColor> Shading<C> {
     /// exactly as the shader computes it (`N.L > 0` assumed).
     pub fn specular_term(&self, light: &LightTerms, cos_q30: i32) -> [u32; 3] {
         let p = pow_q30(cos_q30.max(0) as u32, self.shininess) >> 14;
-        light.specular.map(|k| (p * k) >> 12)
+        light.specular.map(|k| k.scale_q16(p))
     }
 
     /// Whether a term of `light` at this cosine is significant with `k`
@@ -382,7 +383,7 @@ impl GouraudBound {
         let widest = C::MAX_CODE.iter().copied().max().unwrap_or(1);
         let shift = 30 - (32 - widest.leading_zeros());
         let diffuse_q12 = (0..3)
-            .map(|ch| lights.iter().map(|l| l.diffuse[ch]).sum::<u32>() * C::MAX_CODE[ch])
+            .map(|ch| lights.iter().map(|l| l.diffuse[ch].to_bits()).sum::<u32>() * C::MAX_CODE[ch])
             .max()
             .unwrap_or(0);
         let a = diffuse_q12 as f32 / 4096.0;
@@ -425,8 +426,8 @@ pub(crate) struct FrameLight {
     pub l: [i32; 3],
     /// Half vector, model space, Q15 (zero when `L = -V`: no highlight).
     pub h: [i32; 3],
-    pub diffuse: [u32; 3],
-    pub specular: [u32; 3],
+    pub diffuse: [Q12; 3],
+    pub specular: [Q12; 3],
     /// Cut-off cosine, Q30 ([`COS_NEVER`] if none).
     pub cut: i32,
     /// The classifier's half of the test.
@@ -532,7 +533,7 @@ impl PixelShader {
             for (a, dk) in acc.iter_mut().zip(d) {
                 let cos = ((dk >> 13) as u32).min(1 << 16); // Q16
                 for (ac, k) in a.iter_mut().zip(light.diffuse) {
-                    *ac += (cos * k) >> 12;
+                    *ac += k.scale_q16(cos);
                 }
             }
         }
@@ -576,7 +577,7 @@ impl PixelShader {
                 // Q16, at most 1.0 (the coarse cosine can round above it).
                 let d = (cos_l as u32).min(1 << 16);
                 for (a, k) in acc.iter_mut().zip(light.diffuse) {
-                    *a += (d * k) >> 12;
+                    *a += k.scale_q16(d);
                 }
             }
         }
@@ -642,7 +643,7 @@ impl PixelShader {
             };
             let p = pow_q30(cos_h.max(0) as u32, self.shininess) >> 14;
             for (a, k) in acc.iter_mut().zip(light.specular) {
-                *a += (p * k) >> 12;
+                *a += k.scale_q16(p);
             }
         }
         self.to_codes(acc)
@@ -804,7 +805,7 @@ mod tests {
                         let cos = (0..3).map(|c| m[c] * f64::from(light.l[c])).sum::<f64>()
                             / len
                             / 32768.0;
-                        i += cos.max(0.0) * f64::from(light.diffuse[ch]) / 4096.0;
+                        i += cos.max(0.0) * f64::from(light.diffuse[ch].to_bits()) / 4096.0;
                     }
                     i.min(1.0) * f64::from(C::MAX_CODE[ch])
                 })
