@@ -25,7 +25,7 @@ mod scenes {
 }
 
 use glisten_mesh::OwnedMesh;
-use scenes::SceneSpec;
+use scenes::FirmwareScene;
 
 /// The modes the firmware renders, in order, with their names in
 /// `expected-crc.txt`.
@@ -37,7 +37,7 @@ struct Machine {
     feature: &'static str,
     name: &'static str,
     memory: &'static str,
-    scene: SceneSpec,
+    scene: FirmwareScene,
     /// Whether it can hold the peer scene.
     peer: bool,
 }
@@ -177,7 +177,7 @@ fn main() {
         .unwrap_or_else(|e| panic!("scene {}: {e}", scene.name));
     let machine_name = core_name(machine, &target);
     fs::write(
-        out.join("scene.rs"),
+        out.join("baked.rs"),
         scene_source(
             &scene,
             &machine_name,
@@ -187,7 +187,7 @@ fn main() {
             &crcs,
         ),
     )
-    .expect("write scene.rs");
+    .expect("write baked.rs");
 }
 
 /// The generated module: scene constants, the expected CRCs, and the mesh
@@ -195,7 +195,7 @@ fn main() {
 /// `NORMALS`, `TRIANGLES` and the `const MESH`, validated when it is
 /// compiled).
 fn scene_source(
-    scene: &SceneSpec,
+    scene: &FirmwareScene,
     machine: &str,
     mesh: &OwnedMesh,
     band_rows: usize,

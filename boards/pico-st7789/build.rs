@@ -53,5 +53,5 @@ fn main() {
             mesh.triangles.len()
         ),
     ));
-    fs::write(out.join("scene.rs"), s).expect("write scene.rs");
+    fs::write(out.join("baked.rs"), s).expect("write baked.rs");
 }

@@ -8,7 +8,7 @@
 //! - [`meshes`]: the built-in meshes and OBJ files, through the workspace's
 //!   mesh crate `glisten-mesh` (one owned mesh type, one OBJ loader fitted
 //!   to the unit sphere and quantised to the core's formats);
-//! - [`scene`]: material, lights, camera and poses from the options;
+//! - [`stage`]: material, lights, camera and poses from the options;
 //! - [`run`]: rendering a turntable, the `--compare` reference render, and
 //!   the counters summed over the frames;
 //! - [`report`]: the counter table and the `--stats-json` object;
@@ -27,7 +27,7 @@ pub mod meshes;
 pub mod output;
 pub mod report;
 pub mod run;
-pub mod scene;
+pub mod stage;
 #[cfg(feature = "window")]
 pub mod window;
 

@@ -22,7 +22,7 @@ pub struct Rendered<C> {
 
 /// Everything but the mesh and the pose.
 #[derive(Clone, Debug)]
-pub struct Setup {
+pub struct Stage {
     /// The surface.
     pub material: Material,
     /// Ambient and lights.
@@ -35,7 +35,7 @@ pub struct Setup {
     pub distance: f32,
 }
 
-impl Setup {
+impl Stage {
     /// The demo scene at `size` x `size`, with `material`.
     pub fn demo(size: u16, material: Material) -> Self {
         Self {

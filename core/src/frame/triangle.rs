@@ -13,7 +13,7 @@
 use crate::clip::{MAX_CLIPPED, clip_triangle};
 use crate::math::{Normal, Vec3};
 use crate::mesh::Triangle;
-use crate::raster::{ScreenVertex, Setup};
+use crate::raster::{RasterTriangle, ScreenVertex};
 use crate::target::OutputColor;
 use crate::transform::{Outcode, ProjectedVertex, Transform};
 
@@ -29,7 +29,7 @@ pub(super) enum Reach {
     Outside,
     /// Crosses the near or far plane or the guard band: clip against these
     /// planes.
-    Clip(u16),
+    Clip(Outcode),
     /// Within the guard band and the depth range.
     Inside,
 }
@@ -37,11 +37,11 @@ pub(super) enum Reach {
 /// The outcode tests of a triangle with these vertices.
 #[inline(always)]
 pub(super) fn reach(a: &ProjectedVertex, b: &ProjectedVertex, c: &ProjectedVertex) -> Reach {
-    let and = a.outcode.0 & b.outcode.0 & c.outcode.0;
-    let or = a.outcode.0 | b.outcode.0 | c.outcode.0;
-    if and & Outcode::REJECT != 0 {
+    let and = a.outcode & b.outcode & c.outcode;
+    let or = a.outcode | b.outcode | c.outcode;
+    if and.intersects(Outcode::REJECT) {
         Reach::Outside
-    } else if or & Outcode::CLIP != 0 {
+    } else if or.intersects(Outcode::CLIP) {
         Reach::Clip(or & Outcode::CLIP)
     } else {
         Reach::Inside
@@ -62,13 +62,13 @@ pub(super) enum Locate {
         /// their polygon).
         home: bool,
         /// The planes it must be clipped against, if any.
-        clip_bits: u16,
+        clip_bits: Outcode,
     },
 }
 
 /// What became of a visited triangle.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Outcome {
+pub(super) struct Visited {
     /// Some piece was front-facing with a non-zero area.
     pub rasterized: bool,
     pub clipped: bool,
@@ -101,7 +101,10 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         if !home && (y_hi < band.centre_lo || y_lo > band.centre_hi) {
             return Locate::Skip;
         }
-        Locate::Visit { home, clip_bits: 0 }
+        Locate::Visit {
+            home,
+            clip_bits: Outcode::NONE,
+        }
     }
 
     /// Sets up a triangle located in `band` (clipping it first if
@@ -111,13 +114,13 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     pub(super) fn visit(
         &self,
         tri: &Triangle,
-        clip_bits: u16,
+        clip_bits: Outcode,
         band: &BandRange,
-        piece: &mut dyn FnMut(&Setup, Classes),
-    ) -> Outcome {
+        piece: &mut dyn FnMut(&RasterTriangle, Classes),
+    ) -> Visited {
         let idx = tri.map(usize::from);
         let normals = idx.map(|i| self.mesh.normals()[i]);
-        if clip_bits != 0 {
+        if !clip_bits.is_none() {
             return self.visit_clipped(idx, normals, clip_bits, band, piece);
         }
         let pv = idx.map(|i| &self.vertices[i]);
@@ -128,8 +131,8 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             inv_w: i32::from(pv[k].inv_w),
             normal: normals[k].to_i32(),
         });
-        let Some(mut setup) = Setup::new(&sv, self.viewport) else {
-            return Outcome {
+        let Some(mut raster) = RasterTriangle::new(&sv, self.viewport) else {
+            return Visited {
                 rasterized: false,
                 clipped: false,
                 classes: None,
@@ -137,12 +140,12 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             };
         };
         let inv_w = pv.map(|v| v.inv_w);
-        let classes = self.classify(normals, Some(inv_w), setup.area2());
+        let classes = self.classify(normals, Some(inv_w), raster.area2());
         if classes.gouraud.is_none() {
-            setup.set_normals(&sv);
+            raster.set_normals(&sv);
         }
-        piece(&setup, classes);
-        Outcome {
+        piece(&raster, classes);
+        Visited {
             rasterized: true,
             clipped: false,
             classes: Some(classes),
@@ -158,10 +161,10 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         &self,
         idx: [usize; 3],
         normals: [Normal; 3],
-        clip_bits: u16,
+        clip_bits: Outcode,
         band: &BandRange,
-        piece: &mut dyn FnMut(&Setup, Classes),
-    ) -> Outcome {
+        piece: &mut dyn FnMut(&RasterTriangle, Classes),
+    ) -> Visited {
         let positions = idx.map(|i| self.mesh.positions()[i]);
         let poly = clipped_polygon(&self.transform, positions, normals, clip_bits);
         let home = match poly.iter().map(|v| v.y).min() {
@@ -173,13 +176,13 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let mut rasterized = false;
         for i in 1..poly.len().saturating_sub(1) {
             let piece_vertices = [poly[0], poly[i], poly[i + 1]];
-            if let Some(mut setup) = Setup::new(&piece_vertices, self.viewport) {
-                setup.set_normals(&piece_vertices);
+            if let Some(mut raster) = RasterTriangle::new(&piece_vertices, self.viewport) {
+                raster.set_normals(&piece_vertices);
                 rasterized = true;
-                piece(&setup, classes);
+                piece(&raster, classes);
             }
         }
-        Outcome {
+        Visited {
             rasterized,
             clipped: true,
             classes: rasterized.then_some(classes),
@@ -196,7 +199,7 @@ fn clipped_polygon(
     transform: &Transform,
     positions: [Vec3; 3],
     normals: [Normal; 3],
-    clip_bits: u16,
+    clip_bits: Outcode,
 ) -> heapless::Vec<ScreenVertex, MAX_CLIPPED> {
     clip_triangle(transform, positions, normals.map(Normal::to_i32), clip_bits)
 }

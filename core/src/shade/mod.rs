@@ -12,8 +12,9 @@
 //!
 //! Intensities are Q16 (`65536` = full scale) and saturate at full scale;
 //! each channel is then rounded to its code, `code = (I (2^bits - 1) + 2^15) >> 16`.
-//! The diffuse and specular factors are Q12 (up to 16x full scale), so each
-//! light's terms are `(max(0, cos)_q16 * factor_q12) >> 12`.
+//! The diffuse and specular factors are Q12 ([`Q12`], up to 16x full scale),
+//! so each light's terms are `(max(0, cos)_q16 * factor_q12) >> 12`
+//! ([`Q12::scale_q16`]).
 //!
 //! # The error budget and the cut-off
 //!
@@ -25,7 +26,7 @@
 //! those whose computed cosine is below a cut-off: [`Cutoff::cos_q30`], the
 //! smallest Q30 cosine whose term, computed exactly as the shader computes
 //! it, is significant. It is found once per material and light by bisection
-//! over [`pow_q30`] itself (`Shading::new` in [`crate::setup`]), so skipping
+//! over [`pow_q30`] itself ([`Shading::new`], [`Cutoff`]), so skipping
 //! every term below it changes no channel by more than 1 LSB in total. The
 //! closed form `2^(-q/n)`, `q = log2(Il ks (2^bits - 1) k / E)`, is kept
 //! alongside for reference ([`Cutoff::q`]).
@@ -40,14 +41,23 @@
 use core::marker::PhantomData;
 
 use heapless::Vec;
+use micromath::F32Ext;
 
+use crate::SetupError;
 use crate::classify::HighlightCone;
-use crate::math::pow::pow_q30;
+use crate::math::float::round;
+use crate::math::pow::{MAX_SHININESS, pow_q30};
 use crate::math::rsqrt::InvLength;
 use crate::math::wide::mul_u32;
-use crate::math::{I16F16, Normal, Q30_ONE, normalize_q15};
+use crate::math::{I16F16, Normal, Q12, normalize_q15};
 use crate::target::OutputColor;
 use crate::transform::Pose;
+
+mod cutoff;
+mod lighting;
+
+pub use cutoff::{COS_NEVER, COS_ONE, Cutoff};
+pub use lighting::{Budget, DirectionalLight, Lighting, Material};
 
 /// Most directional lights a [`Shading`] can have.
 pub const MAX_LIGHTS: usize = 4;
@@ -103,64 +113,16 @@ impl ShadingMode {
     }
 }
 
-/// The cut-off of one material and light: which computed cosines give a
-/// significant specular term. See the module doc.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Cutoff {
-    /// Smallest Q30 cosine with a significant term; [`Cutoff::NEVER`] when
-    /// even `cos = 1` is below the budget (for example `ks = 0`).
-    pub(crate) cos_q30: i32,
-    /// What the classifier subtracts from the cut-off to cover the
-    /// renderer's per-pixel rounding, Q30 (see `Shading::new`).
-    pub(crate) margin_q30: i32,
-    /// `q` of the closed form `cos = 2^(-q/n)`, 16.16.
-    pub(crate) q: I16F16,
-}
-
-#[cfg(feature = "defmt")]
-impl defmt::Format for Cutoff {
-    fn format(&self, f: defmt::Formatter<'_>) {
-        defmt::write!(
-            f,
-            "Cutoff {{ cos_q30: {=i32}, margin_q30: {=i32}, q: {=i32} (16.16) }}",
-            self.cos_q30,
-            self.margin_q30,
-            self.q.to_bits()
-        );
-    }
-}
-
-impl Cutoff {
-    /// The cosine of a light whose specular term never reaches the budget.
-    pub const NEVER: i32 = i32::MAX;
-
-    /// Smallest Q30 cosine whose specular term is significant, or
-    /// [`Cutoff::NEVER`].
-    pub const fn cos_q30(&self) -> i32 {
-        self.cos_q30
-    }
-
-    /// The classifier's margin, Q30.
-    pub const fn margin_q30(&self) -> i32 {
-        self.margin_q30
-    }
-
-    /// `q` in the closed form `cos(gamma_n) = 2^(-q/n)`.
-    pub const fn q(&self) -> I16F16 {
-        self.q
-    }
-}
-
 /// One directional light's precomputed terms.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct LightTerms {
     /// Direction towards the light, view space, Q15 unit.
     pub(crate) direction: [i32; 3],
-    /// `Il kd C` per channel, Q12.
-    pub(crate) diffuse: [u32; 3],
-    /// `Il ks` per channel, Q12.
-    pub(crate) specular: [u32; 3],
+    /// `Il kd C` per channel.
+    pub(crate) diffuse: [Q12; 3],
+    /// `Il ks` per channel.
+    pub(crate) specular: [Q12; 3],
     /// The cut-off.
     pub(crate) cutoff: Cutoff,
 }
@@ -178,8 +140,8 @@ impl LightTerms {
 }
 
 /// A material lit by up to [`MAX_LIGHTS`] directional lights, precomputed in
-/// fixed point for output colour format `C`: built once in [`crate::setup`]
-/// (`Shading::new`), used every frame.
+/// fixed point for output colour format `C`: built once by [`Shading::new`],
+/// used every frame.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Shading<C> {
     /// `Ia ka C` per channel, Q16.
@@ -193,6 +155,122 @@ pub struct Shading<C> {
 }
 
 impl<C: OutputColor> Shading<C> {
+    /// Precomputes `material` under `lighting` for output format `C`: the
+    /// factors in fixed point, the light directions, and each light's cut-off
+    /// under `budget` (see [`crate::shade`]).
+    ///
+    /// The cut-off is found by bisection over the renderer's own
+    /// [`pow_q30`]: the smallest Q30 cosine whose term, computed exactly as
+    /// the shader does, is significant. `q` of the closed form
+    /// `2^(-q/n)` is computed alongside with `micromath` for reference.
+    ///
+    /// Not inlined: it runs once, and inlined into a firmware's `main` its
+    /// float temporaries would stay on the stack for the whole program.
+    #[inline(never)]
+    #[allow(clippy::float_arithmetic)] // set-up, once per material
+    pub fn new(
+        material: &Material,
+        lighting: &Lighting,
+        budget: Budget,
+    ) -> Result<Self, SetupError> {
+        let m = material;
+        let unit = |x: f32| x.is_finite() && (0.0..=1.0).contains(&x);
+        let coefficient = |x: f32| x.is_finite() && (0.0..=16.0).contains(&x);
+        if !m.color.iter().all(|&c| unit(c)) {
+            return Err(SetupError::Material("colour channels must be within 0..=1"));
+        }
+        if !coefficient(m.ka) || !coefficient(m.kd) || !coefficient(m.ks) {
+            return Err(SetupError::Material("ka, kd and ks must be within 0..=16"));
+        }
+        if m.shininess == 0 || m.shininess > MAX_SHININESS {
+            return Err(SetupError::Material("shininess must be within 1..=2048"));
+        }
+        let positive = |e: f32| e.is_finite() && e > 0.0;
+        match budget {
+            Budget::Lsb(e) | Budget::ExplicitQ(e) if !positive(e) => {
+                return Err(SetupError::Budget);
+            }
+            Budget::Split { specular, gouraud }
+                if !(positive(specular) && gouraud.is_finite() && gouraud >= 0.0) =>
+            {
+                return Err(SetupError::Budget);
+            }
+            Budget::ExplicitQ(q) if q >= 30.0 => return Err(SetupError::Budget),
+            _ => {}
+        }
+        if !lighting.ambient.iter().all(|&a| coefficient(a)) {
+            return Err(SetupError::Material(
+                "ambient intensity must be within 0..=16",
+            ));
+        }
+        // Q16 ambient, Q12 per-light factors, each below 16x full scale.
+        let q16 = |x: f32| round(x * 65536.0).clamp(0, 16 << 16) as u32;
+        let q12 = |x: f32, index: usize| -> Result<Q12, SetupError> {
+            let v = round(x * 4096.0);
+            if v > 0xFFFF {
+                return Err(SetupError::Light {
+                    index,
+                    reason: "intensity times coefficient must stay below 16",
+                });
+            }
+            Ok(Q12::from_checked_bits(v.max(0) as u32))
+        };
+        let ambient = core::array::from_fn(|ch| q16(lighting.ambient[ch] * m.ka * m.color[ch]));
+        let mut shading = Self {
+            ambient,
+            lights: Vec::new(),
+            shininess: m.shininess,
+            gouraud: None,
+            _color: PhantomData,
+        };
+        let count = lighting.lights().len();
+        for (index, light) in lighting.lights().iter().enumerate() {
+            if !light.intensity.iter().all(|&i| coefficient(i)) {
+                return Err(SetupError::Light {
+                    index,
+                    reason: "intensity must be within 0..=16",
+                });
+            }
+            let d = light.direction;
+            let scale = d.iter().fold(0f32, |a, &c| a.max(F32Ext::abs(c)));
+            if !d.iter().all(|c| c.is_finite()) || scale == 0.0 {
+                return Err(SetupError::Light {
+                    index,
+                    reason: "direction must be finite and non-zero",
+                });
+            }
+            let direction = normalize_q15(d.map(|c| round(c / scale * (1 << 24) as f32))).ok_or(
+                SetupError::Light {
+                    index,
+                    reason: "direction must be finite and non-zero",
+                },
+            )?;
+            let mut diffuse = [Q12::ZERO; 3];
+            let mut specular = [Q12::ZERO; 3];
+            for ch in 0..3 {
+                diffuse[ch] = q12(light.intensity[ch] * m.kd * m.color[ch], index)?;
+                specular[ch] = q12(light.intensity[ch] * m.ks, index)?;
+            }
+            let mut terms = LightTerms {
+                direction,
+                diffuse,
+                specular,
+                cutoff: Cutoff {
+                    cos_q30: COS_NEVER,
+                    margin_q30: 0,
+                    q: I16F16::ZERO,
+                },
+            };
+            terms.cutoff = Cutoff::new(&shading, &terms, light, m.ks, count as u32, budget);
+            // At most MAX_LIGHTS lights: Lighting's Vec has the same capacity.
+            let _ = shading.lights.push(terms);
+        }
+        if let Budget::Split { gouraud, .. } = budget {
+            shading.gouraud = GouraudBound::new::<C>(&shading.lights, gouraud);
+        }
+        Ok(shading)
+    }
+
     /// The precomputed lights.
     pub fn lights(&self) -> &[LightTerms] {
         &self.lights
@@ -207,7 +285,7 @@ impl<C: OutputColor> Shading<C> {
     /// exactly as the shader computes it (`N.L > 0` assumed).
     pub fn specular_term(&self, light: &LightTerms, cos_q30: i32) -> [u32; 3] {
         let p = pow_q30(cos_q30.max(0) as u32, self.shininess) >> 14;
-        light.specular.map(|k| (p * k) >> 12)
+        light.specular.map(|k| k.scale_q16(p))
     }
 
     /// Whether a term of `light` at this cosine is significant with `k`
@@ -258,7 +336,7 @@ impl<C: OutputColor> Shading<C> {
 ///    `acos(0.85)` (the tier's floor on `p`), depth ratios within 5/4 and the
 ///    exact weights of small triangles, the renderer's per-pixel direction is
 ///    within a chord of `2 sqrt(3) 2^-15 / 0.38 + 2^-13.3 = 3.8e-4` of the
-///    exact one (the derivation of `DIRECTION_ERROR` in `setup::lighting`
+///    exact one (the derivation of `DIRECTION_ERROR` in `raster`
 ///    with `|m| >= 0.95`), its coarse reciprocal square root within `2^-14`,
 ///    and `|m| - 1 <= 2^-12` when the quantised normals are long: below
 ///    `A 2^-10` in all. Each light's Q16 product truncates by a unit on
@@ -305,16 +383,17 @@ impl GouraudBound {
         let widest = C::MAX_CODE.iter().copied().max().unwrap_or(1);
         let shift = 30 - (32 - widest.leading_zeros());
         let diffuse_q12 = (0..3)
-            .map(|ch| lights.iter().map(|l| l.diffuse[ch]).sum::<u32>() * C::MAX_CODE[ch])
+            .map(|ch| lights.iter().map(|l| l.diffuse[ch].to_bits()).sum::<u32>() * C::MAX_CODE[ch])
             .max()
             .unwrap_or(0);
         let a = diffuse_q12 as f32 / 4096.0;
         let rounding = a / 1024.0
             + 2.0 * (lights.len() as f32 + 1.0) * widest as f32 / 65536.0
             + (1u32 << 16) as f32 / (1u32 << shift) as f32;
-        let share = crate::setup::round((share.min(16.0) - rounding) * (1u32 << 20) as f32 - 1.0);
+        let share =
+            crate::math::float::round((share.min(16.0) - rounding) * (1u32 << 20) as f32 - 1.0);
         (share > 0).then_some(Self {
-            diffuse: crate::setup::round(a * 16.0 / (2.0 - 0.101) + 1.0) as u32,
+            diffuse: crate::math::float::round(a * 16.0 / (2.0 - 0.101) + 1.0) as u32,
             share: share as u32,
             shift,
         })
@@ -347,9 +426,9 @@ pub(crate) struct FrameLight {
     pub l: [i32; 3],
     /// Half vector, model space, Q15 (zero when `L = -V`: no highlight).
     pub h: [i32; 3],
-    pub diffuse: [u32; 3],
-    pub specular: [u32; 3],
-    /// Cut-off cosine, Q30 ([`Cutoff::NEVER`] if none).
+    pub diffuse: [Q12; 3],
+    pub specular: [Q12; 3],
+    /// Cut-off cosine, Q30 ([`COS_NEVER`] if none).
     pub cut: i32,
     /// The classifier's half of the test.
     pub cone: HighlightCone,
@@ -403,7 +482,7 @@ impl PixelShader {
             // L = -V: no half vector, no highlight from this light.
             let (h, cut) = match normalize_q15(sum) {
                 Some(h) => (h, terms.cutoff().cos_q30()),
-                None => ([0, 0, 0], Cutoff::NEVER),
+                None => ([0, 0, 0], COS_NEVER),
             };
             let light = FrameLight {
                 l,
@@ -454,7 +533,7 @@ impl PixelShader {
             for (a, dk) in acc.iter_mut().zip(d) {
                 let cos = ((dk >> 13) as u32).min(1 << 16); // Q16
                 for (ac, k) in a.iter_mut().zip(light.diffuse) {
-                    *ac += (cos * k) >> 12;
+                    *ac += k.scale_q16(cos);
                 }
             }
         }
@@ -498,7 +577,7 @@ impl PixelShader {
                 // Q16, at most 1.0 (the coarse cosine can round above it).
                 let d = (cos_l as u32).min(1 << 16);
                 for (a, k) in acc.iter_mut().zip(light.diffuse) {
-                    *a += (d * k) >> 12;
+                    *a += k.scale_q16(d);
                 }
             }
         }
@@ -564,7 +643,7 @@ impl PixelShader {
             };
             let p = pow_q30(cos_h.max(0) as u32, self.shininess) >> 14;
             for (a, k) in acc.iter_mut().zip(light.specular) {
-                *a += (p * k) >> 12;
+                *a += k.scale_q16(p);
             }
         }
         self.to_codes(acc)
@@ -583,15 +662,12 @@ fn dot(n: [i32; 3], v: [i32; 3]) -> i32 {
     n[0] * v[0] + n[1] * v[1] + n[2] * v[2]
 }
 
-/// 1.0 as a Q30 cosine, for callers comparing with [`Cutoff::cos_q30`].
-pub const COS_ONE: i32 = Q30_ONE as i32;
-
 #[cfg(test)]
 #[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
     use super::*;
     use crate::classify::TriangleNormals;
-    use crate::raster::{ScreenVertex, Setup};
+    use crate::raster::{RasterTriangle, ScreenVertex};
     use crate::setup::{Budget, DirectionalLight, Lighting, Material};
     use crate::transform::Viewport;
     use embedded_graphics::pixelcolor::{Rgb565, Rgb888};
@@ -682,11 +758,11 @@ mod tests {
                 sv.swap(1, 2);
                 normals.swap(1, 2);
             }
-            let Some(mut setup) = Setup::new(&sv, viewport) else {
+            let Some(mut raster) = RasterTriangle::new(&sv, viewport) else {
                 continue;
             };
-            setup.set_normals(&sv);
-            if setup.area2() >= crate::raster::EXACT_WEIGHTS_AREA2 {
+            raster.set_normals(&sv);
+            if raster.area2() >= crate::raster::EXACT_WEIGHTS_AREA2 {
                 continue;
             }
             let p_min = TriangleNormals::new(normals).min_dot();
@@ -695,10 +771,10 @@ mod tests {
                 continue;
             };
             accepted += 1;
-            let blend = setup.gouraud_blend(codes, shift);
+            let blend = raster.gouraud_blend(codes, shift);
             let mut gouraud = [[0f64; 3]; 1024];
             let mut count = 0;
-            setup.walk_blend(0, 63, &blend, |_, _, _, s| {
+            raster.walk_blend(0, 63, &blend, |_, _, _, s| {
                 let bias = f64::from(1u32 << (shift - 1));
                 gouraud[count] = s.map(|c| (f64::from(c) - bias) / f64::from(1u32 << shift));
                 count += 1;
@@ -729,13 +805,13 @@ mod tests {
                         let cos = (0..3).map(|c| m[c] * f64::from(light.l[c])).sum::<f64>()
                             / len
                             / 32768.0;
-                        i += cos.max(0.0) * f64::from(light.diffuse[ch]) / 4096.0;
+                        i += cos.max(0.0) * f64::from(light.diffuse[ch].to_bits()) / 4096.0;
                     }
                     i.min(1.0) * f64::from(C::MAX_CODE[ch])
                 })
             };
             let mut index = 0;
-            setup.walk(0, 63, |x, y, _, n| {
+            raster.walk(0, 63, |x, y, _, n| {
                 let acc = shader.diffuse(n).0;
                 let exact = exact_phong(x, y);
                 for ch in 0..3 {
