@@ -23,6 +23,7 @@ pub mod transform;
 
 pub use frame::{
     Bins, Frame, RenderBuffers, RenderError, RenderOptions, RenderParts, RenderStorage, Scene,
+    TierTint,
 };
 pub use mesh::{Mesh, MeshError};
 pub use setup::SetupError;

@@ -26,7 +26,9 @@ use glisten::math::trig::Angle;
 use glisten::math::{I16F16, Normal, Vec3};
 use glisten::mesh::{MAX_COORDINATE, MAX_VERTICES, Triangle};
 use glisten::setup::{Budget, DirectionalLight, Lighting, Material};
-use glisten::{Camera, Mesh, OutputColor, Pose, RenderOptions, Scene, Shading, ShadingMode};
+use glisten::{
+    Camera, Mesh, OutputColor, Pose, RenderOptions, Scene, Shading, ShadingMode, TierTint,
+};
 use glisten_sim::meshes::{self, OwnedMesh};
 
 /// A small, fast, seedable generator (SplitMix64).
@@ -533,7 +535,7 @@ fn render_random_in<C: OutputColor + embedded_graphics::pixelcolor::RgbColor>(
     let mode = *rng.pick(&ShadingMode::ALL);
     let mut options = RenderOptions::new(C::BLACK).with_mode(mode);
     if rng.chance(20) {
-        options.blinn_tint = Some(C::WHITE);
+        options.tier_tint = Some(TierTint::CMY);
     }
     options.audit = mode == ShadingMode::Blinn && AUDIT.load(std::sync::atomic::Ordering::Relaxed);
     let scene = Scene {

@@ -5,7 +5,7 @@
 use embedded_graphics::pixelcolor::{Rgb888, RgbColor};
 use embedded_graphics::prelude::{DrawTarget, OriginDimensions, Point};
 use embedded_graphics_simulator::SimulatorDisplay;
-use glisten::{OutputColor, Pose, ShadingMode, Stats};
+use glisten::{OutputColor, Pose, ShadingMode, Stats, TierTint};
 
 use crate::Error;
 use crate::run::{Renderer, compare, diff_image};
@@ -19,7 +19,10 @@ pub const KEYS: [(&str, &str); 7] = [
     ),
     ("+ - (or ] [)", "shininess times 2, divided by 2"),
     ("arrows", "move the light, 15 degrees a press"),
-    ("o", "overlay: tint the triangles classed Blinn"),
+    (
+        "o",
+        "overlay: tint each tier, Phong-Blinn cyan, Phong-Lambert magenta, Gouraud yellow",
+    ),
     ("d", "difference against blinn mode, amplified"),
     ("space", "pause or resume the turntable"),
     ("q, Escape", "quit"),
@@ -40,7 +43,7 @@ pub fn window_help() -> String {
 
 /// The on-screen key legend: one line, drawn in the 4x6 font so that it
 /// fits [`LEGEND_PIXELS`].
-pub const LEGEND: &str = "keys: 1-5/b l c a p mode, + - ] [ shininess, arrows light, o tint, d diff, space pause, q quit";
+pub const LEGEND: &str = "keys: 1-5/b l c a p mode, + - ] [ shininess, arrows light, o tiers, d diff, space pause, q quit";
 
 /// The least width of the status panel, pixels: the status lines in the
 /// 6x10 font ([`STATUS_COLUMNS`] characters) and the legend in the 4x6 one.
@@ -56,7 +59,7 @@ pub struct View {
     pub mode: ShadingMode,
     /// The shininess shown on screen.
     pub shininess: u16,
-    /// Tint the triangles classed Blinn.
+    /// Tint each triangle in its tier's colour ([`OVERLAY`]).
     pub overlay: bool,
     /// Show the difference against blinn mode instead of the image.
     pub diff: bool,
@@ -75,21 +78,26 @@ pub struct LiveFrame {
     pub max_diff: Option<u32>,
 }
 
-/// Renders the frame at `pose` as `view` asks. The difference view always
-/// compares the shaded image, without the overlay's tint, so it shows what
-/// the mode changes in the picture.
+/// The overlay's colours: cyan for Phong-Blinn, magenta for Phong-Lambert,
+/// yellow for Gouraud, as the key table and the status line say.
+pub const OVERLAY: &str = "overlay: cyan Blinn, magenta Lambert, yellow Gouraud";
+
+/// Renders the frame at `pose` as `view` asks, with `overlay` the tier
+/// tints of the overlay ([`TierTint::CMY`] in the window). The difference
+/// view always compares the shaded image, without the overlay's tint, so it
+/// shows what the mode changes in the picture.
 pub fn render_frame<C>(
     renderer: &mut Renderer<'_, C>,
     pose: &Pose,
     view: View,
-    overlay_tint: C,
+    overlay: TierTint<C>,
     image: &mut SimulatorDisplay<C>,
     reference: &mut SimulatorDisplay<C>,
 ) -> Result<LiveFrame, Error>
 where
     C: OutputColor + RgbColor + Into<Rgb888>,
 {
-    let tint = (view.overlay && !view.diff).then_some(overlay_tint);
+    let tint = (view.overlay && !view.diff).then_some(overlay);
     let stats = renderer.render(pose, view.mode, tint, image)?;
     if !view.diff {
         return Ok(LiveFrame {
@@ -121,9 +129,9 @@ pub fn to_rgb888<C: RgbColor + Into<Rgb888>>(
 }
 
 /// The status lines under the image: mode and view; the specular terms,
-/// each number named; the triangles by class; the frame time. The
-/// [`LEGEND`] goes under them.
-pub fn status_lines(view: View, frame: &LiveFrame, seconds: f64) -> [String; 4] {
+/// each number named; the triangles by class; the frame time; with the
+/// overlay on, its colours ([`OVERLAY`]). The [`LEGEND`] goes under them.
+pub fn status_lines(view: View, frame: &LiveFrame, seconds: f64) -> [String; STATUS_LINES] {
     let s = &frame.stats;
     let pairs = s.specular_evaluated + s.specular_skipped;
     let skipped = if pairs > 0 {
@@ -134,9 +142,9 @@ pub fn status_lines(view: View, frame: &LiveFrame, seconds: f64) -> [String; 4] 
     let mut first = format!("{} n={}", view.mode.name(), view.shininess);
     if view.overlay {
         first.push_str(if view.diff {
-            ", tint off in diff"
+            ", overlay off in diff"
         } else {
-            ", tint"
+            ", overlay"
         });
     }
     if let Some(d) = frame.max_diff {
@@ -149,12 +157,20 @@ pub fn status_lines(view: View, frame: &LiveFrame, seconds: f64) -> [String; 4] 
             s.specular_evaluated, s.specular_skipped
         ),
         format!(
-            "triangles: {} classed Blinn, {} Lambert",
-            s.triangles_blinn, s.triangles_lambert
+            "triangles: {} Blinn, {} Lambert ({} Gouraud)",
+            s.triangles_blinn, s.triangles_lambert, s.triangles_gouraud
         ),
         format!("frame time: {:.2} ms", seconds * 1000.0),
+        if view.overlay && !view.diff {
+            OVERLAY.to_string()
+        } else {
+            String::new()
+        },
     ]
 }
+
+/// The status lines: [`status_lines`].
+pub const STATUS_LINES: usize = 5;
 
 /// The widest status line can be this long (characters).
 pub const STATUS_COLUMNS: usize = 60;
@@ -180,7 +196,7 @@ mod tests {
         let mut renderer = Renderer::<Rgb565>::new(mesh, &scene, None).unwrap();
         let (mut image, mut reference) = (new_display(&scene), new_display(&scene));
         let pose = scene.pose(&mesh, 0);
-        let tint = Rgb565::new(5, 55, 31);
+        let tint = TierTint::<Rgb565>::CMY;
         let view = View {
             mode: ShadingMode::Adaptive,
             shininess: 64,
@@ -214,13 +230,14 @@ mod tests {
 
     #[test]
     fn status_lines_name_every_number_and_fit() {
-        let frame = LiveFrame {
+        let mut frame = LiveFrame {
             view: SimulatorDisplay::new(embedded_graphics::prelude::Size::new(1, 1)),
             stats: Stats {
                 specular_evaluated: 1750,
                 specular_skipped: 9351,
                 triangles_blinn: 12,
                 triangles_lambert: 300,
+                triangles_gouraud: 200,
                 ..Stats::default()
             },
             max_diff: Some(255),
@@ -236,12 +253,28 @@ mod tests {
             lines[1],
             "specular terms: 1750 evaluated, 9351 skipped (84.2%)"
         );
-        assert_eq!(lines[2], "triangles: 12 classed Blinn, 300 Lambert");
+        assert_eq!(lines[2], "triangles: 12 Blinn, 300 Lambert (200 Gouraud)");
         assert_eq!(
             lines[0],
-            "adaptive n=2048, tint off in diff, diff vs blinn <= 255"
+            "adaptive n=2048, overlay off in diff, diff vs blinn <= 255"
         );
         assert_eq!(lines[3], "frame time: 1.23 ms");
+        assert_eq!(lines[4], "", "no overlay in the difference view");
+        for line in &lines {
+            assert!(line.len() <= STATUS_COLUMNS, "{line}");
+        }
+        // With the overlay shown, its colours; the widest counts still fit.
+        frame.max_diff = None;
+        frame.stats.triangles_blinn = 65535;
+        frame.stats.triangles_lambert = 65535;
+        frame.stats.triangles_gouraud = 65535;
+        let shown = View {
+            diff: false,
+            ..view
+        };
+        let lines = status_lines(shown, &frame, 0.00123);
+        assert_eq!(lines[0], "adaptive n=2048, overlay");
+        assert_eq!(lines[4], OVERLAY);
         for line in &lines {
             assert!(line.len() <= STATUS_COLUMNS, "{line}");
         }
@@ -257,7 +290,7 @@ mod tests {
             "+ -",
             "] [",
             "arrows",
-            "o tint",
+            "o tiers",
             "d diff",
             "space",
             "q",

@@ -8,7 +8,7 @@ use embedded_graphics_simulator::SimulatorDisplay;
 use glisten::setup::Budget;
 use glisten::{
     Mesh, OutputColor, Pose, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading,
-    ShadingMode, Stats,
+    ShadingMode, Stats, TierTint,
 };
 
 use crate::Error;
@@ -153,13 +153,13 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
     }
 
     /// Renders one frame at `pose` in `mode` into `display`; with `tint`,
-    /// the triangles whose specular term is evaluated are blended 50/50 with
-    /// that colour.
+    /// the tier overlay: each triangle's pixels are blended 50/50 with its
+    /// tier's colour ([`TierTint`]).
     pub fn render(
         &mut self,
         pose: &Pose,
         mode: ShadingMode,
-        tint: Option<C>,
+        tint: Option<TierTint<C>>,
         display: &mut SimulatorDisplay<C>,
     ) -> Result<Stats, Error> {
         let scene = Scene {
@@ -168,7 +168,7 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
             camera: &self.camera,
         };
         let mut options = RenderOptions::new(background::<C>()).with_mode(mode);
-        options.blinn_tint = tint;
+        options.tier_tint = tint;
         RenderBuffers::new(
             &mut self.vertices,
             &mut self.colors,

@@ -9,7 +9,7 @@
 //! | `1`..`5` or `b` `l` `c` `a` `p` | mode: blinn, lambert, cutoff, adaptive, paper |
 //! | `+` / `-` (also `]` / `[`) | shininess times 2 / divided by 2 (1..=2048) |
 //! | arrows | move the (first) light: left/right about the vertical axis, up/down towards or away from it, 15 degrees a press |
-//! | `o` | overlay: tint the triangles classed Blinn |
+//! | `o` | overlay: tint each triangle in its tier's colour, Phong-Blinn cyan, Phong-Lambert magenta, Gouraud yellow ([`glisten::TierTint::CMY`]) |
 //! | `d` | diff view: the differences of the shaded image (never the overlay) against blinn mode, amplified (`run::diff_image`) |
 //! | space | pause or resume the turntable |
 //! | `q`, Escape | quit |
@@ -27,22 +27,20 @@ use embedded_graphics_simulator::{
 };
 use glisten::math::pow::MAX_SHININESS;
 use glisten::setup::{Budget, DirectionalLight, Lighting, Material};
-use glisten::{Mesh, OutputColor, Shading, ShadingMode};
+use glisten::{Mesh, OutputColor, Shading, ShadingMode, TierTint};
 
 use crate::Error;
 use crate::cli::RenderArgs;
-use crate::live::{LEGEND, LEGEND_PIXELS, View, render_frame, status_lines};
+use crate::live::{LEGEND, LEGEND_PIXELS, STATUS_LINES, View, render_frame, status_lines};
 use crate::run::{Renderer, new_display};
 use crate::scene::SceneConfig;
 
 /// Frames per turn of the turntable.
 const TURN_FRAMES: u32 = 180;
 /// Status lines under the image (the 6x10 font), then the key legend (4x6).
-const LINES: usize = 4;
+const LINES: usize = STATUS_LINES;
 /// Height of the status panel, pixels.
 const PANEL: u32 = 11 * LINES as u32 + 8 + 4;
-/// The colour the overlay blends the triangles classed Blinn with.
-const OVERLAY_TINT: Rgb888 = Rgb888::new(40, 220, 255);
 
 /// What the keys change.
 #[derive(Clone, Debug)]
@@ -108,7 +106,7 @@ where
             &mut renderer,
             &pose,
             view,
-            C::from(OVERLAY_TINT),
+            TierTint::CMY,
             &mut image,
             &mut reference,
         )?;

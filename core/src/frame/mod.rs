@@ -26,7 +26,7 @@
 use core::convert::Infallible;
 use core::fmt;
 
-use embedded_graphics::prelude::{DrawTarget, Point, Size};
+use embedded_graphics::prelude::{DrawTarget, Point, RgbColor, Size};
 use embedded_graphics::primitives::Rectangle;
 
 use crate::math::Vec3;
@@ -74,9 +74,47 @@ pub struct RenderOptions<C> {
     /// triangle and count significant specular terms in triangles it calls
     /// Lambert ([`Stats::specular_missed`]; must be zero). For tests.
     pub audit: bool,
-    /// Blend the pixels of triangles whose specular term is evaluated 50/50
-    /// with this colour: shows what the classifier picked.
-    pub blinn_tint: Option<C>,
+    /// The tier overlay: blend each triangle's pixels 50/50 with its tier's
+    /// colour, to show what the classifier picked. `None` (the default)
+    /// leaves the pixels exactly as without it.
+    pub tier_tint: Option<TierTint<C>>,
+}
+
+/// The colours of the tier overlay ([`RenderOptions::tier_tint`]), one per
+/// tier: each pixel of a triangle is blended 50/50 with its tier's colour
+/// (the per-pixel tiers average the codes, rounding down; the Gouraud tier
+/// blends its vertex codes, which it then interpolates). A triangle's tier
+/// is the inner loop that shades it: in blinn and cutoff mode every
+/// triangle with a light that can show a highlight is Phong-Blinn, in
+/// lambert mode every one is Phong-Lambert, and only adaptive mode has
+/// Gouraud triangles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TierTint<C> {
+    /// Phong-Blinn: the pixels evaluate (or test per pixel) some light's
+    /// specular term.
+    pub blinn: C,
+    /// Phong-Lambert: a per-pixel normal, no specular work.
+    pub lambert: C,
+    /// Gouraud: colour codes interpolated from the vertices
+    /// ([`Stats::triangles_gouraud`]).
+    pub gouraud: C,
+}
+
+impl<C> TierTint<C> {
+    /// The three tiers' colours.
+    pub const fn new(blinn: C, lambert: C, gouraud: C) -> Self {
+        Self {
+            blinn,
+            lambert,
+            gouraud,
+        }
+    }
+}
+
+impl<C: RgbColor> TierTint<C> {
+    /// Cyan for Phong-Blinn, magenta for Phong-Lambert, yellow for Gouraud:
+    /// the simulator window's `o` overlay.
+    pub const CMY: Self = Self::new(C::CYAN, C::MAGENTA, C::YELLOW);
 }
 
 impl<C> RenderOptions<C> {
@@ -86,7 +124,7 @@ impl<C> RenderOptions<C> {
             mode: ShadingMode::Adaptive,
             background,
             audit: false,
-            blinn_tint: None,
+            tier_tint: None,
         }
     }
 

@@ -342,3 +342,66 @@ fn bands_past_the_bottom_render_nothing() {
     );
     assert!(stats.pixels_shaded < 48 * 4);
 }
+
+/// The tier overlay: off, the pixels are those of plain options; on, each
+/// pixel is its plain colour blended 50/50 with its tier's tint, every tier
+/// in its own colour, and adaptive mode shows all three tiers.
+#[test]
+fn the_overlay_tints_each_tier_in_its_own_colour() {
+    // Near enough for triangles large enough to classify, some of them
+    // Gouraud (and some clipped by the near plane: Phong-Blinn).
+    let mut buffers = Buffers::new(shapes::icosphere_size(6));
+    shapes::icosphere(&mut buffers.builder(), 6).unwrap();
+    let fx = Fixture::with(buffers);
+    let pose = fx.pose(1, 2.6);
+    let tints = TierTint::<Rgb565>::CMY;
+    // The tier whose tint blends `plain` into `tinted` (the Gouraud tier
+    // blends its vertex codes, so within 1 of the per-pixel blend).
+    let tier = |plain: Rgb565, tinted: Rgb565| -> Option<usize> {
+        let (p, q) = (plain.to_codes(), tinted.to_codes());
+        let fits = |t: Rgb565, slack: u32| {
+            let t = t.to_codes();
+            (0..3).all(|ch| q[ch].abs_diff((p[ch] + t[ch]) / 2) <= slack)
+        };
+        let found: Vec<usize> = [(tints.blinn, 0), (tints.lambert, 0), (tints.gouraud, 1)]
+            .into_iter()
+            .enumerate()
+            .filter(|&(_, (t, slack))| fits(t, slack))
+            .map(|(k, _)| k)
+            .collect();
+        assert!(found.len() <= 1, "the tints are told apart: {found:?}");
+        found.first().copied()
+    };
+    for mode in MODES {
+        let options = RenderOptions::new(Rgb565::BLACK).with_mode(mode);
+        assert_eq!(options.tier_tint, None, "off by default");
+        let whole = |o| drawn(&fx, &pose, o, SIZE, |f, b, d| f.draw(b, d).unwrap());
+        let (plain, stats) = whole(options);
+        let (tinted, tinted_stats) = whole(RenderOptions {
+            tier_tint: Some(tints),
+            ..options
+        });
+        assert_eq!(tinted_stats, stats, "the overlay changes no counter");
+        let mut seen = [0u32; 3];
+        for (p, q) in plain.iter().zip(&tinted) {
+            match (p, q) {
+                (Some(p), Some(q)) if *p == Rgb565::BLACK => assert_eq!(q, p, "background"),
+                (Some(p), Some(q)) => {
+                    let k = tier(*p, *q).unwrap_or_else(|| panic!("{p:?} -> {q:?}"));
+                    seen[k] += 1;
+                }
+                _ => panic!("every pixel is drawn"),
+            }
+        }
+        let expected = match mode {
+            ShadingMode::Blinn | ShadingMode::Cutoff => [true, false, false],
+            ShadingMode::Lambert => [false, true, false],
+            ShadingMode::Adaptive => [true, true, true],
+            ShadingMode::Paper => [true, true, false],
+        };
+        assert_eq!(seen.map(|n| n > 0), expected, "{}: {seen:?}", mode.name());
+        if mode == ShadingMode::Adaptive {
+            assert!(stats.triangles_gouraud > 0 && stats.pixels_gouraud > 0);
+        }
+    }
+}

@@ -128,23 +128,32 @@ pub(super) fn rasterize<C: OutputColor>(
         SpecularPolicy::EarlyOut
     };
     let mut counts = PixelCounts::default();
-    let tint = options
-        .blinn_tint
-        .filter(|_| classes.mask != 0)
-        .map(OutputColor::to_codes);
-    let shaded = if let Some((codes, shift)) = classes.gouraud {
+    // The overlay (`RenderOptions::tier_tint`): off, no tier's loop changes.
+    let tint = options.tier_tint;
+    let shaded = if let Some((mut codes, shift)) = classes.gouraud {
+        if let Some(t) = tint {
+            // Blending is linear: tint the vertex codes, not each pixel.
+            let t = t.gouraud.to_codes().map(|c| (c << shift) as i32);
+            codes = codes.map(|v| core::array::from_fn(|ch| (v[ch] + t[ch]) / 2));
+        }
         let blend = setup.gouraud_blend(codes, shift);
         let shaded = setup.rasterize_gouraud(band, y0, rows, &blend, shift);
         stats.pixels_gouraud += shaded;
         shaded
     } else if classes.mask == 0 && classes.audit.is_none() {
-        setup.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n)))
+        match tint.map(|t| t.lambert.to_codes()) {
+            None => setup.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n))),
+            Some(t) => setup.rasterize(band, y0, rows, |n| {
+                C::from_codes(halfway(shader.shade_lambert(n), t))
+            }),
+        }
     } else {
+        let tint = tint.map(|t| t.blinn.to_codes());
         setup.rasterize(band, y0, rows, |n| {
             let codes = shader.shade(n, classes.mask, policy, classes.audit, &mut counts);
             C::from_codes(match tint {
                 None => codes,
-                Some(t) => core::array::from_fn(|ch| (codes[ch] + t[ch]) / 2),
+                Some(t) => halfway(codes, t),
             })
         })
     };
@@ -155,4 +164,10 @@ pub(super) fn rasterize<C: OutputColor>(
         classes.mask,
         &counts,
     );
+}
+
+/// The overlay's 50/50 blend of a pixel's codes with a tint's.
+#[inline(always)]
+fn halfway(codes: [u32; 3], tint: [u32; 3]) -> [u32; 3] {
+    core::array::from_fn(|ch| (codes[ch] + tint[ch]) / 2)
 }
