@@ -5,9 +5,14 @@
 use core::ops::AddAssign;
 
 /// What one frame did. Totals over several frames are sums
-/// ([`AddAssign`]); counts saturate at `u32::MAX`.
+/// ([`Stats::add`], or `+=`); counts saturate at `u32::MAX`.
+///
+/// `#[non_exhaustive]`, so that a new counter is not a breaking change:
+/// outside this crate, start from [`Stats::default`] and sum with
+/// [`Stats::add`], which sums every counter.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
+#[non_exhaustive]
 pub struct Stats {
     /// Triangles in the mesh.
     pub triangles: u32,
@@ -59,23 +64,113 @@ fn add_opt(a: Option<u32>, b: Option<u32>) -> Option<u32> {
     }
 }
 
+impl Stats {
+    /// Adds `other`'s counters to these: every counter, saturating; an
+    /// optional one is `None` only if both are.
+    pub fn add(&mut self, other: &Self) {
+        // Destructured, so that a new counter cannot be left out.
+        let Self {
+            triangles,
+            triangles_culled,
+            triangles_clipped,
+            triangles_rasterized,
+            triangles_blinn,
+            triangles_lambert,
+            triangles_gouraud,
+            pixels_shaded,
+            pixels_gouraud,
+            specular_evaluated,
+            specular_skipped,
+            specular_tested,
+            specular_significant,
+            specular_missed,
+        } = *other;
+        let add = |a: &mut u32, b: u32| *a = a.saturating_add(b);
+        add(&mut self.triangles, triangles);
+        add(&mut self.triangles_culled, triangles_culled);
+        add(&mut self.triangles_clipped, triangles_clipped);
+        add(&mut self.triangles_rasterized, triangles_rasterized);
+        add(&mut self.triangles_blinn, triangles_blinn);
+        add(&mut self.triangles_lambert, triangles_lambert);
+        add(&mut self.triangles_gouraud, triangles_gouraud);
+        add(&mut self.pixels_shaded, pixels_shaded);
+        add(&mut self.pixels_gouraud, pixels_gouraud);
+        add(&mut self.specular_evaluated, specular_evaluated);
+        add(&mut self.specular_skipped, specular_skipped);
+        add(&mut self.specular_tested, specular_tested);
+        self.specular_significant = add_opt(self.specular_significant, specular_significant);
+        self.specular_missed = add_opt(self.specular_missed, specular_missed);
+    }
+}
+
+/// [`Stats::add`].
 impl AddAssign for Stats {
-    fn add_assign(&mut self, o: Self) {
-        self.triangles = self.triangles.saturating_add(o.triangles);
-        self.triangles_culled = self.triangles_culled.saturating_add(o.triangles_culled);
-        self.triangles_clipped = self.triangles_clipped.saturating_add(o.triangles_clipped);
-        self.triangles_rasterized = self
-            .triangles_rasterized
-            .saturating_add(o.triangles_rasterized);
-        self.triangles_blinn = self.triangles_blinn.saturating_add(o.triangles_blinn);
-        self.triangles_lambert = self.triangles_lambert.saturating_add(o.triangles_lambert);
-        self.triangles_gouraud = self.triangles_gouraud.saturating_add(o.triangles_gouraud);
-        self.pixels_shaded = self.pixels_shaded.saturating_add(o.pixels_shaded);
-        self.pixels_gouraud = self.pixels_gouraud.saturating_add(o.pixels_gouraud);
-        self.specular_evaluated = self.specular_evaluated.saturating_add(o.specular_evaluated);
-        self.specular_skipped = self.specular_skipped.saturating_add(o.specular_skipped);
-        self.specular_tested = self.specular_tested.saturating_add(o.specular_tested);
-        self.specular_significant = add_opt(self.specular_significant, o.specular_significant);
-        self.specular_missed = add_opt(self.specular_missed, o.specular_missed);
+    fn add_assign(&mut self, other: Self) {
+        self.add(&other);
+    }
+}
+
+/// [`Stats::add`].
+impl AddAssign<&Stats> for Stats {
+    fn add_assign(&mut self, other: &Stats) {
+        self.add(other);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn add_sums_every_counter_and_saturates() {
+        let one = Stats {
+            triangles: 1,
+            triangles_culled: 2,
+            triangles_clipped: 3,
+            triangles_rasterized: 4,
+            triangles_blinn: 5,
+            triangles_lambert: 6,
+            triangles_gouraud: 7,
+            pixels_shaded: 8,
+            pixels_gouraud: 9,
+            specular_evaluated: 10,
+            specular_skipped: 11,
+            specular_tested: 12,
+            specular_significant: Some(13),
+            specular_missed: None,
+        };
+        let mut sum = one;
+        sum += one;
+        let mut twice = one;
+        for n in [
+            &mut twice.triangles,
+            &mut twice.triangles_culled,
+            &mut twice.triangles_clipped,
+            &mut twice.triangles_rasterized,
+            &mut twice.triangles_blinn,
+            &mut twice.triangles_lambert,
+            &mut twice.triangles_gouraud,
+            &mut twice.pixels_shaded,
+            &mut twice.pixels_gouraud,
+            &mut twice.specular_evaluated,
+            &mut twice.specular_skipped,
+            &mut twice.specular_tested,
+        ] {
+            *n *= 2;
+        }
+        twice.specular_significant = Some(26);
+        assert_eq!(sum, twice);
+        assert_eq!(sum.specular_missed, None, "None plus None");
+        sum.add(&Stats {
+            specular_missed: Some(0),
+            ..Stats::default()
+        });
+        assert_eq!(sum.specular_missed, Some(0));
+        let mut full = Stats {
+            pixels_shaded: u32::MAX,
+            ..Stats::default()
+        };
+        full += &one;
+        assert_eq!(full.pixels_shaded, u32::MAX, "saturates");
     }
 }

@@ -230,16 +230,15 @@ mod tests {
 
     #[test]
     fn status_lines_name_every_number_and_fit() {
+        let mut stats = Stats::default();
+        stats.specular_evaluated = 1750;
+        stats.specular_skipped = 9351;
+        stats.triangles_blinn = 12;
+        stats.triangles_lambert = 300;
+        stats.triangles_gouraud = 200;
         let mut frame = LiveFrame {
             view: SimulatorDisplay::new(embedded_graphics::prelude::Size::new(1, 1)),
-            stats: Stats {
-                specular_evaluated: 1750,
-                specular_skipped: 9351,
-                triangles_blinn: 12,
-                triangles_lambert: 300,
-                triangles_gouraud: 200,
-                ..Stats::default()
-            },
+            stats,
             max_diff: Some(255),
         };
         let view = View {

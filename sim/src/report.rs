@@ -6,27 +6,32 @@ use std::fmt::Write as _;
 use crate::run::{Comparison, Totals};
 
 /// The keys of the `--stats-json` object, in order, with their values:
-/// exactly the counters the issue lists, plus `max_diff` and
-/// `pixels_differing` with `--compare`.
+/// every counter of [`glisten::Stats`] but `specular_missed` (the simulator
+/// never audits), plus `max_diff` and `pixels_differing` with `--compare`.
 pub fn entries(
     totals: &Totals,
     comparison: Option<&Comparison>,
 ) -> Vec<(&'static str, Option<u64>)> {
-    let t = totals;
+    let t = &totals.stats;
+    let n = |v: u32| Some(u64::from(v));
     let mut entries = vec![
-        ("frames", Some(t.frames)),
-        ("triangles", Some(t.triangles)),
-        ("triangles_culled", Some(t.triangles_culled)),
-        ("triangles_clipped", Some(t.triangles_clipped)),
-        ("triangles_rasterized", Some(t.triangles_rasterized)),
-        ("triangles_blinn", Some(t.triangles_blinn)),
-        ("triangles_lambert", Some(t.triangles_lambert)),
-        ("triangles_gouraud", Some(t.triangles_gouraud)),
-        ("pixels_shaded", Some(t.pixels_shaded)),
-        ("pixels_gouraud", Some(t.pixels_gouraud)),
-        ("specular_evaluated", Some(t.specular_evaluated)),
-        ("specular_skipped", Some(t.specular_skipped)),
-        ("specular_significant", t.specular_significant),
+        ("frames", Some(totals.frames)),
+        ("triangles", n(t.triangles)),
+        ("triangles_culled", n(t.triangles_culled)),
+        ("triangles_clipped", n(t.triangles_clipped)),
+        ("triangles_rasterized", n(t.triangles_rasterized)),
+        ("triangles_blinn", n(t.triangles_blinn)),
+        ("triangles_lambert", n(t.triangles_lambert)),
+        ("triangles_gouraud", n(t.triangles_gouraud)),
+        ("pixels_shaded", n(t.pixels_shaded)),
+        ("pixels_gouraud", n(t.pixels_gouraud)),
+        ("specular_evaluated", n(t.specular_evaluated)),
+        ("specular_skipped", n(t.specular_skipped)),
+        ("specular_tested", n(t.specular_tested)),
+        (
+            "specular_significant",
+            t.specular_significant.map(u64::from),
+        ),
     ];
     if let Some(c) = comparison {
         entries.push(("max_diff", Some(u64::from(c.max_diff))));
@@ -74,20 +79,21 @@ pub fn table(totals: &Totals, comparison: Option<&Comparison>, lights: usize) ->
         }
         out.push('\n');
     }
-    let pairs = totals.pixels_shaded * lights as u64;
+    let t = &totals.stats;
+    let pairs = u64::from(t.pixels_shaded) * lights as u64;
     if pairs > 0 {
         let _ = writeln!(
             out,
             "specular terms skipped: {:.1}% of {} (pixel, light) pairs",
-            100.0 * totals.specular_skipped as f64 / pairs as f64,
+            100.0 * f64::from(t.specular_skipped) / pairs as f64,
             pairs
         );
     }
-    if totals.triangles_rasterized > 0 {
+    if t.triangles_rasterized > 0 {
         let _ = writeln!(
             out,
             "triangles classed Blinn: {:.1}% of those rasterized",
-            100.0 * totals.triangles_blinn as f64 / totals.triangles_rasterized as f64
+            100.0 * f64::from(t.triangles_blinn) / f64::from(t.triangles_rasterized)
         );
     }
     out
@@ -101,8 +107,7 @@ mod tests {
     fn json_has_exactly_the_keys() {
         let t = Totals {
             frames: 2,
-            specular_significant: None,
-            ..Totals::default()
+            stats: glisten::Stats::default(),
         };
         let j = json(&t, None);
         assert!(j.contains("\"specular_significant\": null"), "{j}");
@@ -116,6 +121,6 @@ mod tests {
             j.contains("\"max_diff\": 1, \"pixels_differing\": 7}"),
             "{j}"
         );
-        assert_eq!(entries(&t, Some(&c)).len(), 15);
+        assert_eq!(entries(&t, Some(&c)).len(), 16);
     }
 }

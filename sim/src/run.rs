@@ -14,62 +14,30 @@ use glisten::{
 use crate::Error;
 use crate::scene::SceneConfig;
 
-/// The counters of [`glisten::Stats`], summed over the frames.
+/// The counters of [`glisten::Stats`], summed over the frames with
+/// [`Stats::add`] (every counter; each saturates at `u32::MAX`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Totals {
     /// Frames rendered.
     pub frames: u64,
-    /// Triangles in the mesh, times frames.
-    pub triangles: u64,
-    /// Triangles culled.
-    pub triangles_culled: u64,
-    /// Triangles clipped (also counted as rasterized).
-    pub triangles_clipped: u64,
-    /// Triangles rasterized.
-    pub triangles_rasterized: u64,
-    /// Rasterized triangles where some light's specular term is evaluated.
-    pub triangles_blinn: u64,
-    /// Rasterized triangles shaded with Lambert only.
-    pub triangles_lambert: u64,
-    /// Of those, the triangles shaded Gouraud.
-    pub triangles_gouraud: u64,
-    /// Pixels shaded.
-    pub pixels_shaded: u64,
-    /// Of those, the pixels of triangles shaded Gouraud.
-    pub pixels_gouraud: u64,
-    /// (pixel, light) pairs whose specular term was computed.
-    pub specular_evaluated: u64,
-    /// (pixel, light) pairs whose specular term was skipped.
-    pub specular_skipped: u64,
-    /// (pixel, light) pairs with a specular term of at least the budget: from
-    /// a blinn-mode render (the chosen mode or the `--compare` reference),
+    /// The counters of the chosen mode, with `specular_significant` from a
+    /// blinn-mode render (the chosen mode or the `--compare` reference),
     /// else `None`.
-    pub specular_significant: Option<u64>,
+    pub stats: Stats,
 }
 
 impl Totals {
     /// Adds one frame's counters.
     pub fn add(&mut self, s: &Stats) {
         self.frames += 1;
-        self.triangles += u64::from(s.triangles);
-        self.triangles_culled += u64::from(s.triangles_culled);
-        self.triangles_clipped += u64::from(s.triangles_clipped);
-        self.triangles_rasterized += u64::from(s.triangles_rasterized);
-        self.triangles_blinn += u64::from(s.triangles_blinn);
-        self.triangles_lambert += u64::from(s.triangles_lambert);
-        self.triangles_gouraud += u64::from(s.triangles_gouraud);
-        self.pixels_shaded += u64::from(s.pixels_shaded);
-        self.pixels_gouraud += u64::from(s.pixels_gouraud);
-        self.specular_evaluated += u64::from(s.specular_evaluated);
-        self.specular_skipped += u64::from(s.specular_skipped);
-        self.add_significant(s.specular_significant);
+        self.stats.add(s);
     }
 
     /// Adds a blinn-mode frame's significant count (nothing for `None`).
     fn add_significant(&mut self, significant: Option<u32>) {
-        if let Some(n) = significant {
-            *self.specular_significant.get_or_insert(0) += u64::from(n);
-        }
+        let mut blinn = Stats::default();
+        blinn.specular_significant = significant;
+        self.stats.add(&blinn);
     }
 }
 

@@ -8,7 +8,7 @@ use common::{TempDir, int, run_ok, shared_meshes, stats};
 use glisten::ShadingMode;
 use serde_json::{Map, Value};
 
-const KEYS: [&str; 13] = [
+const KEYS: [&str; 14] = [
     "frames",
     "triangles",
     "triangles_culled",
@@ -21,6 +21,7 @@ const KEYS: [&str; 13] = [
     "pixels_gouraud",
     "specular_evaluated",
     "specular_skipped",
+    "specular_tested",
     "specular_significant",
 ];
 
@@ -49,6 +50,7 @@ fn check(s: &Map<String, Value>, mode: ShadingMode, lights: u64, compare: bool) 
         int(s, "specular_evaluated") + int(s, "specular_skipped"),
         pairs
     );
+    assert!(int(s, "specular_tested") <= pairs);
     assert!(int(s, "pixels_shaded") > 0, "something is drawn");
     assert!(int(s, "triangles_gouraud") <= int(s, "triangles_lambert"));
     assert!(int(s, "pixels_gouraud") <= int(s, "pixels_shaded"));

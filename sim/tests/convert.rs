@@ -104,6 +104,6 @@ fn included_meshes_render_like_the_obj_files() {
             render_turntable::<Rgb565>(loaded.mesh().unwrap(), &scene, settings, |_| {}).unwrap();
         assert_eq!(a.totals, b.totals, "{obj}");
         assert_eq!(compare(&a.image, &b.image), (0, 0), "{obj}");
-        assert!(a.totals.pixels_shaded > 0);
+        assert!(a.totals.stats.pixels_shaded > 0);
     }
 }
