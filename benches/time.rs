@@ -72,7 +72,7 @@ impl<'a> EucPhong<'a> {
         let offset = core::array::from_fn(|k| position[k] - scale * dot(rotation[k], pivot));
         let setup = &r.setup;
         let f = 1.0 / (setup.fov_y_degrees.to_radians() / 2.0).tan();
-        let (near, far) = (setup.distance - 1.5, setup.distance + 1.5);
+        let (near, far) = demo::clip_planes(setup.distance);
         let light = normalized(demo::LIGHT.direction);
         let half = normalized([light[0], light[1], light[2] + 1.0]);
         let m = &setup.material;

@@ -3,7 +3,6 @@
 //! `glisten::setup::demo`, so the simulator renders exactly what the
 //! firmware and the benchmarks render.
 
-use glisten::math::I16F16;
 use glisten::math::trig::Angle;
 use glisten::setup::{DirectionalLight, Lighting, Material, demo};
 use glisten::{Camera, Mesh, Pose, Viewport};
@@ -11,9 +10,10 @@ use glisten::{Camera, Mesh, Pose, Viewport};
 use crate::Error;
 use crate::cli::{MAX_LIGHTS, RenderArgs};
 
-/// Smallest camera distance: the demo camera's near plane is 1.5 in front of
-/// the model's centre, and must stay at least 1/256 in front of the camera.
-pub const MIN_DISTANCE: f32 = 1.5 + 1.0 / 128.0;
+/// Smallest camera distance: the demo camera's near plane is
+/// [`demo::CLIP_MARGIN`] in front of the model's centre, and must stay at
+/// least 1/256 in front of the camera.
+pub const MIN_DISTANCE: f32 = demo::CLIP_MARGIN + 1.0 / 128.0;
 /// Largest camera distance (the far plane must stay below 32767).
 pub const MAX_DISTANCE: f32 = 30000.0;
 
@@ -85,7 +85,8 @@ impl SceneConfig {
         if !(MIN_DISTANCE..=MAX_DISTANCE).contains(&distance) {
             return Err(Error::input(format!(
                 "--distance {distance} is out of range: it must be within {MIN_DISTANCE}..={MAX_DISTANCE} \
-                 (the model is fitted to the unit sphere and the near plane is 1.5 in front of it)"
+                 (the model is fitted to the unit sphere and the near plane is {} in front of it)",
+                demo::CLIP_MARGIN
             )));
         }
         Ok(Self {
@@ -106,14 +107,10 @@ impl SceneConfig {
 
     /// The pose of turntable frame `frame` (of [`Self::frames`]).
     pub fn pose(&self, mesh: &Mesh<'_>, frame: u32) -> Pose {
+        let (yaw, frames, distance) = (self.yaw, self.frames, self.distance);
         match self.pitch {
-            None => demo::pose(mesh, self.yaw, frame, self.frames, self.distance),
-            Some(pitch) => {
-                let yaw = self
-                    .yaw
-                    .wrapping_add(Angle::from_turns(frame, self.frames.max(1)));
-                Pose::fit(mesh, yaw, pitch, I16F16::from_num(self.distance))
-            }
+            None => demo::pose(mesh, yaw, frame, frames, distance),
+            Some(pitch) => demo::pose_with_pitch(mesh, yaw, pitch, frame, frames, distance),
         }
     }
 }

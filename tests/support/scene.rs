@@ -51,13 +51,8 @@ impl Setup {
     }
 
     pub fn camera(&self) -> Camera {
-        Camera::perspective(
-            self.viewport,
-            self.fov_y_degrees,
-            self.distance - 1.5,
-            self.distance + 1.5,
-        )
-        .expect("camera")
+        let (near, far) = glisten::setup::demo::clip_planes(self.distance);
+        Camera::perspective(self.viewport, self.fov_y_degrees, near, far).expect("camera")
     }
 
     pub fn shading<C: OutputColor>(&self) -> Shading<C> {

@@ -18,8 +18,8 @@ use crate::setup::{Budget, Material, demo, shapes};
 
 const SIZE: u16 = 48;
 
-/// A 48 x 48 view of a mesh, in the demo camera (clipping planes 1.5 either
-/// side of the demo distance).
+/// A 48 x 48 view of a mesh, in the demo camera (`demo::clip_planes` of the
+/// demo distance).
 struct Fixture {
     buffers: Buffers,
     shading: Shading<Rgb565>,

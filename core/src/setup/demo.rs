@@ -29,20 +29,46 @@ pub fn lighting() -> Lighting {
         .unwrap_or_else(|_| Lighting::new(AMBIENT))
 }
 
-/// The demo camera for `viewport`, at [`DISTANCE`] with clipping planes just
-/// around the unit sphere.
+/// How far the demo camera's near and far planes are from the model's
+/// centre, in front and behind: just around the unit sphere.
+pub const CLIP_MARGIN: f32 = 1.5;
+
+/// The demo camera's near and far planes for a camera `distance` from the
+/// model's centre: [`CLIP_MARGIN`] either side of it.
+pub const fn clip_planes(distance: f32) -> (f32, f32) {
+    (distance - CLIP_MARGIN, distance + CLIP_MARGIN)
+}
+
+/// The demo camera for `viewport`, at `distance` ([`DISTANCE`] in the demo)
+/// with the [`clip_planes`] just around the unit sphere.
 pub fn camera(viewport: Viewport, distance: f32) -> Result<Camera, SetupError> {
-    Camera::perspective(viewport, FOV_Y_DEGREES, distance - 1.5, distance + 1.5)
+    let (near, far) = clip_planes(distance);
+    Camera::perspective(viewport, FOV_Y_DEGREES, near, far)
 }
 
 /// Frame `frame` of a turntable of `frames` frames over a full turn,
-/// starting at `start` yaw, for `mesh` fitted to the unit sphere.
+/// starting at `start` yaw, tilted [`PITCH_DEGREES`], for `mesh` fitted to
+/// the unit sphere.
 pub fn pose(mesh: &Mesh<'_>, start: Angle, frame: u32, frames: u32, distance: f32) -> Pose {
-    let yaw = start.wrapping_add(Angle::from_turns(frame, frames.max(1)));
-    Pose::fit(
+    pose_with_pitch(
         mesh,
-        yaw,
+        start,
         Angle::from_degrees(PITCH_DEGREES),
-        I16F16::from_num(distance),
+        frame,
+        frames,
+        distance,
     )
+}
+
+/// [`pose`] with the turntable tilted `pitch` instead of the demo's.
+pub fn pose_with_pitch(
+    mesh: &Mesh<'_>,
+    start: Angle,
+    pitch: Angle,
+    frame: u32,
+    frames: u32,
+    distance: f32,
+) -> Pose {
+    let yaw = start.wrapping_add(Angle::from_turns(frame, frames.max(1)));
+    Pose::fit(mesh, yaw, pitch, I16F16::from_num(distance))
 }
