@@ -429,7 +429,8 @@ pub struct MeshStorage<const V: usize, const T: usize> {
 }
 
 impl<const V: usize, const T: usize> MeshStorage<V, T> {
-    /// Zeroed storage.
+    /// Storage for a builder to fill: zero positions and triangles, and
+    /// every normal +Z ([`Normal::PLUS_Z`]).
     pub const fn new() -> Self {
         Self {
             positions: [Vec3::ZERO; V],

@@ -1,12 +1,13 @@
-//! Output: colour formats, band buffers (colour plus 16-bit depth), and
-//! writing a band to any `embedded-graphics`
-//! [`DrawTarget`](embedded_graphics::draw_target::DrawTarget) with one
-//! `fill_contiguous` call.
+//! Output: colour formats and band buffers (colour plus 16-bit depth) that
+//! the frame renders into. Writing a finished band to an `embedded-graphics`
+//! [`DrawTarget`](embedded_graphics::draw_target::DrawTarget), with one
+//! `fill_contiguous` call, is the frame's job (`crate::frame`).
 //!
 //! A 240x240 Rgb565 frame rendered in bands of 16 rows needs
 //! `240 * 16 * (2 + 2)` = 15 KiB for the band instead of 225 KiB for a whole
-//! frame and its depth buffer; the cost is that each band walks the
-//! triangle list again (see `crate::frame`).
+//! frame and its depth buffer; the cost is that each band walks the bins of
+//! the triangle list again, and a triangle that spans several bands is set
+//! up in each (see `crate::frame`).
 
 use embedded_graphics::pixelcolor::{
     Bgr555, Bgr565, Bgr666, Bgr888, PixelColor, Rgb555, Rgb565, Rgb666, Rgb888,

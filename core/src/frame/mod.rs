@@ -5,11 +5,14 @@
 //! The vertex pass runs once per frame into a caller buffer of
 //! [`ProjectedVertex`] (10 bytes per mesh vertex). Each band then walks the
 //! triangle list, in chunks of consecutive triangles: with bins
-//! ([`Frame::bin`]), a pass before the bands records the bands each chunk
-//! reaches and a band skips the chunks outside it; without, the whole list
-//! is one chunk that every band walks. A triangle outside the band costs a
-//! few compares; one that spans several bands is set up (and classified) in
-//! each. Counters are exact for every band height (see [`bands`]).
+//! ([`Frame::bin`], which [`RenderStorage::render`] runs whenever it has
+//! bin bytes), a pass before the bands records the bands each chunk
+//! reaches and a band skips the chunks outside it; without ([`Frame::draw`],
+//! [`Frame::render_band`], or storage with no bin bytes), the whole list is
+//! one chunk that every band walks. A triangle of a walked chunk that is
+//! outside the band costs a few compares; one that spans several bands is
+//! set up (and classified) in each. Counters are exact for every band
+//! height (see [`bands`]).
 //!
 //! The parts, each in its own module:
 //!
