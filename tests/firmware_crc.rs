@@ -7,14 +7,17 @@
 //! `firmware/expected-crc.txt`, which the firmware embeds and `firmware/run.sh`
 //! compares with what QEMU prints. The core is integer arithmetic, so the
 //! values are the same on every target. The peer scene's mesh is
-//! `../shared/meshes/teapot.obj` beside the repository: without it that
-//! scene is skipped (with a line saying so) and its lines in
-//! `expected-crc.txt` are kept as they are.
+//! `../shared/meshes/teapot.obj` beside the repository, so its checks are
+//! tests of their own, `#[ignore]`d like every test that needs
+//! `../shared/meshes` (CI runs them with `-- --ignored`); the other tests
+//! keep its lines in `expected-crc.txt` as they are.
 //!
 //! After a change to the core's output: `GLISTEN_BLESS=1 cargo test --test
-//! firmware_crc` rewrites the file.
+//! firmware_crc -- --include-ignored` rewrites the file (without
+//! `--include-ignored`, all but the peer scene's lines).
 
 use std::path::Path;
+use std::sync::Mutex;
 
 use embedded_graphics::pixelcolor::Rgb565;
 use embedded_graphics::prelude::Size;
@@ -88,19 +91,39 @@ fn render(
     )
 }
 
-#[test]
-fn firmware_crcs_match_the_host() {
+/// Whether `spec`'s mesh is read from `../shared/meshes` (the peer scene).
+fn needs_shared(spec: &SceneSpec) -> bool {
+    spec.mesh.file(root()).is_some()
+}
+
+/// Whether every scene that needs `../shared/meshes` has its file there;
+/// if not, says which is absent (the `#[ignore]`d tests then skip).
+fn shared_meshes_present() -> bool {
+    let absent: Vec<_> = scenes::SCENES
+        .iter()
+        .filter_map(|spec| spec.mesh.file(root()))
+        .filter(|file| !file.exists())
+        .collect();
+    for file in &absent {
+        println!("skipped: {} is absent", file.display());
+    }
+    absent.is_empty()
+}
+
+/// `expected-crc.txt` is read and (when blessing) rewritten by two tests.
+static EXPECTED_FILE: Mutex<()> = Mutex::new(());
+
+/// Checks the CRCs of the scenes that need `../shared/meshes` (`shared`) or
+/// of the others against `expected-crc.txt`; with `GLISTEN_BLESS` rewrites
+/// their lines, keeping the other scenes' lines as they are.
+fn check_crcs(shared: bool) {
+    let _file = EXPECTED_FILE.lock().unwrap_or_else(|e| e.into_inner());
     let text = std::fs::read_to_string(EXPECTED_PATH).expect("read expected-crc.txt");
     let bless = std::env::var_os("GLISTEN_BLESS").is_some();
     let mut lines = Vec::new();
     let mut wrong = Vec::new();
     for spec in scenes::SCENES {
-        if let Some(file) = spec.mesh.file(root()).filter(|f| !f.exists()) {
-            println!(
-                "skipped: scene {}: {} is absent (its expected CRCs are kept)",
-                spec.name,
-                file.display()
-            );
+        if needs_shared(&spec) != shared {
             lines.extend(
                 text.lines()
                     .filter(|l| l.split_whitespace().next() == Some(spec.name))
@@ -139,21 +162,35 @@ fn firmware_crcs_match_the_host() {
     }
     assert!(
         wrong.is_empty(),
-        "{}\n(after an intended change to the output: GLISTEN_BLESS=1 cargo test --test firmware_crc)",
+        "{}\n(after an intended change to the output: GLISTEN_BLESS=1 cargo test --test firmware_crc \
+         -- --include-ignored)",
         wrong.join("\n")
     );
 }
 
+#[test]
+fn firmware_crcs_match_the_host() {
+    check_crcs(false);
+}
+
+/// The peer scene's CRCs (`../shared/meshes/teapot.obj`).
+#[test]
+#[ignore = "needs ../shared/meshes"]
+fn peer_scene_crcs_match_the_host() {
+    if shared_meshes_present() {
+        check_crcs(true);
+    }
+}
+
 /// Every frame the firmware renders (`frame_count` frames from `frame` on)
+/// of the scenes that need `../shared/meshes` (`shared`) or of the others
 /// renders whole on the host too; prints the mean number of shaded pixels,
 /// which the firmware's mode lines give as `pixels=`.
-#[test]
-fn measured_frames_render_whole() {
-    for spec in scenes::SCENES {
-        if let Some(file) = spec.mesh.file(root()).filter(|f| !f.exists()) {
-            println!("skipped: scene {}: {} is absent", spec.name, file.display());
-            continue;
-        }
+fn measured_frames_render_whole(shared: bool) {
+    for spec in scenes::SCENES
+        .into_iter()
+        .filter(|s| needs_shared(s) == shared)
+    {
         let data = MeshData::generate(spec.mesh, root()).expect("mesh");
         let frames = spec.frame..spec.frame + spec.frame_count;
         let pixels: u32 = frames
@@ -171,6 +208,20 @@ fn measured_frames_render_whole() {
             frames.end - 1,
             f64::from(pixels) / f64::from(spec.frame_count)
         );
+    }
+}
+
+#[test]
+fn measured_frames_render_whole_on_the_host() {
+    measured_frames_render_whole(false);
+}
+
+/// [`measured_frames_render_whole_on_the_host`] for the peer scene.
+#[test]
+#[ignore = "needs ../shared/meshes"]
+fn peer_scene_measured_frames_render_whole() {
+    if shared_meshes_present() {
+        measured_frames_render_whole(true);
     }
 }
 
