@@ -18,7 +18,7 @@ pub mod transform;
 
 pub use frame::{
     Bins, Frame, MAX_OBJECTS, Object, RenderBuffers, RenderError, RenderOptions, RenderParts,
-    RenderStorage, Scene,
+    RenderStorage, Scene, TierTint,
 };
 pub use mesh::{Mesh, MeshError};
 pub use setup::SetupError;

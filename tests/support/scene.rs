@@ -60,13 +60,8 @@ impl Stage {
     /// The perspective camera, its clip planes 1.5 either side of the
     /// model's centre.
     pub fn camera(&self) -> Camera {
-        Camera::perspective(
-            self.viewport,
-            self.fov_y_degrees,
-            self.distance - 1.5,
-            self.distance + 1.5,
-        )
-        .expect("camera")
+        let (near, far) = glisten::setup::demo::clip_planes(self.distance);
+        Camera::perspective(self.viewport, self.fov_y_degrees, near, far).expect("camera")
     }
 
     /// The shading of the material and lights, with the default error
