@@ -9,6 +9,12 @@
 //! steps are in that module's documentation). The tests and benchmarks load
 //! the shared meshes with the same fit, so their figures are of the meshes
 //! `--mesh FILE.obj` renders.
+//!
+//! An OBJ file's materials (its `mtllib` files) come with it as
+//! [`MaterialRange`]s; the simulator renders each range as one object of
+//! `render_objects`, so a file may use at most [`MAX_MATERIALS`] (the
+//! core's `MAX_OBJECTS`) ranges: more is an error, not a silent merge that
+//! would render some faces in another face's material.
 
 use std::path::{Path, PathBuf};
 
@@ -16,7 +22,11 @@ use glisten::Mesh;
 use glisten_mesh::obj::Fit;
 pub use glisten_mesh::obj::{MAX_OBJ_BYTES, MAX_OBJ_COORDINATE, MIN_OBJ_EXTENT};
 pub use glisten_mesh::shapes::{BUILT_IN, DEFAULT_RESOLUTIONS, TORUS_MINOR_RADIUS};
-pub use glisten_mesh::{Loaded, OwnedMesh};
+pub use glisten_mesh::{Loaded, MaterialRange, OwnedMesh};
+
+/// The most material ranges of a mesh (the faces without a material
+/// counting as one): one object each in a frame, `glisten::MAX_OBJECTS`.
+pub const MAX_MATERIALS: usize = glisten::MAX_OBJECTS;
 
 use crate::Error;
 
@@ -44,6 +54,7 @@ pub fn load_with_warnings(name_or_path: &str) -> Result<Loaded, Error> {
     if glisten_mesh::shapes::is_built_in(name_or_path) {
         return built_in(name_or_path).map(|mesh| Loaded {
             mesh,
+            materials: Vec::new(),
             warnings: Vec::new(),
         });
     }
@@ -70,13 +81,37 @@ pub fn load_obj(path: &Path) -> Result<OwnedMesh, Error> {
     load_obj_with_warnings(path).map(|l| l.mesh)
 }
 
-/// [`load_obj`], with the loader's warnings.
+/// [`load_obj`], with the loader's warnings and the file's materials. More
+/// than [`MAX_MATERIALS`] material ranges is an error naming the file.
 pub fn load_obj_with_warnings(path: &Path) -> Result<Loaded, Error> {
-    glisten_mesh::obj::load_obj(path, Fit::SIMULATOR).map_err(Error::input)
+    let loaded = glisten_mesh::obj::load_obj(path, Fit::SIMULATOR).map_err(Error::input)?;
+    check_materials(&loaded.materials)
+        .map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
+    Ok(loaded)
+}
+
+/// At most [`MAX_MATERIALS`] material ranges.
+pub fn check_materials(materials: &[MaterialRange]) -> Result<(), String> {
+    if materials.len() > MAX_MATERIALS {
+        let without = materials.iter().any(|m| m.material.is_none());
+        return Err(format!(
+            "the faces use {} materials{}; at most {MAX_MATERIALS} are rendered in one frame \
+             (one object each): give faces of the same look one material",
+            materials.len(),
+            if without {
+                " (counting the faces without one)"
+            } else {
+                ""
+            }
+        ));
+    }
+    Ok(())
 }
 
 /// Parses, fits and quantises the text of an OBJ file named `name` with the
 /// simulator's fit. The error is one line, without the file name.
 pub fn parse_obj(bytes: &[u8], name: String) -> Result<Loaded, String> {
-    glisten_mesh::obj::parse_obj(bytes, name, Fit::SIMULATOR)
+    let loaded = glisten_mesh::obj::parse_obj(bytes, name, Fit::SIMULATOR)?;
+    check_materials(&loaded.materials)?;
+    Ok(loaded)
 }

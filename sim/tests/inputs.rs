@@ -36,15 +36,14 @@ fn only_regular_files_are_read_and_never_block() {
         assert_refused(&out, "a FIFO", "not a regular file");
         material_files.push("fifo.obj");
     }
-    // Materials are ignored: the material file is never opened.
+    // A material file that is not a regular file is never opened: a
+    // warning, and the demo material.
     for mtl in material_files {
         fs::write(dir.join("m.obj"), format!("mtllib {mtl}\n{TRIANGLE}")).unwrap();
         let out = render(dir.path(), "m.obj");
-        assert!(
-            out.status.success(),
-            "mtllib {mtl}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "mtllib {mtl}: {err}");
+        assert!(err.contains("not a regular file"), "mtllib {mtl}: {err}");
     }
     assert!(!dir.path().join("m.obj.tmp").exists());
 }
@@ -209,24 +208,36 @@ fn relative_indices_out_of_range_are_refused_without_overflow() {
 #[test]
 fn material_lines_warn_and_mixed_normals_are_refused() {
     let dir = TempDir::new("materials");
-    for line in [
-        "usemtl",
-        "usemtl   ",
-        "usemtl\tred",
-        "mtllib",
-        "mtllib\tnone.mtl",
-    ] {
+    // Materials are read (issue 9, item 4): an unusable material line is a
+    // warning, never an error.
+    let cases = [
+        (
+            "usemtl",
+            "warning: line 1: 'usemtl' without a material name, ignored",
+        ),
+        (
+            "usemtl   ",
+            "warning: line 1: 'usemtl' without a material name, ignored",
+        ),
+        (
+            "usemtl\tred",
+            "warning: line 1: 'usemtl red' names no material of the MTL files read before it",
+        ),
+        (
+            "mtllib",
+            "warning: line 1: 'mtllib' without an MTL file name, ignored",
+        ),
+        (
+            "mtllib\tnone.mtl",
+            "warning: line 1: mtllib: cannot read none.mtl",
+        ),
+    ];
+    for (line, warning) in cases {
         let out = load(dir.path(), &format!("{line}\n{TRIANGLE}"));
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{line:?}: {err}");
-        if line.trim() == "usemtl" {
-            assert!(
-                err.contains("warning: line 1: 'usemtl' without a material name, ignored"),
-                "{line:?}: {err}"
-            );
-        } else {
-            assert!(err.is_empty(), "{line:?}: {err}");
-        }
+        assert!(err.contains(warning), "{line:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{line:?}: {err}");
     }
     let mixed = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\n\
                  f 1//1 2//1 3//1\nf 2 4 3\n";

@@ -6,12 +6,21 @@
 //!    refused before it is opened for reading, and opening cannot block), of
 //!    at most [`MAX_OBJ_BYTES`] bytes, and it must be UTF-8 text (an error
 //!    names the line and column of the first bad byte);
-//! 2. material lines are dropped before parsing, since materials are
-//!    ignored: `mtllib` never opens a file, and a `usemtl` without a name
-//!    gives a warning, not an error;
+//! 2. material lines are read: each `mtllib` file (its path relative to
+//!    the OBJ file's directory, read as in step 1) is parsed by
+//!    `tobj::load_mtl_buf` and its materials mapped as [`material`] says. A
+//!    missing, unreadable or malformed MTL file, and a `usemtl` naming no
+//!    material read before it, are warnings, not errors: those faces take
+//!    the default material. A `usemtl` or `mtllib` without a name is a
+//!    warning and ignored;
 //! 3. `tobj` parses the rest and triangulates its polygons (as fans; texture
 //!    coordinates are ignored; every object and group goes into one mesh);
-//!    a file where some faces give normals and others do not is refused;
+//!    a file where some faces give normals and others do not is refused.
+//!    When some face has a material, the triangles are ordered by material,
+//!    stably (the materials in the order the faces first use them, the
+//!    faces without one as one more), into the contiguous
+//!    [`MaterialRange`]s of [`Loaded::materials`]; otherwise they stay in
+//!    the file's order and `materials` is empty;
 //! 4. every position must be finite and within [`MAX_OBJ_COORDINATE`], and
 //!    there must be at least one face;
 //! 5. the positions are fitted to the unit sphere in `f64`: centred on the
@@ -37,16 +46,19 @@
 //! benchmarks measure; [`Fit::PEER`] is the definition of the firmware's
 //! peer scene (issue 8).
 
-use std::collections::HashMap;
+use std::cell::RefCell;
 use std::collections::hash_map::Entry;
+use std::collections::{HashMap, HashSet};
 use std::io::Read;
 use std::path::Path;
 
+use glisten::math::pow::MAX_SHININESS;
 use glisten::math::{Normal, Vec3};
 use glisten::mesh::{MAX_VERTICES, Triangle};
+use glisten::setup::Material;
 use glisten::setup::normals::{NormalWeighting, vertex_normals};
 
-use crate::{Loaded, OwnedMesh};
+use crate::{Loaded, MaterialRange, OwnedMesh};
 
 /// The largest OBJ file read, in bytes (256 MiB: several times a mesh of
 /// 65,536 vertices with hundreds of thousands of triangles).
@@ -110,15 +122,18 @@ impl Default for Fit {
 }
 
 /// Reads, parses, fits and quantises the OBJ file at `path` (see the module
-/// documentation), its vertices and normals made as `fit` says. The mesh is
-/// named by the file name. The error is one line and names the path.
+/// documentation), its vertices and normals made as `fit` says, with the
+/// materials of its `mtllib` files (relative to the directory of `path`).
+/// The mesh is named by the file name. The error is one line and names the
+/// path.
 pub fn load_obj(path: &Path, fit: Fit) -> Result<Loaded, String> {
     let bytes = read_input(path)?;
     let name = path.file_name().map_or_else(
         || path.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
-    parse_obj(&bytes, name, fit).map_err(|e| format!("{}: {e}", path.display()))
+    let dir = path.parent().unwrap_or(Path::new(""));
+    parse_obj_in(&bytes, name, fit, Some(dir)).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// The bytes of an input file: a regular file of at most
@@ -173,8 +188,21 @@ fn check_input_kind(meta: &std::fs::Metadata) -> Result<(), String> {
 
 /// Parses, fits and quantises the text of an OBJ file named `name` (see the
 /// module documentation, from step 1's UTF-8 check), making its vertices
-/// and normals as `fit` says. The error is one line, without the file name.
+/// and normals as `fit` says. No file is opened: an `mtllib` line is a
+/// warning (use [`parse_obj_in`] to read the materials). The error is one
+/// line, without the file name.
 pub fn parse_obj(bytes: &[u8], name: String, fit: Fit) -> Result<Loaded, String> {
+    parse_obj_in(bytes, name, fit, None)
+}
+
+/// [`parse_obj`], reading the `mtllib` files relative to `dir` (`None`: no
+/// file is opened, and each `mtllib` line is a warning).
+pub fn parse_obj_in(
+    bytes: &[u8],
+    name: String,
+    fit: Fit,
+    dir: Option<&Path>,
+) -> Result<Loaded, String> {
     let text = std::str::from_utf8(bytes).map_err(|e| {
         let at = e.valid_up_to();
         let line = bytes[..at].iter().filter(|&&b| b == b'\n').count() + 1;
@@ -188,22 +216,179 @@ pub fn parse_obj(bytes: &[u8], name: String, fit: Fit) -> Result<Loaded, String>
             bytes[at]
         )
     })?;
-    let (text, warnings) = without_materials(text)?;
+    let Prepared {
+        text,
+        mut warnings,
+        libraries,
+    } = prepare(text, dir)?;
     let options = tobj::LoadOptions {
         triangulate: true,
         single_index: false,
         ignore_points: true,
         ignore_lines: true,
     };
-    // Material lines are gone, so the loader is never asked for a file.
-    let (models, _materials) =
-        tobj::load_obj_buf(&mut std::io::Cursor::new(text.as_bytes()), &options, |_| {
-            Err(tobj::LoadError::OpenFileFailed)
-        })
-        .map_err(describe)?;
-    let soup = Soup::from_models(&models, fit.vertices == Vertices::Distinct);
+    // tobj asks for each `mtllib` line's file in turn and appends its
+    // materials, so its material ids index `materials` as pushed here. The
+    // files were read by `prepare`; an unread one has no materials.
+    let materials: RefCell<Vec<(String, Material)>> = RefCell::new(Vec::new());
+    let (models, _) = tobj::load_obj_buf(
+        &mut std::io::Cursor::new(text.as_bytes()),
+        &options,
+        |lib| {
+            let key = lib.to_string_lossy();
+            match libraries.get(key.as_ref()) {
+                Some(library) => {
+                    materials
+                        .borrow_mut()
+                        .extend(library.mapped.iter().cloned());
+                    Ok(library.parsed.clone())
+                }
+                None => Ok((Vec::new(), HashMap::new())),
+            }
+        },
+    )
+    .map_err(describe)?;
+    let materials = materials.into_inner();
+    let mut soup = Soup::from_models(&models, fit.vertices == Vertices::Distinct);
+    let ranges = soup.order_by_material(&materials);
     let mesh = soup.into_mesh(name, fit)?;
-    Ok(Loaded { mesh, warnings })
+    warnings.shrink_to_fit();
+    Ok(Loaded {
+        mesh,
+        materials: ranges,
+        warnings,
+    })
+}
+
+/// One MTL file as `prepare` read it: tobj's parse (handed to tobj again
+/// when it meets the `mtllib` line) and its materials mapped to glisten's.
+struct Library {
+    parsed: (Vec<tobj::Material>, HashMap<String, usize>),
+    mapped: Vec<(String, Material)>,
+    warnings: Vec<String>,
+}
+
+/// The OBJ text as tobj is given it, the warnings so far, and the MTL
+/// files read, by the name their `mtllib` line gives.
+struct Prepared {
+    text: String,
+    warnings: Vec<String>,
+    libraries: HashMap<String, Library>,
+}
+
+/// The glisten material of an MTL material, read as follows (a field the
+/// material leaves out takes the demo material's, [`Material::PLASTIC`]):
+///
+/// - `Kd` is the colour, each channel clamped to `0..=1`, with `kd = 1`
+///   (MTL's diffuse colour already holds the diffuse strength); without
+///   `Kd`, the demo's colour and `kd`;
+/// - `Ka` and `Ks` are RGB in MTL but scalars in glisten, whose ambient term
+///   is `ka` times the colour and whose highlight is white (times the
+///   light): `ka` is the mean of `Ka`'s three channels and `ks` the mean of
+///   `Ks`'s, each clamped to `0..=16` (so a grey `Ka`/`Ks` maps exactly, a
+///   tinted one by its average brightness);
+/// - `Ns` is the shininess, rounded to a whole number and clamped to
+///   `1..=2048` (the renderer's range) with a warning naming `file`, the
+///   material and the value.
+///
+/// Any other clamp, and a non-finite value (which takes the demo's), is a
+/// warning too.
+pub fn material(mtl: &tobj::Material, file: &str, warnings: &mut Vec<String>) -> Material {
+    let demo = Material::PLASTIC;
+    let at = format!("{file}: material '{}'", mtl.name);
+    let mut finite3 = |key: &str, v: Option<[f64; 3]>| match v {
+        Some(v) if v.iter().all(|c| c.is_finite()) => Some(v),
+        Some(_) => {
+            warnings.push(format!(
+                "{at}: {key} is not finite; the demo material's is used"
+            ));
+            None
+        }
+        None => None,
+    };
+    let diffuse = finite3("Kd", mtl.diffuse);
+    let ambient = finite3("Ka", mtl.ambient);
+    let specular = finite3("Ks", mtl.specular);
+    let (color, kd) = match diffuse {
+        Some(kd) => {
+            if kd.iter().any(|c| !(0.0..=1.0).contains(c)) {
+                warnings.push(format!(
+                    "{at}: Kd {} {} {} clamped to 0..=1 per channel",
+                    kd[0], kd[1], kd[2]
+                ));
+            }
+            (kd.map(|c| c.clamp(0.0, 1.0) as f32), 1.0)
+        }
+        None => (demo.color, demo.kd),
+    };
+    let mut mean = |key: &str, v: Option<[f64; 3]>, default: f32| match v {
+        Some(v) => {
+            let m = (v[0] + v[1] + v[2]) / 3.0;
+            if !(0.0..=16.0).contains(&m) {
+                warnings.push(format!("{at}: {key} averages {m}, clamped to 0..=16"));
+            }
+            m.clamp(0.0, 16.0) as f32
+        }
+        None => default,
+    };
+    let ka = mean("Ka", ambient, demo.ka);
+    let ks = mean("Ks", specular, demo.ks);
+    let shininess = match mtl.shininess {
+        Some(n) if n.is_finite() => {
+            let max = f64::from(MAX_SHININESS);
+            if !(1.0..=max).contains(&n) {
+                warnings.push(format!("{at}: Ns {n} clamped to 1..={MAX_SHININESS}"));
+            }
+            n.round().clamp(1.0, max) as u16
+        }
+        Some(n) => {
+            warnings.push(format!(
+                "{at}: Ns {n} is not finite; the demo material's {} is used",
+                demo.shininess
+            ));
+            demo.shininess
+        }
+        None => demo.shininess,
+    };
+    Material::new(color, ka, kd, ks, shininess)
+}
+
+/// Reads the MTL file `name` of an `mtllib` line relative to `dir`: its
+/// materials, or why they are not used.
+fn read_library(dir: &Path, name: &str) -> Result<Library, String> {
+    let path = dir.join(name);
+    let bytes = read_input(&path)?;
+    let shown = path.display().to_string();
+    let text = std::str::from_utf8(&bytes)
+        .map_err(|_| format!("{shown}: not UTF-8 text, so not an MTL file"))?;
+    // tobj 4.0 panics on a colour of fewer than three numbers.
+    for (k, line) in text.split('\n').enumerate() {
+        let mut words = line.split_whitespace();
+        if let Some(key @ ("Ka" | "Kd" | "Ks" | "Ke")) = words.next()
+            && words.count() < 3
+        {
+            return Err(format!(
+                "{shown}: malformed MTL file (line {}: '{key}' needs three numbers, r g b)",
+                k + 1
+            ));
+        }
+    }
+    let parsed = tobj::load_mtl_buf(&mut std::io::Cursor::new(text.as_bytes()))
+        .map_err(|e| format!("{shown}: malformed MTL file ({e})"))?;
+    let mut warnings = Vec::new();
+    let file = Path::new(name)
+        .file_name()
+        .map_or_else(|| name.to_string(), |n| n.to_string_lossy().into_owned());
+    let mapped = parsed
+        .0
+        .iter()
+        .map(|m| (m.name.clone(), material(m, &file, &mut warnings)))
+        .collect();
+    Ok(Library {
+        parsed,
+        mapped,
+        warnings,
+    })
 }
 
 /// Checks the indices of one face corner (`v`, `v/vt`, `v//vn`,
@@ -236,51 +421,96 @@ fn check_corner(corner: &str, counts: &[u64; 3]) -> Result<(), String> {
     Ok(())
 }
 
-/// The text without its material lines (`mtllib`, `usemtl`: materials are
-/// ignored), warnings for the unusable ones, and a check that either every
-/// face gives normals or none does.
-fn without_materials(text: &str) -> Result<(String, Vec<String>), String> {
+/// The text as tobj is given it: material lines in the one form tobj
+/// parses (`mtllib NAME`, `usemtl NAME`: tobj splits at the first space, so
+/// a tab or leading blanks would lose the name), the unusable ones dropped
+/// with a warning; the MTL files of the `mtllib` lines read (relative to
+/// `dir`; with `None`, none is), each failure a warning; a warning for each
+/// `usemtl` naming no material read before it (once per name); and a check
+/// that either every face gives normals or none does.
+fn prepare(text: &str, dir: Option<&Path>) -> Result<Prepared, String> {
     let mut out = String::with_capacity(text.len());
     let mut warnings = Vec::new();
+    let mut libraries: HashMap<String, Library> = HashMap::new();
+    // The material names read so far, and the unknown names warned about.
+    let mut known: HashSet<String> = HashSet::new();
+    let mut unknown: HashSet<String> = HashSet::new();
     // The first face line with normals and the first without.
     let (mut with, mut without) = (None, None);
     // Positions, texture coordinates and normals so far.
     let mut counts = [0u64; 3];
     for (k, line) in text.split('\n').enumerate() {
         let mut tokens = line.split_whitespace();
-        match tokens.next() {
-            Some("mtllib") => {}
-            Some("usemtl") => {
-                if tokens.next().is_none() {
-                    warnings.push(format!(
-                        "line {}: 'usemtl' without a material name, ignored",
-                        k + 1
-                    ));
-                }
+        let first = tokens.next();
+        if let Some(keyword @ ("mtllib" | "usemtl")) = first {
+            // The rest of the line: a file name may hold spaces.
+            let rest = line.trim_start().get(keyword.len()..).unwrap_or("").trim();
+            let what = if keyword == "mtllib" {
+                "an MTL file name"
+            } else {
+                "a material name"
+            };
+            if rest.is_empty() {
+                warnings.push(format!(
+                    "line {}: '{keyword}' without {what}, ignored",
+                    k + 1
+                ));
+                continue;
             }
-            first => {
-                match first {
-                    Some("v") => counts[0] += 1,
-                    Some("vt") => counts[1] += 1,
-                    Some("vn") => counts[2] += 1,
-                    _ => {}
-                }
-                if matches!(first, Some("f" | "l" | "p")) {
-                    for corner in tokens {
-                        check_corner(corner, &counts)
-                            .map_err(|e| format!("line {}: {e}", k + 1))?;
-                        if first == Some("f") {
-                            let has_normal =
-                                corner.split('/').nth(2).is_some_and(|n| !n.is_empty());
-                            let slot = if has_normal { &mut with } else { &mut without };
-                            slot.get_or_insert(k + 1);
+            if keyword == "mtllib" {
+                match dir {
+                    None => warnings.push(format!(
+                        "line {}: 'mtllib {rest}' not read (no directory to read it from); \
+                         its materials are not used",
+                        k + 1
+                    )),
+                    Some(dir) => {
+                        if !libraries.contains_key(rest) {
+                            match read_library(dir, rest) {
+                                Ok(library) => {
+                                    warnings.extend(library.warnings.iter().cloned());
+                                    known.extend(library.parsed.0.iter().map(|m| m.name.clone()));
+                                    libraries.insert(rest.to_string(), library);
+                                }
+                                Err(e) => warnings.push(format!(
+                                    "line {}: mtllib: {e}; its materials are not used",
+                                    k + 1
+                                )),
+                            }
                         }
                     }
                 }
-                out.push_str(line);
-                out.push('\n');
+            } else if !known.contains(rest) && unknown.insert(rest.to_string()) {
+                warnings.push(format!(
+                    "line {}: 'usemtl {rest}' names no material of the MTL files read \
+                     before it; its faces take the default material",
+                    k + 1
+                ));
+            }
+            out.push_str(keyword);
+            out.push(' ');
+            out.push_str(rest);
+            out.push('\n');
+            continue;
+        }
+        match first {
+            Some("v") => counts[0] += 1,
+            Some("vt") => counts[1] += 1,
+            Some("vn") => counts[2] += 1,
+            _ => {}
+        }
+        if matches!(first, Some("f" | "l" | "p")) {
+            for corner in tokens {
+                check_corner(corner, &counts).map_err(|e| format!("line {}: {e}", k + 1))?;
+                if first == Some("f") {
+                    let has_normal = corner.split('/').nth(2).is_some_and(|n| !n.is_empty());
+                    let slot = if has_normal { &mut with } else { &mut without };
+                    slot.get_or_insert(k + 1);
+                }
             }
         }
+        out.push_str(line);
+        out.push('\n');
     }
     if let (Some(a), Some(b)) = (with, without) {
         return Err(format!(
@@ -288,7 +518,11 @@ fn without_materials(text: &str) -> Result<(String, Vec<String>), String> {
              give every face normals ('f v//vn') or none, for smooth normals"
         ));
     }
-    Ok((out, warnings))
+    Ok(Prepared {
+        text: out,
+        warnings,
+        libraries,
+    })
 }
 
 /// A clear message for each of tobj's errors.
@@ -321,6 +555,8 @@ struct Soup {
     normals: Option<Vec<[f64; 3]>>,
     /// Per triangle corner: position index and normal index.
     corners: Vec<(usize, usize)>,
+    /// Per triangle: tobj's material id.
+    materials: Vec<Option<usize>>,
 }
 
 impl Soup {
@@ -336,6 +572,7 @@ impl Soup {
             positions: Vec::new(),
             normals: with_normals.then(Vec::new),
             corners: Vec::new(),
+            materials: Vec::new(),
         };
         for model in models {
             let m = &model.mesh;
@@ -358,8 +595,53 @@ impl Soup {
                 };
                 soup.corners.push((base + i as usize, n));
             }
+            soup.materials
+                .extend(std::iter::repeat_n(m.material_id, m.indices.len() / 3));
         }
         soup
+    }
+
+    /// Orders the triangles by material, stably: the materials in the order
+    /// the triangles first use them, the triangles without one (or with an
+    /// id beyond `materials`, tobj's list) as one more. Returns the ranges,
+    /// or none (the order untouched) when no triangle has a material.
+    fn order_by_material(&mut self, materials: &[(String, Material)]) -> Vec<MaterialRange> {
+        let key = |id: Option<usize>| id.filter(|&i| i < materials.len());
+        if self.materials.iter().all(|&id| key(id).is_none()) {
+            return Vec::new();
+        }
+        let mut order: Vec<Option<usize>> = Vec::new();
+        for &id in &self.materials {
+            if !order.contains(&key(id)) {
+                order.push(key(id));
+            }
+        }
+        let rank = |id: Option<usize>| order.iter().position(|&k| k == key(id)).unwrap_or(0);
+        let mut triangles: Vec<usize> = (0..self.materials.len()).collect();
+        // Stable: a material's triangles keep the file's order.
+        triangles.sort_by_key(|&t| rank(self.materials[t]));
+        self.corners = triangles
+            .iter()
+            .flat_map(|&t| self.corners.get(3 * t..3 * t + 3).into_iter().flatten())
+            .copied()
+            .collect();
+        self.materials = triangles.iter().map(|&t| self.materials[t]).collect();
+        let mut ranges = Vec::with_capacity(order.len());
+        let mut start = 0;
+        for k in order {
+            let count = self.materials.iter().filter(|&&id| key(id) == k).count();
+            let (name, material) = match k {
+                Some(i) => (materials[i].0.clone(), Some(materials[i].1)),
+                None => (String::new(), None),
+            };
+            ranges.push(MaterialRange {
+                name,
+                material,
+                triangles: start..start + count,
+            });
+            start += count;
+        }
+        ranges
     }
 
     /// The mesh of the soup, its vertices and normals made as `fit` says.
@@ -575,5 +857,152 @@ mod tests {
         // The unused vertex 4 is dropped; the face's first corner is vertex 0.
         assert_eq!(mesh.positions.len(), 3);
         assert_eq!(mesh.triangles, vec![[0, 1, 2]]);
+    }
+
+    /// A fresh directory for one test, removed when dropped.
+    struct Dir(std::path::PathBuf);
+
+    impl Dir {
+        fn new(test: &str) -> Self {
+            let dir =
+                std::env::temp_dir().join(format!("glisten-mesh-{test}-{}", std::process::id()));
+            let _ = std::fs::remove_dir_all(&dir);
+            std::fs::create_dir_all(&dir).unwrap();
+            Self(dir)
+        }
+
+        /// Writes `text` to `name` in the directory and returns its path.
+        fn write(&self, name: &str, text: &str) -> std::path::PathBuf {
+            let path = self.0.join(name);
+            std::fs::write(&path, text).unwrap();
+            path
+        }
+    }
+
+    impl Drop for Dir {
+        fn drop(&mut self) {
+            let _ = std::fs::remove_dir_all(&self.0);
+        }
+    }
+
+    /// Four triangles, the first and third in `a`, the second and fourth in
+    /// `b`.
+    const SPLIT: &str = "mtllib two.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n\
+                         usemtl a\nf 1 2 3\nusemtl b\nf 2 4 3\n\
+                         usemtl a\nf 1 3 2\nusemtl b\nf 2 3 4\n";
+
+    #[test]
+    fn triangles_are_ordered_by_material_stably() {
+        let dir = Dir::new("order");
+        dir.write(
+            "two.mtl",
+            "newmtl a\nKd 1 0.5 0\nKa 0.1 0.2 0.3\nKs 0.2 0.4 0.6\nNs 10.4\n\
+             newmtl b\nKd 0 0 1\n",
+        );
+        let path = dir.write("split.obj", SPLIT);
+        let loaded = load_obj(&path, Fit::SIMULATOR).unwrap();
+        assert!(loaded.warnings.is_empty(), "{:?}", loaded.warnings);
+        let plain = parse_obj(SPLIT.as_bytes(), "split.obj".into(), Fit::SIMULATOR).unwrap();
+        // Without the materials (no directory): the file's order.
+        assert!(plain.materials.is_empty());
+        let t = &plain.mesh.triangles;
+        let p = |m: &OwnedMesh, k: usize| m.triangles[k].map(|i| m.positions[usize::from(i)]);
+        // With them: a's triangles (1 and 3), then b's (2 and 4), each in order.
+        let order: Vec<_> = (0..4).map(|k| p(&loaded.mesh, k)).collect();
+        let expected: Vec<_> = [0, 2, 1, 3].map(|k| p(&plain.mesh, k)).to_vec();
+        assert_eq!(order, expected);
+        assert_eq!(t.len(), 4);
+        let ranges: Vec<_> = loaded
+            .materials
+            .iter()
+            .map(|m| (m.name.as_str(), m.triangles.clone()))
+            .collect();
+        assert_eq!(ranges, [("a", 0..2), ("b", 2..4)]);
+        // Kd is the colour with kd 1; Ka and Ks by their means; Ns rounded.
+        let a = loaded.materials[0].material.unwrap();
+        assert_eq!(a, Material::new([1.0, 0.5, 0.0], 0.2, 1.0, 0.4, 10));
+        // What b leaves out is the demo material's.
+        let b = loaded.materials[1].material.unwrap();
+        let demo = Material::PLASTIC;
+        assert_eq!(
+            b,
+            Material::new([0.0, 0.0, 1.0], demo.ka, 1.0, demo.ks, demo.shininess)
+        );
+        for range in &loaded.materials {
+            assert!(loaded.mesh.sub_mesh(range.triangles.clone()).is_ok());
+        }
+        assert!(loaded.mesh.sub_mesh(3..5).is_err());
+    }
+
+    #[test]
+    fn shininess_is_clamped_with_a_warning_naming_the_file_and_value() {
+        let dir = Dir::new("clamp");
+        dir.write("two.mtl", "newmtl a\nNs 5000\nnewmtl b\nNs 0.25\n");
+        let loaded = load_obj(&dir.write("split.obj", SPLIT), Fit::SIMULATOR).unwrap();
+        let n: Vec<u16> = loaded
+            .materials
+            .iter()
+            .map(|m| m.material.unwrap().shininess)
+            .collect();
+        assert_eq!(n, [2048, 1]);
+        assert_eq!(
+            loaded.warnings,
+            [
+                "two.mtl: material 'a': Ns 5000 clamped to 1..=2048",
+                "two.mtl: material 'b': Ns 0.25 clamped to 1..=2048",
+            ]
+        );
+    }
+
+    #[test]
+    fn a_missing_or_malformed_mtl_file_is_a_warning_and_the_file_order() {
+        let dir = Dir::new("missing");
+        let path = dir.write("split.obj", SPLIT);
+        let plain = parse_obj(SPLIT.as_bytes(), "split.obj".into(), Fit::SIMULATOR).unwrap();
+        let missing = load_obj(&path, Fit::SIMULATOR).unwrap();
+        dir.write("two.mtl", "newmtl a\nKd 1 2\n");
+        let malformed = load_obj(&path, Fit::SIMULATOR).unwrap();
+        for (loaded, why) in [(missing, "cannot read"), (malformed, "malformed MTL file")] {
+            // Exactly the mesh without materials.
+            assert!(loaded.materials.is_empty());
+            assert_eq!(loaded.mesh, plain.mesh);
+            let w = &loaded.warnings;
+            assert_eq!(w.len(), 3, "{w:?}");
+            assert!(
+                w[0].starts_with("line 1: mtllib: ") && w[0].contains(why),
+                "{w:?}"
+            );
+            assert!(w[0].contains("two.mtl"), "{w:?}");
+            assert!(w[0].ends_with("its materials are not used"), "{w:?}");
+            assert!(
+                w[1].starts_with("line 6: 'usemtl a' names no material"),
+                "{w:?}"
+            );
+            assert!(
+                w[2].starts_with("line 8: 'usemtl b' names no material"),
+                "{w:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_usemtl_naming_an_unknown_material_takes_the_default() {
+        let dir = Dir::new("unknown");
+        dir.write("two.mtl", "newmtl b\nKd 0 0 1\n");
+        let loaded = load_obj(&dir.write("split.obj", SPLIT), Fit::SIMULATOR).unwrap();
+        assert_eq!(
+            loaded.warnings,
+            [
+                "line 6: 'usemtl a' names no material of the MTL files read before it; \
+              its faces take the default material"
+            ]
+        );
+        let ranges: Vec<_> = loaded
+            .materials
+            .iter()
+            .map(|m| (m.name.as_str(), m.material.is_some(), m.triangles.clone()))
+            .collect();
+        // The faces without a material are one range, where they first come.
+        assert_eq!(ranges, [("", false, 0..2), ("b", true, 2..4)]);
     }
 }
