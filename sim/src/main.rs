@@ -15,7 +15,7 @@ use clap::error::ErrorKind;
 use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
 use glisten::OutputColor;
 use glisten_sim::cli::{Cli, Command, ConvertArgs, DEFAULT_OUT, Format, RenderArgs};
-use glisten_sim::run::{RenderSettings, render_turntable};
+use glisten_sim::run::{RenderSettings, render_turntable_with_materials};
 use glisten_sim::scene::SceneConfig;
 use glisten_sim::{Error, convert, meshes, output, report};
 
@@ -93,12 +93,12 @@ fn run_convert(args: &ConvertArgs) -> Result<(), Error> {
     };
     let loaded = meshes::load_obj_with_warnings(&args.input)?;
     warn(&loaded.warnings);
-    let mesh = loaded.mesh;
+    let (mesh, materials) = (loaded.mesh, loaded.materials);
     let source_name = args.input.file_name().map_or_else(
         || args.input.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
-    let source = convert::rust_source(&mesh, &source_name);
+    let source = convert::rust_source_with_materials(&mesh, &materials, &source_name);
     match outputs.take() {
         Some(mut outputs) => {
             outputs.write(0, source.as_bytes())?;
@@ -107,10 +107,14 @@ fn run_convert(args: &ConvertArgs) -> Result<(), Error> {
             }
             for out in outputs.commit()? {
                 eprintln!(
-                    "wrote {} ({} vertices, {} triangles)",
+                    "wrote {} ({} vertices, {} triangles{})",
                     out.display(),
                     mesh.positions.len(),
-                    mesh.triangles.len()
+                    mesh.triangles.len(),
+                    match materials.len() {
+                        0 => String::new(),
+                        n => format!(", {n} materials"),
+                    }
                 );
             }
             Ok(())
@@ -118,6 +122,29 @@ fn run_convert(args: &ConvertArgs) -> Result<(), Error> {
         None => std::io::stdout()
             .write_all(source.as_bytes())
             .map_err(|e| Error::input(format!("cannot write to standard output: {e}"))),
+    }
+}
+
+/// Warns that the material options leave a file's own materials as they
+/// are: they set the demo material, which only the faces without a
+/// material take.
+fn warn_overrides(args: &RenderArgs, loaded: &meshes::Loaded) {
+    let given: Vec<&str> = [
+        ("--color", args.color.is_some()),
+        ("--ka", args.ka.is_some()),
+        ("--kd", args.kd.is_some()),
+        ("--ks", args.ks.is_some()),
+        ("--shininess", args.shininess.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(name, given)| given.then_some(name))
+    .collect();
+    if !given.is_empty() && loaded.materials.iter().any(|m| m.material.is_some()) {
+        eprintln!(
+            "warning: {} set the demo material only; {}'s faces with a material of its own keep it",
+            given.join(", "),
+            loaded.mesh.name
+        );
     }
 }
 
@@ -147,13 +174,14 @@ where
     if args.window {
         let loaded = meshes::load_with_warnings(&args.mesh)?;
         warn(&loaded.warnings);
+        warn_overrides(args, &loaded);
         let owned = loaded.mesh;
         let mesh = meshes::core_mesh(&owned)?;
         #[cfg(feature = "window")]
-        return glisten_sim::window::run::<C>(mesh, &scene, args);
+        return glisten_sim::window::run::<C>(mesh, &loaded.materials, &scene, args);
         #[cfg(not(feature = "window"))]
         {
-            let _ = mesh;
+            let _ = (mesh, &loaded.materials);
             return Err(Error::input(
                 "--window needs the `window` feature: cargo run --release -p glisten-sim --features window -- --window (needs libsdl2-dev)",
             ));
@@ -181,7 +209,9 @@ where
         return Err(Error::Interrupted(code));
     }
     warn(&loaded.warnings);
+    warn_overrides(args, &loaded);
     let owned = loaded.mesh;
+    let materials = loaded.materials;
     let mesh = meshes::core_mesh(&owned)?;
     let settings = RenderSettings {
         mode: args.mode,
@@ -190,16 +220,17 @@ where
     };
     let show_progress = scene.frames >= PROGRESS_MIN_FRAMES && std::io::stderr().is_terminal();
     let start = Instant::now();
-    let outcome = render_turntable::<C>(mesh, &scene, settings, |done| {
-        // No temporary file exists yet: an interrupt can end the process.
-        if let Some(code) = interrupts.received() {
-            eprintln!("error: {}", Error::Interrupted(code));
-            std::process::exit(i32::from(code));
-        }
-        if show_progress {
-            progress(done, scene.frames);
-        }
-    })?;
+    let outcome =
+        render_turntable_with_materials::<C>(mesh, &materials, &scene, settings, |done| {
+            // No temporary file exists yet: an interrupt can end the process.
+            if let Some(code) = interrupts.received() {
+                eprintln!("error: {}", Error::Interrupted(code));
+                std::process::exit(i32::from(code));
+            }
+            if show_progress {
+                progress(done, scene.frames);
+            }
+        })?;
     let elapsed = start.elapsed();
 
     let check = |interrupts: &output::Interrupts| match interrupts.received() {
@@ -225,8 +256,12 @@ where
     let written = outputs.commit()?;
 
     let lights = scene.lighting.lights().len();
+    let shininess = match materials.len() {
+        0 => format!("n = {}", scene.material.shininess),
+        n => format!("{n} materials"),
+    };
     let mut text = format!(
-        "{}: {} vertices, {} triangles; {}x{} {}, {}, {} light{}, n = {}, {} frame{}{}\n",
+        "{}: {} vertices, {} triangles; {}x{} {}, {}, {} light{}, {}, {} frame{}{}\n",
         owned.name,
         mesh.vertex_count(),
         mesh.triangle_count(),
@@ -236,7 +271,7 @@ where
         args.mode.name(),
         lights,
         if lights == 1 { "" } else { "s" },
-        scene.material.shininess,
+        shininess,
         scene.frames,
         if scene.frames == 1 { "" } else { "s" },
         args.band

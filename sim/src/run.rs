@@ -1,17 +1,24 @@
 //! Rendering a turntable: each frame in the chosen mode (in bands, if asked),
 //! optionally again in blinn mode for `--compare`, with the counters summed
 //! over the frames in `u64`.
+//!
+//! A mesh with several materials (an OBJ file's [`MaterialRange`]s) renders
+//! through `render_objects`, one object per range, each with its own
+//! material's `Shading` and all at the pose of the whole mesh, so that the
+//! counters are the sums over the ranges; a mesh of one material renders
+//! with `render` as before.
 
 use embedded_graphics::pixelcolor::{Rgb888, RgbColor};
 use embedded_graphics::prelude::{OriginDimensions, Point, Size};
 use embedded_graphics_simulator::SimulatorDisplay;
-use glisten::setup::Budget;
+use glisten::setup::{Budget, Material};
 use glisten::{
-    Mesh, OutputColor, Pose, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading,
+    Mesh, Object, OutputColor, Pose, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading,
     ShadingMode, Stats,
 };
 
 use crate::Error;
+use crate::meshes::{MaterialRange, check_materials};
 use crate::scene::SceneConfig;
 
 /// The counters of [`glisten::Stats`], summed over the frames.
@@ -113,12 +120,21 @@ pub fn background<C: RgbColor>() -> C {
     C::BLACK
 }
 
+/// One material range of a [`Renderer`]'s mesh: its triangles over all the
+/// mesh's vertices, its material (`None`: the scene's) and its shading.
+#[derive(Debug)]
+struct Part<'m, C> {
+    mesh: Mesh<'m>,
+    material: Option<Material>,
+    shading: Shading<C>,
+}
+
 /// A renderer for one mesh and scene in colour format `C`, with its
 /// buffers, reused frame after frame.
 #[derive(Debug)]
 pub struct Renderer<'m, C: OutputColor> {
-    mesh: Mesh<'m>,
-    shading: Shading<C>,
+    /// One part per material range; one part for a mesh without materials.
+    parts: Vec<Part<'m, C>>,
     camera: glisten::Camera,
     vertices: Vec<ProjectedVertex>,
     /// A pair of bytes per triangle: bins of one triangle each.
@@ -128,28 +144,84 @@ pub struct Renderer<'m, C: OutputColor> {
 }
 
 impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
-    /// A renderer for `mesh` in `scene`, in bands of `band` rows (`None`: the
-    /// whole frame).
+    /// A renderer for `mesh` in `scene`'s material, in bands of `band` rows
+    /// (`None`: the whole frame).
     pub fn new(mesh: Mesh<'m>, scene: &SceneConfig, band: Option<u16>) -> Result<Self, Error> {
-        let shading = Shading::<C>::new(&scene.material, &scene.lighting, Budget::default())
-            .map_err(|e| Error::input(e.to_string()))?;
+        Self::with_materials(mesh, &[], scene, band)
+    }
+
+    /// A renderer for `mesh` with its material ranges `materials` (as
+    /// [`crate::meshes::load_with_warnings`] gives them, covering the
+    /// triangles in order; a range without a material, and a mesh without
+    /// ranges, takes `scene`'s material), in bands of `band` rows (`None`:
+    /// the whole frame). At most [`crate::meshes::MAX_MATERIALS`] ranges.
+    pub fn with_materials(
+        mesh: Mesh<'m>,
+        materials: &[MaterialRange],
+        scene: &SceneConfig,
+        band: Option<u16>,
+    ) -> Result<Self, Error> {
+        check_materials(materials).map_err(Error::input)?;
+        let whole = [MaterialRange {
+            name: String::new(),
+            material: None,
+            triangles: 0..mesh.triangle_count(),
+        }];
+        let ranges = if materials.is_empty() {
+            &whole[..]
+        } else {
+            materials
+        };
+        let mut parts = Vec::with_capacity(ranges.len());
+        for range in ranges {
+            let triangles = mesh
+                .triangles()
+                .get(range.triangles.clone())
+                .ok_or_else(|| {
+                    Error::Internal(format!(
+                        "material range {:?} beyond the mesh's {} triangles",
+                        range.triangles,
+                        mesh.triangle_count()
+                    ))
+                })?;
+            let part = Mesh::new(mesh.positions(), mesh.normals(), triangles)
+                .map_err(|e| Error::Internal(e.to_string()))?;
+            parts.push(Part {
+                mesh: part,
+                material: range.material,
+                shading: shading(range.material.as_ref(), scene)?,
+            });
+        }
         let (w, h) = (scene.viewport.width(), scene.viewport.height());
         let rows = band.unwrap_or(h).clamp(1, h);
         let pixels = usize::from(w) * usize::from(rows);
         Ok(Self {
-            mesh,
-            shading,
+            // Each object's vertex pass covers all the mesh's vertices.
+            vertices: vec![ProjectedVertex::default(); parts.len() * mesh.vertex_count()],
+            parts,
             camera: scene.camera()?,
-            vertices: vec![ProjectedVertex::default(); mesh.vertex_count()],
             bins: vec![0; 2 * mesh.triangle_count()],
             colors: vec![background::<C>(); pixels],
             depths: vec![0; pixels],
         })
     }
 
-    /// Replaces the shading (for the live window).
+    /// Replaces the shading of a mesh without materials (for the live
+    /// window); with materials, of every range.
     pub fn set_shading(&mut self, shading: Shading<C>) {
-        self.shading = shading;
+        for part in &mut self.parts {
+            part.shading = shading.clone();
+        }
+    }
+
+    /// Recomputes every range's shading for `scene` (its lights, and its
+    /// material for the ranges without one of their own), for the live
+    /// window.
+    pub fn reshade(&mut self, scene: &SceneConfig) -> Result<(), Error> {
+        for part in &mut self.parts {
+            part.shading = shading(part.material.as_ref(), scene)?;
+        }
+        Ok(())
     }
 
     /// Renders one frame at `pose` in `mode` into `display`; with `tint`,
@@ -162,25 +234,50 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
         tint: Option<C>,
         display: &mut SimulatorDisplay<C>,
     ) -> Result<Stats, Error> {
-        let scene = Scene {
-            mesh: self.mesh,
-            shading: &self.shading,
-            camera: &self.camera,
-        };
         let mut options = RenderOptions::new(background::<C>()).with_mode(mode);
         options.blinn_tint = tint;
-        RenderBuffers::new(
+        let mut buffers = RenderBuffers::new(
             &mut self.vertices,
             &mut self.colors,
             &mut self.depths,
             &mut self.bins,
-        )
-        .render(&scene, pose, options, display)
-        .map_err(|e| match e {
+        );
+        let result = match self.parts.as_slice() {
+            [part] => {
+                let scene = Scene {
+                    mesh: part.mesh,
+                    shading: &part.shading,
+                    camera: &self.camera,
+                };
+                buffers.render(&scene, pose, options, display)
+            }
+            parts => {
+                let objects: Vec<Object<'_, C>> = parts
+                    .iter()
+                    .map(|part| Object {
+                        mesh: part.mesh,
+                        shading: &part.shading,
+                        pose: *pose,
+                    })
+                    .collect();
+                buffers.render_objects(&self.camera, &objects, options, display)
+            }
+        };
+        result.map_err(|e| match e {
             glisten::RenderError::Pose(e) => Error::input(format!("pose: {e}")),
             e => Error::Internal(e.to_string()),
         })
     }
+}
+
+/// The shading of `material` (`None`: the scene's) under `scene`'s lights.
+fn shading<C: OutputColor>(
+    material: Option<&Material>,
+    scene: &SceneConfig,
+) -> Result<Shading<C>, Error> {
+    let material = material.unwrap_or(&scene.material);
+    Shading::<C>::new(material, &scene.lighting, Budget::default())
+        .map_err(|e| Error::input(e.to_string()))
 }
 
 /// A display of the viewport's size, filled with the background.
@@ -200,9 +297,21 @@ pub fn render_turntable<C: OutputColor + RgbColor>(
     mesh: Mesh<'_>,
     scene: &SceneConfig,
     settings: RenderSettings,
+    progress: impl FnMut(u32),
+) -> Result<Outcome<C>, Error> {
+    render_turntable_with_materials(mesh, &[], scene, settings, progress)
+}
+
+/// [`render_turntable`] of `mesh` with its material ranges `materials` (see
+/// [`Renderer::with_materials`]).
+pub fn render_turntable_with_materials<C: OutputColor + RgbColor>(
+    mesh: Mesh<'_>,
+    materials: &[MaterialRange],
+    scene: &SceneConfig,
+    settings: RenderSettings,
     mut progress: impl FnMut(u32),
 ) -> Result<Outcome<C>, Error> {
-    let mut renderer = Renderer::<C>::new(mesh, scene, settings.band)?;
+    let mut renderer = Renderer::<C>::with_materials(mesh, materials, scene, settings.band)?;
     let mut image = new_display::<C>(scene);
     let mut reference = settings.compare.then(|| new_display::<C>(scene));
     let mut totals = Totals::default();

@@ -26,12 +26,13 @@ use embedded_graphics_simulator::{
     OutputSettingsBuilder, SimulatorDisplay, SimulatorEvent, Window,
 };
 use glisten::math::pow::MAX_SHININESS;
-use glisten::setup::{Budget, DirectionalLight, Lighting, Material};
-use glisten::{Mesh, OutputColor, Shading, ShadingMode};
+use glisten::setup::{DirectionalLight, Lighting, Material};
+use glisten::{Mesh, OutputColor, ShadingMode};
 
 use crate::Error;
 use crate::cli::RenderArgs;
 use crate::live::{LEGEND, LEGEND_PIXELS, View, render_frame, status_lines};
+use crate::meshes::MaterialRange;
 use crate::run::{Renderer, new_display};
 use crate::scene::SceneConfig;
 
@@ -56,8 +57,15 @@ struct State {
     frame: u32,
 }
 
-/// Opens the window and runs until it is closed.
-pub fn run<C>(mesh: Mesh<'_>, scene: &SceneConfig, args: &RenderArgs) -> Result<(), Error>
+/// Opens the window and runs until it is closed, rendering `mesh` with its
+/// material ranges `materials` (the shininess keys change the scene's
+/// material, which the faces without a material of their own take).
+pub fn run<C>(
+    mesh: Mesh<'_>,
+    materials: &[MaterialRange],
+    scene: &SceneConfig,
+    args: &RenderArgs,
+) -> Result<(), Error>
 where
     C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
 {
@@ -82,7 +90,7 @@ where
         paused: false,
         frame: 0,
     };
-    let mut renderer = Renderer::<C>::new(mesh, &scene, args.band)?;
+    let mut renderer = Renderer::<C>::with_materials(mesh, materials, &scene, args.band)?;
     let mut image = new_display::<C>(&scene);
     let mut reference = new_display::<C>(&scene);
     let (w, h) = (
@@ -144,9 +152,7 @@ where
             }
             scene.material = material;
             scene.lighting = lighting;
-            let shading = Shading::<C>::new(&scene.material, &scene.lighting, Budget::default())
-                .map_err(|e| Error::input(e.to_string()))?;
-            renderer.set_shading(shading);
+            renderer.reshade(&scene)?;
         }
         if !state.paused {
             state.frame = (state.frame + 1) % TURN_FRAMES;
