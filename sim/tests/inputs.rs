@@ -275,3 +275,56 @@ fn convert_escapes_the_file_name() {
         "{header}"
     );
 }
+
+#[test]
+fn materials_from_a_written_mtl_file_warn_and_render() {
+    let dir = TempDir::new("mtl-files");
+    // Two triangles side by side, one material each; Ns beyond the range.
+    fs::write(
+        dir.join("two.mtl"),
+        "newmtl red\nKd 1 0 0\nNs 5000\nnewmtl green\nKd 0 1 0\nNs 16\n",
+    )
+    .unwrap();
+    let obj = "mtllib two.mtl\nv -1 0 0\nv 0 0 0\nv -1 1 0\nv 0.1 0 0\nv 1 0 0\nv 0.1 1 0\n\
+               usemtl red\nf 1 2 3\nusemtl green\nf 4 5 6\n";
+    let out = load(dir.path(), obj);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert_eq!(
+        err.trim(),
+        "warning: two.mtl: material 'red': Ns 5000 clamped to 1..=2048"
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("2 materials"));
+    let out = run_in(
+        dir.path(),
+        &["--mesh", "m.obj", "--ks", "0.1", "--out", "o.png"],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning: --ks set the demo material only"),
+        "{err}"
+    );
+    let out = run_in(dir.path(), &["convert", "m.obj"]);
+    assert!(out.status.success());
+    let source = String::from_utf8_lossy(&out.stdout);
+    assert!(source.contains("pub const MATERIALS: [glisten::setup::Material; 2]"));
+    assert!(source.contains("Material::new([1.0, 0.0, 0.0], 0.12, 1.0, 0.6, 2048)"));
+    assert!(source.contains("pub const RANGES: [(u32, u32); 2] = [\n    (0, 1),\n    (1, 2),\n];"));
+
+    // More ranges than a frame renders objects: a clear error, exit 2.
+    let mut mtl = String::new();
+    let mut obj = String::from("mtllib many.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    for k in 0..9 {
+        mtl.push_str(&format!("newmtl m{k}\nKd 0.5 0.5 0.5\n"));
+        obj.push_str(&format!("usemtl m{k}\nf 1 2 3\n"));
+    }
+    fs::write(dir.join("many.mtl"), mtl).unwrap();
+    let out = load(dir.path(), &obj);
+    assert_refused(
+        &out,
+        "nine materials",
+        "m.obj: the faces use 9 materials; at most 8 are rendered in one frame",
+    );
+    let out = run_in(dir.path(), &["convert", "m.obj"]);
+    assert_refused(&out, "convert nine", "the faces use 9 materials");
+}
