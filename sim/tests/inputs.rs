@@ -36,15 +36,14 @@ fn only_regular_files_are_read_and_never_block() {
         assert_refused(&out, "a FIFO", "not a regular file");
         material_files.push("fifo.obj");
     }
-    // Materials are ignored: the material file is never opened.
+    // A material file that is not a regular file is never opened: a
+    // warning, and the demo material.
     for mtl in material_files {
         fs::write(dir.join("m.obj"), format!("mtllib {mtl}\n{TRIANGLE}")).unwrap();
         let out = render(dir.path(), "m.obj");
-        assert!(
-            out.status.success(),
-            "mtllib {mtl}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "mtllib {mtl}: {err}");
+        assert!(err.contains("not a regular file"), "mtllib {mtl}: {err}");
     }
     assert!(!dir.path().join("m.obj.tmp").exists());
 }
@@ -209,24 +208,36 @@ fn relative_indices_out_of_range_are_refused_without_overflow() {
 #[test]
 fn material_lines_warn_and_mixed_normals_are_refused() {
     let dir = TempDir::new("materials");
-    for line in [
-        "usemtl",
-        "usemtl   ",
-        "usemtl\tred",
-        "mtllib",
-        "mtllib\tnone.mtl",
-    ] {
+    // Materials are read (issue 9, item 4): an unusable material line is a
+    // warning, never an error.
+    let cases = [
+        (
+            "usemtl",
+            "warning: line 1: 'usemtl' without a material name, ignored",
+        ),
+        (
+            "usemtl   ",
+            "warning: line 1: 'usemtl' without a material name, ignored",
+        ),
+        (
+            "usemtl\tred",
+            "warning: line 1: 'usemtl red' names no material of the MTL files read before it",
+        ),
+        (
+            "mtllib",
+            "warning: line 1: 'mtllib' without an MTL file name, ignored",
+        ),
+        (
+            "mtllib\tnone.mtl",
+            "warning: line 1: mtllib: cannot read none.mtl",
+        ),
+    ];
+    for (line, warning) in cases {
         let out = load(dir.path(), &format!("{line}\n{TRIANGLE}"));
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{line:?}: {err}");
-        if line.trim() == "usemtl" {
-            assert!(
-                err.contains("warning: line 1: 'usemtl' without a material name, ignored"),
-                "{line:?}: {err}"
-            );
-        } else {
-            assert!(err.is_empty(), "{line:?}: {err}");
-        }
+        assert!(err.contains(warning), "{line:?}: {err}");
+        assert_eq!(err.lines().count(), 1, "{line:?}: {err}");
     }
     let mixed = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\n\
                  f 1//1 2//1 3//1\nf 2 4 3\n";
@@ -263,4 +274,57 @@ fn convert_escapes_the_file_name() {
         header.contains(r#""evil\npub fn injected() {}\n.obj""#),
         "{header}"
     );
+}
+
+#[test]
+fn materials_from_a_written_mtl_file_warn_and_render() {
+    let dir = TempDir::new("mtl-files");
+    // Two triangles side by side, one material each; Ns beyond the range.
+    fs::write(
+        dir.join("two.mtl"),
+        "newmtl red\nKd 1 0 0\nNs 5000\nnewmtl green\nKd 0 1 0\nNs 16\n",
+    )
+    .unwrap();
+    let obj = "mtllib two.mtl\nv -1 0 0\nv 0 0 0\nv -1 1 0\nv 0.1 0 0\nv 1 0 0\nv 0.1 1 0\n\
+               usemtl red\nf 1 2 3\nusemtl green\nf 4 5 6\n";
+    let out = load(dir.path(), obj);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert_eq!(
+        err.trim(),
+        "warning: two.mtl: material 'red': Ns 5000 clamped to 1..=2048"
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("2 materials"));
+    let out = run_in(
+        dir.path(),
+        &["--mesh", "m.obj", "--ks", "0.1", "--out", "o.png"],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning: --ks set the demo material only"),
+        "{err}"
+    );
+    let out = run_in(dir.path(), &["convert", "m.obj"]);
+    assert!(out.status.success());
+    let source = String::from_utf8_lossy(&out.stdout);
+    assert!(source.contains("pub const MATERIALS: [glisten::setup::Material; 2]"));
+    assert!(source.contains("Material::new([1.0, 0.0, 0.0], 0.12, 1.0, 0.6, 2048)"));
+    assert!(source.contains("pub const RANGES: [(u32, u32); 2] = [\n    (0, 1),\n    (1, 2),\n];"));
+
+    // More ranges than a frame renders objects: a clear error, exit 2.
+    let mut mtl = String::new();
+    let mut obj = String::from("mtllib many.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    for k in 0..9 {
+        mtl.push_str(&format!("newmtl m{k}\nKd 0.5 0.5 0.5\n"));
+        obj.push_str(&format!("usemtl m{k}\nf 1 2 3\n"));
+    }
+    fs::write(dir.join("many.mtl"), mtl).unwrap();
+    let out = load(dir.path(), &obj);
+    assert_refused(
+        &out,
+        "nine materials",
+        "m.obj: the faces use 9 materials; at most 8 are rendered in one frame",
+    );
+    let out = run_in(dir.path(), &["convert", "m.obj"]);
+    assert_refused(&out, "convert nine", "the faces use 9 materials");
 }
