@@ -16,7 +16,8 @@
 //! sub-pixel grid folds the mesh itself, and clipped polygons with a
 //! corner within 2 sub-pixels of the chord of its neighbours, which
 //! rounding can twist (a limitation the clipper cannot remove alone; the
-//! ignored test `twisted_near_edge` keeps the case the property found).
+//! test `twisted_near_edge` keeps the case the property found, and expects
+//! its one pixel drawn twice).
 //! About 2% of the cases that cross the near plane are of the second kind.
 
 use embedded_graphics::mock_display::MockDisplay;
@@ -664,8 +665,12 @@ proptest! {
 /// alone: the two shared edges cross at a point between sub-pixels, so no
 /// fan of snapped vertices tiles the polygon exactly; the rasterizer would
 /// have to take the polygon's edges as lines (see the report on issue 9).
+///
+/// A known limitation, kept as a test that expects it: when the rasterizer
+/// draws clipped polygons from their edges, this test fails, and the
+/// `should_panic` goes (and the property test's exclusion with it).
 #[test]
-#[ignore = "known limitation: rounding can twist a clipped polygon with a sub-pixel near edge"]
+#[should_panic(expected = "tried to draw pixel twice (x: 9, y: 55)")]
 fn twisted_near_edge() {
     let case = Case {
         n: 4,
