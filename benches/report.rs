@@ -969,7 +969,9 @@ pub fn write(
          `../shared/meshes/` (loaded as `glisten-sim --mesh FILE.obj` loads them: seams welded, \
          smooth angle-weighted normals), a 48x24 UV sphere and a coarse \
          12x6 sphere. The three-light row adds a warm fill light and a cool rim light to the \
-         demo light; the 1-LSB budget is then split between the three.\n\n\
+         demo light. The default budget (`Budget::HALVES`) gives half an LSB to the skipped \
+         specular terms, split between the lights (a sixth each with three), and half to the \
+         Gouraud tier's approximation of the diffuse term.\n\n\
          Modes (`glisten::ShadingMode`): **blinn** evaluates the specular term on every (pixel, \
          light) pair: the reference. **lambert** never does: the cost floor, not within the \
          budget. **cutoff** tests every pair's cosine against the cut-off per pixel (the early \
