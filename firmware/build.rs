@@ -15,10 +15,10 @@ use std::fmt::Write as _;
 use std::fs;
 use std::path::{Path, PathBuf};
 
-// `scenes.rs` names each scene's `setup::View`.
-#[path = "src/setup.rs"]
+// `scenes.rs` names each scene's `view::View`.
+#[path = "src/view.rs"]
 #[allow(dead_code, reason = "the build script only names the views")]
-mod setup;
+mod view;
 
 mod scenes {
     include!("scenes.rs");
@@ -81,7 +81,7 @@ fn core_name(machine: &Machine, target: &str) -> String {
 fn main() {
     let out = PathBuf::from(env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     println!("cargo:rerun-if-changed=scenes.rs");
-    println!("cargo:rerun-if-changed=src/setup.rs");
+    println!("cargo:rerun-if-changed=src/view.rs");
     println!("cargo:rerun-if-changed=expected-crc.txt");
     println!("cargo:rerun-if-changed=memory");
     println!("cargo:rerun-if-env-changed=GLISTEN_BAND_ROWS");

@@ -2,17 +2,17 @@
 // firmware's build script includes this file to bake the mesh into flash,
 // and the host test `tests/firmware_crc.rs` includes it to render the same
 // scene on the host. Both then set up the camera, lights, material and pose
-// with the scene's `View` (`src/setup.rs`, which both include too), so the
+// with the scene's `View` (`src/view.rs`, which both include too), so the
 // pixels are the same by construction, and the CRCs in `expected-crc.txt`
 // must match on every target.
 //
 // Plain `std` code (it runs on the host only). The including crate must have
-// `src/setup.rs` as its module `setup` and depend on `glisten-mesh`, the
+// `src/view.rs` as its module `view` and depend on `glisten-mesh`, the
 // workspace's mesh crate (built-in shapes and the one OBJ loader).
 
 use std::path::{Path, PathBuf};
 
-use crate::setup::View;
+use crate::view::View;
 
 /// A scene: a mesh, a view, a viewport and the frames of its turntable that
 /// the firmware renders.

@@ -22,10 +22,10 @@ use glisten::{Mesh, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shadin
 #[allow(dead_code)]
 mod crc;
 
-// `scenes.rs` names each scene's `setup::View`.
-#[path = "../firmware/src/setup.rs"]
+// `scenes.rs` names each scene's `view::View`.
+#[path = "../firmware/src/view.rs"]
 #[allow(dead_code)]
-mod setup;
+mod view;
 
 #[allow(dead_code)]
 mod scenes {

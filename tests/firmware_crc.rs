@@ -2,7 +2,7 @@
 //!
 //! Renders each scene of `firmware/scenes.rs` (the same file the firmware's
 //! build script bakes into flash) in each firmware mode with the same setup
-//! code (`firmware/src/setup.rs`), checksums the frame with the firmware's
+//! code (`firmware/src/view.rs`), checksums the frame with the firmware's
 //! own display (`firmware/src/crc.rs`), and asserts the values in
 //! `firmware/expected-crc.txt`, which the firmware embeds and `firmware/run.sh`
 //! compares with what QEMU prints. The core is integer arithmetic, so the
@@ -27,8 +27,8 @@ use glisten::{Mesh, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shadin
 #[path = "../firmware/src/crc.rs"]
 mod crc;
 
-#[path = "../firmware/src/setup.rs"]
-mod setup;
+#[path = "../firmware/src/view.rs"]
+mod view;
 
 mod scenes {
     include!("../firmware/scenes.rs");

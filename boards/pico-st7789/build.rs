@@ -8,10 +8,10 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::{env, fs};
 
-// `scenes.rs` names each scene's `setup::View`.
-#[path = "../../firmware/src/setup.rs"]
+// `scenes.rs` names each scene's `view::View`.
+#[path = "../../firmware/src/view.rs"]
 #[allow(dead_code)]
-mod setup;
+mod view;
 
 #[allow(dead_code)]
 mod scenes {
@@ -22,7 +22,7 @@ fn main() {
     let out = PathBuf::from(env::var_os("OUT_DIR").expect("OUT_DIR"));
     println!("cargo:rerun-if-changed=memory.x");
     println!("cargo:rerun-if-changed=../../firmware/scenes.rs");
-    println!("cargo:rerun-if-changed=../../firmware/src/setup.rs");
+    println!("cargo:rerun-if-changed=../../firmware/src/view.rs");
     println!("cargo:rerun-if-changed=build.rs");
     fs::copy("memory.x", out.join("memory.x")).expect("copy memory.x");
     println!("cargo:rustc-link-search={}", out.display());

@@ -1,7 +1,7 @@
 //! glisten on Cortex-M under QEMU.
 //!
 //! Renders the scene of `scenes.rs` (the mesh baked into flash by
-//! `build.rs`, set up by [`setup::View`]) in each mode (blinn, lambert,
+//! `build.rs`, set up by [`view::View`]) in each mode (blinn, lambert,
 //! cutoff, adaptive), [`baked::FRAME_COUNT`] frames of its turntable from
 //! [`baked::FRAME`] on, in bands of [`baked::BAND_ROWS`] rows, into a display
 //! that only checksums the pixels ([`crc::CrcDisplay`]), and prints one line
@@ -23,12 +23,12 @@ mod clock;
 mod crc;
 // Shared with the host test, which sets up every view; a build renders one.
 #[allow(dead_code, reason = "each build renders one of the views")]
-mod setup;
+mod view;
 
 /// The scene of `scenes.rs` this image renders, baked in by `build.rs`: its
 /// constants, mesh and expected CRCs.
 mod baked {
-    use crate::setup::View;
+    use crate::view::View;
     include!(concat!(env!("OUT_DIR"), "/baked.rs"));
 }
 
