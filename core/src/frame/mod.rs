@@ -402,27 +402,10 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         bins: &Bins<'_>,
         target: &mut D,
     ) -> Result<Stats, RenderError<D::Error>> {
-        let height = self.viewport.height();
-        let width = u32::from(self.viewport.width());
-        let mut row = 0u16;
-        // Band `index` holds rows `index * rows ..`, as in the bins (at most
-        // MAX_BINNED_BANDS bands when binned; unbinned, any byte is in the
-        // single chunk's span, so the index may wrap).
-        let mut index = 0u8;
-        while row < height {
-            let rows = self
-                .walk_band(band, row, bins, (index, index))
-                .map_err(RenderError::widen)?;
-            if rows == 0 {
-                break;
-            }
-            index = index.wrapping_add(1);
-            let area = Rectangle::new(Point::new(0, i32::from(row)), Size::new(width, rows as u32));
-            target
-                .fill_contiguous(&area, band.colors(rows).iter().copied())
-                .map_err(RenderError::Draw)?;
-            row += rows as u16;
-        }
+        let (viewport, background) = (self.viewport, self.options.background);
+        band_loop(viewport, background, band, target, |band, range, index| {
+            self.walk_rows(band, range, bins, (index, index));
+        })?;
         Ok(self.stats)
     }
 
@@ -530,6 +513,40 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             )
         })
     }
+}
+
+/// The band loop of every whole-frame drawing (one frame's or several
+/// objects'): from the top, each band is cleared to `background`, drawn by
+/// `walk` (given the band, its rows and its index) and written to `target`
+/// with one `fill_contiguous` call. Band `index` holds rows
+/// `index * rows ..`, as in the bins (at most [`MAX_BINNED_BANDS`] bands
+/// when binned; unbinned, any byte is in the single chunk's span, so the
+/// index may wrap).
+fn band_loop<'b, C: OutputColor, D: DrawTarget<Color = C>>(
+    viewport: Viewport,
+    background: C,
+    band: &mut BandBuffer<'b, C>,
+    target: &mut D,
+    mut walk: impl FnMut(&mut BandBuffer<'b, C>, &BandRange, u8),
+) -> Result<(), RenderError<D::Error>> {
+    let (width, height) = (u32::from(viewport.width()), viewport.height());
+    let mut row = 0u16;
+    let mut index = 0u8;
+    while row < height {
+        let range = begin_band(viewport, background, band, row).map_err(RenderError::widen)?;
+        if range.rows == 0 {
+            break;
+        }
+        walk(band, &range, index);
+        index = index.wrapping_add(1);
+        let rows = range.rows as u32;
+        let area = Rectangle::new(Point::new(0, i32::from(row)), Size::new(width, rows));
+        target
+            .fill_contiguous(&area, band.colors(rows as usize).iter().copied())
+            .map_err(RenderError::Draw)?;
+        row += rows as u16;
+    }
+    Ok(())
 }
 
 /// Checks `band` against the viewport `vp`, clears its rows from

@@ -17,8 +17,7 @@
 
 use core::convert::Infallible;
 
-use embedded_graphics::prelude::{DrawTarget, Point, Size};
-use embedded_graphics::primitives::Rectangle;
+use embedded_graphics::prelude::DrawTarget;
 
 use crate::mesh::Mesh;
 use crate::shade::Shading;
@@ -27,10 +26,12 @@ use crate::target::{BufferError, OutputColor};
 use crate::transform::{Camera, Pose};
 
 use super::storage::{RenderBuffers, RenderParts, RenderStorage};
-use super::{Bins, Frame, RenderError, RenderOptions, Scene, begin_band};
+use super::{Bins, Frame, RenderError, RenderOptions, Scene, band_loop};
 
-/// The most objects one frame renders: each holds a [`Frame`] on the stack
-/// while the frame is drawn.
+/// The most objects one frame renders: each holds a [`Frame`] and its bins
+/// on the stack while the frame is drawn, in a list with room for this
+/// many whatever the count (6,088 bytes on a 64-bit desktop; a 16 KB part
+/// renders one mesh with [`RenderStorage::render`] instead).
 pub const MAX_OBJECTS: usize = 8;
 
 /// One object of a scene: a mesh placed by a pose, with the shading of its
@@ -120,27 +121,17 @@ impl<'a, C: OutputColor> RenderBuffers<'a, C> {
             let _ = frames.push((frame, object_bins));
         }
 
-        let (width, height) = (u32::from(viewport.width()), viewport.height());
-        let mut row = 0u16;
-        // As in `Frame::draw_bands`: band `index` holds rows `index * rows ..`.
-        let mut index = 0u8;
-        while row < height {
-            let range = begin_band(viewport, options.background, &mut band, row)
-                .map_err(RenderError::widen)?;
-            if range.rows == 0 {
-                break;
-            }
-            for (frame, bins) in frames.iter_mut() {
-                frame.walk_rows(&mut band, &range, bins, (index, index));
-            }
-            index = index.wrapping_add(1);
-            let rows = range.rows as u32;
-            let area = Rectangle::new(Point::new(0, i32::from(row)), Size::new(width, rows));
-            target
-                .fill_contiguous(&area, band.colors(rows as usize).iter().copied())
-                .map_err(RenderError::Draw)?;
-            row += rows as u16;
-        }
+        band_loop(
+            viewport,
+            options.background,
+            &mut band,
+            target,
+            |band, range, index| {
+                for (frame, bins) in frames.iter_mut() {
+                    frame.walk_rows(band, range, bins, (index, index));
+                }
+            },
+        )?;
         let mut stats = Stats::default();
         for (frame, _) in &frames {
             stats += frame.stats();
