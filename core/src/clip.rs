@@ -99,11 +99,11 @@ const PLANES: [Outcode; 6] = [
 /// Signed distance of `c` to plane `k` (see the module doc).
 fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i128 {
     let cam = t.camera();
-    let g = i128::from(GUARD) * i128::from(c.w << 8);
+    let g = i128::from(GUARD) * (i128::from(c.w) << 8);
     let focal = i128::from(cam.focal_q8);
     match k {
-        0 => i128::from(c.w - cam.near),
-        1 => i128::from(cam.far - c.w),
+        0 => i128::from(i64::from(c.w) - cam.near),
+        1 => i128::from(cam.far - i64::from(c.w)),
         2 => g - focal * i128::from(c.x),
         3 => g + focal * i128::from(c.x),
         4 => g - focal * i128::from(c.y),
@@ -111,14 +111,16 @@ fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i128 {
     }
 }
 
-fn lerp(a: i64, b: i64, num: i128, den: i128) -> i64 {
-    let d = i128::from(b - a) * num;
+/// `a + (b - a) num / den`, rounded half away from zero, for
+/// `0 <= num <= den`: between `a` and `b`, so it fits an `i32`.
+fn lerp(a: i32, b: i32, num: i128, den: i128) -> i32 {
+    let d = i128::from(i64::from(b) - i64::from(a)) * num;
     let q = if d >= 0 {
         (d + den / 2) / den
     } else {
         -((-d + den / 2) / den)
     };
-    a + q as i64
+    (i64::from(a) + q as i64) as i32
 }
 
 /// Clips a triangle (model-space positions, Q14 normals) against the planes
@@ -171,14 +173,8 @@ pub(crate) fn clip_triangle(
                     y: lerp(inside.c.y, outside.c.y, d_in, den),
                     w: lerp(inside.c.w, outside.c.w, d_in, den),
                 };
-                let normal: [i32; 3] = core::array::from_fn(|j| {
-                    lerp(
-                        i64::from(inside.normal[j]),
-                        i64::from(outside.normal[j]),
-                        d_in,
-                        den,
-                    ) as i32
-                });
+                let normal: [i32; 3] =
+                    core::array::from_fn(|j| lerp(inside.normal[j], outside.normal[j], d_in, den));
                 // A convex polygon gains at most one vertex per plane.
                 let _ = out.push(Point { c, normal });
             }

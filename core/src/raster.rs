@@ -49,7 +49,7 @@
 //! modulo 2^32 of an in-range value.
 
 use crate::math::recip::Reciprocal;
-use crate::math::wide::{mul_i32, mul_i64_i32_wrapping};
+use crate::math::wide::{mul_i32, mul_i64_i32_wrapping, shr_i64};
 use crate::target::{BandBuffer, OutputColor};
 use crate::transform::{SUBPIXELS, Viewport};
 
@@ -311,7 +311,7 @@ impl AreaScale {
         let (hi, lo) = ((v >> 24) as i32, (v & 0xFF_FFFF) as i32);
         let shift = self.shift;
         if shift >= 24 {
-            (mul_i32(hi, self.r) >> (shift - 24)) + (mul_i32(lo, self.r) >> shift)
+            shr_i64(mul_i32(hi, self.r), shift - 24) + shr_i64(mul_i32(lo, self.r), shift)
         } else {
             // Only for a = 1: the products are small.
             (mul_i32(hi, self.r) << (24 - shift)) + (mul_i32(lo, self.r) >> shift)

@@ -392,10 +392,10 @@ pub struct ProjectedVertex {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct ClipVertex {
     /// `v.x` and `-v.y` (screen y points down), 16.16 bits.
-    pub x: i64,
-    pub y: i64,
+    pub x: i32,
+    pub y: i32,
     /// `w = -v.z`, 16.16 bits.
-    pub w: i64,
+    pub w: i32,
 }
 
 /// The per-frame transform: pose and camera combined.
@@ -430,16 +430,17 @@ impl Transform {
     /// Model space to view space. With coordinates and the pivot below 2^28
     /// bits (so their differences below 2^29) and the scale below 128 (so
     /// `scale R` in Q24 below 2^31), each product is a 32 x 32 multiply and the
-    /// sums fit an `i64`; view coordinates saturate at +-32768 units.
+    /// sums fit an `i64`; view coordinates saturate at +-(32768 - 2^-16)
+    /// units, so they and their negations fit an `i32`.
     pub(crate) fn clip_coords(&self, p: Vec3) -> ClipVertex {
         // Both below 2^28 in magnitude: the difference fits an i32.
         let p = p.to_bits();
         let d: [i32; 3] = core::array::from_fn(|k| p[k] - self.pivot[k]);
         // |m| < 2^31 (scale below 128) and |d| < 2^29: 32 x 32 products.
-        let view: [i64; 3] = core::array::from_fn(|i| {
+        let view: [i32; 3] = core::array::from_fn(|i| {
             let r = self.m[i];
             let sum = mul_i32(r[0], d[0]) + mul_i32(r[1], d[1]) + mul_i32(r[2], d[2]);
-            ((sum >> 24) + self.position[i]).clamp(i64::from(i32::MIN), i64::from(i32::MAX))
+            saturate_i32((sum >> 24) + self.position[i])
         });
         ClipVertex {
             x: view[0],
@@ -453,34 +454,34 @@ impl Transform {
     /// and the outcode bits of the viewport sides and the guard band. With
     /// `kr = (K r) >> k_shift` (in `[2^29, 2^31)`, once per vertex) each
     /// coordinate is one 32 x 32 multiply: `x = v.x kr / 2^(e + 8 - k_shift)`.
-    fn screen(&self, c: &ClipVertex, rc: Reciprocal) -> (i64, i64, Outcode) {
+    fn screen(&self, c: &ClipVertex, rc: Reciprocal) -> (i32, i32, Outcode) {
         let vp = self.camera.viewport;
         let kr = (mul_i32(self.camera.focal_q8 as i32, rc.mantissa()) >> self.k_shift) as i32;
         let shift = rc.exponent() + 8 - self.k_shift;
-        let guard = i64::from(GUARD);
         let mut code = Outcode::NONE;
-        let mut axis = |v: i64, half: i64, low: Outcode, high: Outcode, out: Outcode| -> i64 {
-            let s = (mul_i32(v as i32, kr) + (1 << (shift - 1))) >> shift;
+        let mut axis = |v: i32, half: i32, low: Outcode, high: Outcode, out: Outcode| -> i32 {
+            // Saturated: beyond the guard band either way, same outcode.
+            let s = saturate_i32((mul_i32(v, kr) + (1 << (shift - 1))) >> shift);
             if s < -half {
                 code |= low;
             } else if s > half {
                 code |= high;
             }
-            if s.abs() > guard {
+            if s.unsigned_abs() > GUARD as u32 {
                 code |= out;
             }
             s
         };
         let x = axis(
             c.x,
-            i64::from(vp.width) * 8,
+            i32::from(vp.width) * 8,
             Outcode::LEFT,
             Outcode::RIGHT,
             Outcode::GUARD_X,
         );
         let y = axis(
             c.y,
-            i64::from(vp.height) * 8,
+            i32::from(vp.height) * 8,
             Outcode::TOP,
             Outcode::BOTTOM,
             Outcode::GUARD_Y,
@@ -498,7 +499,7 @@ impl Transform {
     /// depth    = 65535 far / (far - near) * (1 - near / w)
     /// ```
     pub(crate) fn project(&self, c: &ClipVertex, outcode: Outcode) -> ProjectedVertex {
-        let w = c.w.clamp(self.camera.near.max(1), i64::from(i32::MAX));
+        let w = c.w.max(self.camera.near.max(1) as i32);
         let rc = Reciprocal::new(w as u32);
         let (x, y, _) = self.screen(c, rc);
         self.project_with(x, y, rc, outcode)
@@ -506,9 +507,8 @@ impl Transform {
 
     /// [`Self::project`] with the screen position and the reciprocal of `w`
     /// already at hand.
-    fn project_with(&self, x: i64, y: i64, rc: Reciprocal, outcode: Outcode) -> ProjectedVertex {
+    fn project_with(&self, x: i32, y: i32, rc: Reciprocal, outcode: Outcode) -> ProjectedVertex {
         let cam = &self.camera;
-        let guard = i64::from(GUARD);
         let near_w = rc.ratio(cam.near as i32, 30).min(1 << 30) as i32; // Q30
         let inv_w = ((mul_i32(near_w, 65535) + (1 << 29)) >> 30).clamp(1, 65535) as u16;
         // Kept within 1..=65534 so interpolation (exact to within a fraction
@@ -518,8 +518,8 @@ impl Transform {
         let depth = ((mul_i32(cam.depth_scale, (1 << 30) - near_w) + (1 << (shift - 1))) >> shift)
             .clamp(1, 65534) as u16;
         ProjectedVertex {
-            x: x.clamp(-guard, guard) as i16,
-            y: y.clamp(-guard, guard) as i16,
+            x: x.clamp(-GUARD, GUARD) as i16,
+            y: y.clamp(-GUARD, GUARD) as i16,
             depth,
             inv_w,
             outcode,
@@ -537,15 +537,15 @@ impl Transform {
             outcode,
             ..ProjectedVertex::default()
         };
-        if c.w < cam.near {
+        if i64::from(c.w) < cam.near {
             return flagged(Outcode::NEAR);
         }
-        let far = if c.w > cam.far {
+        let far = if i64::from(c.w) > cam.far {
             Outcode::FAR
         } else {
             Outcode::NONE
         };
-        let rc = Reciprocal::new(c.w.min(i64::from(i32::MAX)) as u32);
+        let rc = Reciprocal::new(c.w as u32);
         let (x, y, sides) = self.screen(&c, rc);
         let code = sides | far;
         if code.intersects(Outcode::CLIP) {
@@ -558,6 +558,21 @@ impl Transform {
 
     pub(crate) fn camera(&self) -> &Camera {
         &self.camera
+    }
+}
+
+/// `v` saturated to `+-(2^31 - 1)`: the symmetric range, so the result
+/// negates without overflow. One comparison of the high word when `v`
+/// already fits.
+#[inline(always)]
+fn saturate_i32(v: i64) -> i32 {
+    let low = v as i32;
+    if i64::from(low) == v && low != i32::MIN {
+        low
+    } else if v < 0 {
+        -i32::MAX
+    } else {
+        i32::MAX
     }
 }
 

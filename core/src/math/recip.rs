@@ -4,7 +4,7 @@
 //! and a one-step correction give the same 16-bit quotient a 32-bit
 //! division would, then one Newton step the full precision.
 
-use super::wide::{mul_i32, mul_u32};
+use super::wide::{mul_i32, mul_u32, shr_i64};
 
 /// `ceil(2^31 / (2^15 + 128 i))` for `i` in `0..=256`: the quotient at the
 /// start of each of the 256 buckets of `[2^15, 2^16]`.
@@ -102,7 +102,7 @@ impl Reciprocal {
     /// multiply.
     #[inline]
     pub fn ratio(self, v: i32, k: u32) -> i64 {
-        mul_i32(v, self.r) >> (self.exponent() - k)
+        shr_i64(mul_i32(v, self.r), self.exponent() - k)
     }
 }
 
