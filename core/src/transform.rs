@@ -509,13 +509,16 @@ impl Transform {
     /// already at hand.
     fn project_with(&self, x: i32, y: i32, rc: Reciprocal, outcode: Outcode) -> ProjectedVertex {
         let cam = &self.camera;
-        let near_w = rc.ratio(cam.near as i32, 30).min(1 << 30) as i32; // Q30
-        let inv_w = ((mul_i32(near_w, 65535) + (1 << 29)) >> 30).clamp(1, 65535) as u16;
+        // near / w <= 1 (w >= near) to within 2^-28: the ratio fits an i32.
+        let near_w = (rc.ratio(cam.near as i32, 30) as i32).min(1 << 30); // Q30
+        let inv_w = (((mul_i32(near_w, 65535) + (1 << 29)) >> 30) as i32).clamp(1, 65535) as u16;
         // Kept within 1..=65534 so interpolation (exact to within a fraction
         // of a unit between the vertices) never leaves 0..=65535, and 65535
         // stays free for empty pixels.
         let shift = cam.depth_shift;
-        let depth = ((mul_i32(cam.depth_scale, (1 << 30) - near_w) + (1 << (shift - 1))) >> shift)
+        // Below 65535 * 4096 / 4095 < 2^17 (far / near <= 4096): an i32.
+        let depth = (((mul_i32(cam.depth_scale, (1 << 30) - near_w) + (1 << (shift - 1))) >> shift)
+            as i32)
             .clamp(1, 65534) as u16;
         ProjectedVertex {
             x: x.clamp(-GUARD, GUARD) as i16,

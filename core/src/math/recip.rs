@@ -79,11 +79,14 @@ impl Reciprocal {
         let q = quotient_2_pow_31(m >> 15); // in (2^15, 2^16]
         // e = 2^61 - m r0 with r0 = q 2^15: |e| < 2^47.
         let e = (1i64 << 61) - (mul_u32(m, q) << 15) as i64;
-        // r0 (e >> 16) / 2^45 = q (e >> 16) / 2^30, with |e >> 16| < 2^31.
-        let r0 = i64::from(q) << 15;
-        let r = r0 + (mul_i32(q as i32, (e >> 16) as i32) >> 30);
+        // r0 (e >> 16) / 2^45 = q (e >> 16) / 2^30, with |e >> 16| < 2^31:
+        // below 2^17 in magnitude, and r0 in (2^30, 2^31], so the sum
+        // (within 2^-28 of 2^61 / m, in (2^30 - 4, 2^31]) is a u32.
+        let r0 = q << 15;
+        let correction = (mul_i32(q as i32, (e >> 16) as i32) >> 30) as i32;
+        let r = r0.wrapping_add_signed(correction);
         Self {
-            r: r.clamp(1 << 30, i64::from(i32::MAX)) as i32,
+            r: r.clamp(1 << 30, i32::MAX as u32) as i32,
             s,
         }
     }
