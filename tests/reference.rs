@@ -59,6 +59,12 @@ fn errors<C: OutputColor + RgbColor>(mesh: &OwnedMesh, n: u16, poses: u32) -> (i
 /// square root within 2^-14 for diffuse and 2^-26 for specular, `pow`
 /// within 2n Q30 units), so a channel whose exact value is within that of
 /// a rounding boundary can round the other way.
+/// Poses per mesh, a turn apart divided evenly. Three were too few: with
+/// the half vector's length left uncorrected (see
+/// `FrameLight::cos_numerator`) the highlight of the 48x24 sphere at
+/// n = 2048 was up to 6 LSB too bright in poses other than those three.
+const POSES: u32 = 16;
+
 #[test]
 fn within_one_lsb_of_the_f64_reference() {
     let meshes = [
@@ -69,8 +75,8 @@ fn within_one_lsb_of_the_f64_reference() {
     for mesh in &meshes {
         for n in [1u16, 8, 64, 512, 2048] {
             for (format, (worst, hist, ties)) in [
-                ("rgb888", errors::<Rgb888>(mesh, n, 3)),
-                ("rgb565", errors::<Rgb565>(mesh, n, 3)),
+                ("rgb888", errors::<Rgb888>(mesh, n, POSES)),
+                ("rgb565", errors::<Rgb565>(mesh, n, POSES)),
             ] {
                 let total: u64 = hist.iter().sum();
                 eprintln!(

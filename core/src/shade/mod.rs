@@ -426,12 +426,32 @@ pub(crate) struct FrameLight {
     pub l: [i32; 3],
     /// Half vector, model space, Q15 (zero when `L = -V`: no highlight).
     pub h: [i32; 3],
+    /// `2^30 / |h| - 2^30`, for [`FrameLight::cos_numerator`]: the rounded
+    /// Q15 `h` is within `sqrt(3) 2^-16` of unit length, so this is below
+    /// 2^15 in magnitude.
+    pub h_fix: i32,
     pub diffuse: [Q12; 3],
     pub specular: [Q12; 3],
     /// Cut-off cosine, Q30 ([`COS_NEVER`] if none).
     pub cut: i32,
     /// The classifier's half of the test.
     pub cone: HighlightCone,
+}
+
+impl FrameLight {
+    /// `n.H / |h|` in Q30 for a Q15 normal `n`: the dot product with the
+    /// unit half vector rather than with its rounding. Without the factor a
+    /// cosine near 1 is off by `|h| - 1`, up to `sqrt(3) 2^-16`, which
+    /// `cos^n` multiplies by `n`: 5% of the highlight at `n = 2048`, several
+    /// LSB. With it, `n.h (1 + h_fix / 2^30)` is within 3 Q30 units: `n.h`
+    /// (below 2^31) loses its low 16 bits before the 32-bit product with
+    /// `h_fix` (below 2^15), which costs at most `2^16 2^15 / 2^30 = 2`
+    /// units, and the shift one more.
+    #[inline(always)]
+    pub fn cos_numerator(&self, n: [i32; 3]) -> i32 {
+        let nh = dot(n, self.h);
+        nh + (((nh >> 16) * self.h_fix) >> 14)
+    }
 }
 
 /// The early-out's first look uses the 32-bit coarse cosine: the coarse
@@ -484,13 +504,30 @@ impl PixelShader {
                 Some(h) => (h, terms.cutoff().cos_q30()),
                 None => ([0, 0, 0], COS_NEVER),
             };
+            // |h| in Q30, within 2^-15 of 1 (zero for no half vector).
+            let hh: u64 = h
+                .iter()
+                .map(|&c| (i64::from(c) * i64::from(c)) as u64)
+                .sum();
+            let length = (hh << 30).isqrt();
+            let h_fix = match length {
+                0 => 0,
+                _ => (((1u64 << 60) + length / 2) / length) as i64 - (1 << 30),
+            } as i32;
+            // The classifier tests n.h / |n| >= c |h| (exactly what the
+            // pixels test through h_fix), rounded down: Blinn more often.
+            let cone_cut = match cut {
+                COS_NEVER => COS_NEVER,
+                _ => ((i64::from(cut) * length as i64) >> 30) as i32,
+            };
             let light = FrameLight {
                 l,
                 h,
+                h_fix,
                 diffuse: terms.diffuse,
                 specular: terms.specular,
                 cut,
-                cone: HighlightCone::new(h, cut, terms.cutoff().margin_q30()),
+                cone: HighlightCone::new(h, cone_cut, terms.cutoff().margin_q30()),
             };
             // Shading holds at most MAX_LIGHTS lights.
             let _ = lights.push(light);
@@ -611,7 +648,7 @@ impl PixelShader {
             if mask & (1 << l) == 0 {
                 continue;
             }
-            let nh = dot(n, light.h);
+            let nh = light.cos_numerator(n);
             let cos_h = match policy {
                 SpecularPolicy::Always => {
                     let cos_h = inv.refined().cosine(nh);
