@@ -6,6 +6,10 @@
 //! v = position + scale * R * (p - pivot)        (camera at the origin, looking down -z)
 //! ```
 //!
+//! in exact 32 x 32-bit products, or, for a mesh whose bounding sphere is
+//! far enough from the camera for its size, in 16 x 16-bit ones within
+//! half a sub-pixel on screen (the private `NarrowRotation`, chosen per
+//! frame by `Transform::for_mesh`),
 //! and then to the screen by the [`Camera`]: with `w = -v.z`, the focal
 //! constant `K = 8 f H` (`f = 1 / tan(fov_y / 2)`, `H` the viewport height) and
 //! 4 sub-pixel bits,
@@ -406,10 +410,112 @@ pub(crate) struct Transform {
     /// 16.16 bits, within the coordinate range (validated with the pose).
     pivot: [i32; 3],
     position: [i64; 3],
+    /// The screen rows of the rotation in 16 x 16-bit products, when the
+    /// mesh allows it.
+    narrow: Option<NarrowRotation>,
     camera: Camera,
     /// Bits of `K` in Q8: `(K r) >> k_shift` is in `[2^29, 2^31)` for a
     /// reciprocal mantissa `r` in `[2^30, 2^31)`.
     k_shift: u32,
+}
+
+/// View coordinates in 32-bit products of 16-bit factors (one `MULS` each on
+/// a Cortex-M0, where the exact path needs four and a 64-bit sum), for the
+/// vertices of one mesh:
+///
+/// ```text
+/// d16  = round((p - pivot) / 2^d_shift)           |d16|  < 46000 (L2)
+/// m16  = round(scale R 2^24 / 2^m_shift)          |row|  < 46000 (L2)
+/// view = round(m16 . d16 / 2^sum_shift) + position,  sum_shift = 24 - m_shift - d_shift
+/// ```
+///
+/// so each dot product is below `46000^2 < 2^31 - 2^23` (Cauchy-Schwarz:
+/// the bounds are on the vectors' norms). With the rounding errors `e_d <=
+/// 2^(d_shift - 1)` and `e_m <= 2^(m_shift - 1)` per component, a view
+/// coordinate is within
+///
+/// ```text
+/// E = (sqrt 3 (|row| e_d + e_m D) + 3 e_m e_d) / 2^24 + 1/2     (16.16 units)
+/// ```
+///
+/// of the exact one, `D` bounding `|p - pivot|`: 5 units (2^-14) for a mesh
+/// of radius 1 at scale 1. [`Transform::for_mesh`] takes this path only
+/// when `E` moves no vertex of the mesh's bounding sphere by more than half
+/// a sub-pixel on screen; the depth and perspective weight move by about
+/// `E / w` of themselves, less than their own rounding to 16 bits.
+#[derive(Clone, Copy, Debug)]
+struct NarrowRotation {
+    m: [[i32; 3]; 3],
+    d_shift: u32,
+    /// `2^(d_shift - 1)`, or 0 without a shift.
+    d_half: i32,
+    sum_shift: u32,
+    /// `2^(sum_shift - 1)`, or 0 without a shift.
+    sum_half: i32,
+    /// 16.16 bits; `|position| + |view - position| < 2^31` for the mesh.
+    position: [i32; 3],
+}
+
+impl NarrowRotation {
+    /// `NarrowRotation::new` for rows of Q24 `m` of norm at most
+    /// `row_norm` and vertices within `extent` of the pivot (both in 16.16
+    /// units), with the error bound `E` in 16.16 units rounded up; `None`
+    /// where the shifts would leave no room.
+    fn new(
+        m: [[i32; 3]; 3],
+        row_norm: u64,
+        extent: u64,
+        position: [i32; 3],
+    ) -> Option<(Self, u64)> {
+        // Smallest shifts with both norms below 45999 before rounding, which
+        // adds at most sqrt(3) / 2 to each.
+        let m_shift = (0..=24).find(|&t| row_norm < 45_999 << t)?;
+        let d_shift = (0..=24).find(|&t| extent < 45_999 << t)?;
+        let sum_shift = 24u32.checked_sub(m_shift + d_shift)?;
+        let m16 = m.map(|row| row.map(|c| shr_round(c, m_shift)));
+        // 2^24 (E - 1/2) <= 7/8 (row_norm 2^d_shift + 2^m_shift extent)
+        // + 3 2^(m_shift + d_shift) / 4, as 7/8 > sqrt(3) / 2; E is that
+        // rounded up, plus 1/2 rounded up.
+        let e = ((u128::from(row_norm) << d_shift) + (u128::from(extent) << m_shift)) * 7 / 8
+            + ((3u128 << (m_shift + d_shift)) >> 2);
+        let error = (e >> 24) as u64 + 2;
+        // |view - position| <= row_norm extent / 2^24 + E per coordinate.
+        let reach = ((u128::from(row_norm) * u128::from(extent)) >> 24) as u64 + error;
+        if position
+            .iter()
+            .any(|&c| u64::from(c.unsigned_abs()) + reach >= i32::MAX as u64)
+        {
+            return None;
+        }
+        let half = |shift: u32| (1i32 << shift) >> 1;
+        Some((
+            Self {
+                m: m16,
+                d_shift,
+                d_half: half(d_shift),
+                sum_shift,
+                sum_half: half(sum_shift),
+                position,
+            },
+            error,
+        ))
+    }
+
+    /// View `x` and `y` of `d = p - pivot` (16.16 bits, below 2^29).
+    #[inline(always)]
+    fn apply(&self, d: [i32; 3]) -> [i32; 3] {
+        let d16 = d.map(|c| (c + self.d_half) >> self.d_shift);
+        core::array::from_fn(|i| {
+            let r = self.m[i];
+            let sum = r[0] * d16[0] + r[1] * d16[1] + r[2] * d16[2];
+            ((sum + self.sum_half) >> self.sum_shift) + self.position[i]
+        })
+    }
+}
+
+/// `v / 2^shift`, rounded half up (`shift < 32`).
+fn shr_round(v: i32, shift: u32) -> i32 {
+    ((i64::from(v) + ((1i64 << shift) >> 1)) >> shift) as i32
 }
 
 impl Transform {
@@ -422,9 +528,68 @@ impl Transform {
                 .map(|row| row.map(|r| ((s * i64::from(r)) >> 22) as i32)),
             pivot: pose.pivot.to_bits(),
             position: pose.position.to_bits().map(i64::from),
+            narrow: None,
             camera: *camera,
             k_shift: 64 - camera.focal_q8.max(1).leading_zeros(),
         }
+    }
+
+    /// [`Self::new`] for the vertices of `mesh`, with the [`NarrowRotation`]
+    /// when its error `E` keeps every vertex within half a sub-pixel of its
+    /// exact screen position and no triangle of the mesh is clipped (a
+    /// clipped vertex moves further when its edge meets the plane at a
+    /// grazing angle). With the mesh's bounding sphere (centre `c`, radius
+    /// `r`) at `(x_c, y_c, w_c)` in view space, each view coordinate of a
+    /// vertex is within `rho = |row| r` of the centre's, so `w >= w_e =
+    /// w_c - rho - E`, which must exceed `near` (and `w_c + rho + E` stay
+    /// below `far`), and `|x|, |y| <= X = max(|x_c|, |y_c|) + rho`, for which
+    /// `K (X + E) / (w_e - E)` must stay inside the guard band. Moving `x`
+    /// by at most `E` (and `w`, exact, by less) moves `K x / w` by at most
+    ///
+    /// ```text
+    /// K E (w_e + X) / (w_e (w_e - E))      sub-pixels,
+    /// ```
+    ///
+    /// which must be at most 1/2. A mesh close to the camera for its size
+    /// (a floor through the near plane) keeps the exact path.
+    pub(crate) fn for_mesh(camera: &Camera, pose: &Pose, mesh: &Mesh<'_>) -> Self {
+        let mut t = Self::new(camera, pose);
+        let (centre, radius) = mesh.bounding_sphere();
+        let squared = |v: [i64; 3]| v.iter().map(|&c| (c * c) as u64).sum::<u64>();
+        let row_norm =
+            t.m.iter()
+                .map(|row| ceil_sqrt(squared(row.map(i64::from))))
+                .max()
+                .unwrap_or(0);
+        let c = centre.to_bits();
+        let offset = ceil_sqrt(squared(core::array::from_fn(|k| {
+            i64::from(c[k]) - i64::from(t.pivot[k])
+        })));
+        let extent = offset + radius.to_bits().unsigned_abs() as u64;
+        let position = pose.position.to_bits();
+        let Some((narrow, error)) = NarrowRotation::new(t.m, row_norm, extent, position) else {
+            return t;
+        };
+        let view = t.clip_coords(centre);
+        let radius = u128::from(radius.to_bits().unsigned_abs());
+        // The exact path's centre is within 1 unit: 2 more.
+        let rho = ((u128::from(row_norm) * radius) >> 24) as i64 + 2;
+        let error = error as i64;
+        let w_e = i64::from(view.w) - rho - error;
+        let reach = i64::from(view.x.unsigned_abs().max(view.y.unsigned_abs())) + rho;
+        let (k, w_e, e, x) = (
+            i128::from(camera.focal_q8),
+            i128::from(w_e),
+            i128::from(error),
+            i128::from(reach),
+        );
+        let clipped = w_e <= i128::from(camera.near)
+            || i128::from(view.w) + i128::from(rho) + e >= i128::from(camera.far)
+            || k * (x + e) >= 256 * i128::from(GUARD) * (w_e - e);
+        if !clipped && 2 * k * e * (w_e + x) <= 256 * w_e * (w_e - e) {
+            t.narrow = Some(narrow);
+        }
+        t
     }
 
     /// Model space to view space. With coordinates and the pivot below 2^28
@@ -437,16 +602,16 @@ impl Transform {
         let p = p.to_bits();
         let d: [i32; 3] = core::array::from_fn(|k| p[k] - self.pivot[k]);
         // |m| < 2^31 (scale below 128) and |d| < 2^29: 32 x 32 products.
-        let view: [i32; 3] = core::array::from_fn(|i| {
+        let exact = |i: usize| {
             let r = self.m[i];
             let sum = mul_i32(r[0], d[0]) + mul_i32(r[1], d[1]) + mul_i32(r[2], d[2]);
             saturate_i32((sum >> 24) + self.position[i])
-        });
-        ClipVertex {
-            x: view[0],
-            y: -view[1],
-            w: -view[2],
-        }
+        };
+        let [x, y, z] = match &self.narrow {
+            Some(narrow) => narrow.apply(d),
+            None => [exact(0), exact(1), exact(2)],
+        };
+        ClipVertex { x, y: -y, w: -z }
     }
 
     /// Screen coordinates (sub-pixels from the centre) of a vertex with
@@ -562,6 +727,12 @@ impl Transform {
     pub(crate) fn camera(&self) -> &Camera {
         &self.camera
     }
+}
+
+/// `ceil(sqrt(v))`.
+fn ceil_sqrt(v: u64) -> u64 {
+    let r = v.isqrt();
+    if r * r < v { r + 1 } else { r }
 }
 
 /// `v` saturated to `+-(2^31 - 1)`: the symmetric range, so the result
@@ -686,6 +857,153 @@ mod tests {
             Camera::perspective(vp, 40.0, 1.0, f32::INFINITY),
             Err(SetupError::DepthRange)
         );
+    }
+
+    /// xorshift64*, for the cases below.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+        }
+
+        /// Uniform in `[-1, 1)`, 16.16 bits.
+        fn unit(&mut self) -> i32 {
+            (self.next() >> 47) as i32 - (1 << 16)
+        }
+    }
+
+    /// Where the narrow rotation is chosen, every vertex lands within one
+    /// sub-pixel of where the exact path puts it (half a sub-pixel of
+    /// error, and each path's own rounding), and its depth and perspective
+    /// weight within a few units.
+    #[test]
+    fn narrow_rotation_stays_within_half_a_sub_pixel() {
+        let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+        let mut narrow = 0;
+        let cases = 2000;
+        for case in 0..cases {
+            // Meshes of radius 2^-3 to 2^5 units about a centre within 8
+            // units of the pivot, at scales 2^-3 to 2^3.
+            let radius_bits = 13 + (rng.next() % 9) as u32; // 2^-3 .. 2^5 units
+            let centre = [rng.unit() * 8, rng.unit() * 8, rng.unit() * 8];
+            let mut positions = [Vec3::ZERO; 8];
+            for (k, p) in positions.iter_mut().enumerate() {
+                let c: [i32; 3] = core::array::from_fn(|i| {
+                    let r = i64::from(rng.unit()) << radius_bits >> 16;
+                    // Corners of the box first, so the sphere is reached.
+                    let r = if k < 2 {
+                        (1i64 << radius_bits) * (k as i64 * 2 - 1) / 2
+                    } else {
+                        r
+                    };
+                    (i64::from(centre[i]) + r) as i32
+                });
+                *p = Vec3::from_bits(c[0], c[1], c[2]);
+            }
+            let normals = [crate::math::Normal::PLUS_Z; 8];
+            let mesh = Mesh::new(&positions, &normals, &[[0, 1, 2]]).unwrap();
+            let scale = I16F16::from_bits(1 << (13 + rng.next() % 7));
+            let (c, r) = mesh.bounding_sphere();
+            let extent = (i64::from(r.to_bits()) * i64::from(scale.to_bits())) >> 16;
+            let distance = (extent * (2 + (rng.next() % 16) as i64)) / 2 + (1 << 16);
+            let pose = Pose {
+                rotation: Rotation::about_x(Angle::from_degrees((rng.next() % 360) as i32))
+                    .then_after(Rotation::about_y(Angle::from_degrees(
+                        (rng.next() % 360) as i32,
+                    ))),
+                scale,
+                pivot: if case % 2 == 0 { c } else { Vec3::ZERO },
+                position: Vec3::from_bits(
+                    rng.unit() / 4,
+                    rng.unit() / 4,
+                    -(distance.min(i64::from(i32::MAX / 4)) as i32),
+                ),
+            };
+            let far = ((distance + 2 * extent) as f32 / 65536.0).min(32000.0);
+            let near = (far / 4000.0).max(1.0 / 200.0);
+            let vp = Viewport::new(240, 240).unwrap();
+            let Ok(camera) = Camera::perspective(vp, 60.0, near, far) else {
+                continue;
+            };
+            let fast = Transform::for_mesh(&camera, &pose, &mesh);
+            if fast.narrow.is_none() {
+                continue;
+            }
+            narrow += 1;
+            let exact = Transform::new(&camera, &pose);
+            for &p in &positions {
+                let (a, b) = (fast.project_vertex(p), exact.project_vertex(p));
+                // A side bit may flip only for a vertex on the viewport's edge.
+                let on_edge = |v: i16| (i32::from(v).abs() - 240 * 8).abs() <= 1;
+                assert!(
+                    a.outcode == b.outcode
+                        || (a.outcode & Outcode::CLIP == b.outcode & Outcode::CLIP
+                            && (on_edge(b.x) || on_edge(b.y))),
+                    "case {case}: {p:?}: {a:?} against {b:?}"
+                );
+                assert!(
+                    (a.x - b.x).abs() <= 1 && (a.y - b.y).abs() <= 1,
+                    "case {case}: {a:?} against {b:?}"
+                );
+                assert!(
+                    (i32::from(a.depth) - i32::from(b.depth)).abs() <= 4
+                        && (i32::from(a.inv_w) - i32::from(b.inv_w)).abs() <= 4,
+                    "case {case}: {a:?} against {b:?}"
+                );
+            }
+        }
+        assert!(narrow * 4 > cases, "only {narrow} of {cases} cases narrow");
+    }
+
+    /// A floor through the near plane, near the camera for its size, keeps
+    /// the exact path; the demo's teapot takes the narrow one.
+    #[test]
+    fn narrow_rotation_only_where_its_bound_holds() {
+        let vp = Viewport::new(64, 64).unwrap();
+        let camera = Camera::perspective(vp, 60.0, 0.1, 20.0).unwrap();
+        let floor = [
+            Vec3::from_bits(-10 << 16, -2 << 16, -10 << 16),
+            Vec3::from_bits(10 << 16, -2 << 16, -10 << 16),
+            Vec3::from_bits(0, -2 << 16, 10 << 16),
+        ];
+        let normals = [crate::math::Normal::PLUS_Z; 3];
+        let mesh = Mesh::new(&floor, &normals, &[[0, 1, 2]]).unwrap();
+        let identity = Pose {
+            rotation: Rotation::IDENTITY,
+            scale: I16F16::ONE,
+            pivot: Vec3::ZERO,
+            position: Vec3::ZERO,
+        };
+        assert!(
+            Transform::for_mesh(&camera, &identity, &mesh)
+                .narrow
+                .is_none()
+        );
+        let far = Pose {
+            position: Vec3::from_bits(0, 0, -15 << 16),
+            ..identity
+        };
+        assert!(Transform::for_mesh(&camera, &far, &mesh).narrow.is_none());
+
+        use crate::setup::{demo, shapes};
+        const SIZE: (usize, usize) = shapes::icosphere_size(2);
+        let mut storage = crate::mesh::MeshStorage::<{ SIZE.0 }, { SIZE.1 }>::new();
+        let mut builder = storage.builder();
+        shapes::icosphere(&mut builder, 2).unwrap();
+        let sphere = builder.finish().unwrap();
+        let camera = demo::camera(Viewport::new(240, 240).unwrap(), demo::DISTANCE).unwrap();
+        for frame in 0..8 {
+            let pose = demo::pose(&sphere, Angle::ZERO, frame, 8, demo::DISTANCE);
+            assert!(
+                Transform::for_mesh(&camera, &pose, &sphere)
+                    .narrow
+                    .is_some()
+            );
+        }
     }
 
     #[test]

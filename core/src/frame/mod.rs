@@ -245,7 +245,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 available: vertices.len(),
             }));
         }
-        let transform = Transform::new(scene.camera, pose);
+        let transform = Transform::for_mesh(scene.camera, pose, &mesh);
         vertex_pass(&transform, mesh.positions(), vertices);
         let vertices: &'v [ProjectedVertex] = vertices;
         let stats = Stats {
