@@ -8,8 +8,8 @@
 #
 #   firmware/ablation.sh COMMIT...      e.g. firmware/ablation.sh 83f482b HEAD
 #
-# Each commit's core/ is exported with `git archive` into a scratch folder
-# beside this checkout's firmware/, built and run under QEMU with exact
+# Each commit's tree is exported with `git archive` into a scratch folder,
+# with this checkout's firmware/ in place of its own, built and run under QEMU with exact
 # instruction counting. A commit whose core no longer builds with this
 # firmware is reported as such. run.sh must have run once (QEMU, targets).
 # Prints one Markdown row per commit: adaptive (cutoff) per build and scene.
@@ -49,8 +49,11 @@ for commit in "$@"; do
     tree="$scratch/$sha"
     rm -rf "$tree"
     mkdir -p "$tree"
-    # The core of these commits takes its crate doc from the root README.
-    git -C "$root" archive "$sha" core README.md | tar -x -C "$tree"
+    # The commit's whole tree (its core inherits the root workspace's
+    # fields and lints, and the firmware's build script needs glisten-mesh
+    # from sim/mesh), with this checkout's firmware in place of its own.
+    git -C "$root" archive "$sha" | tar -x -C "$tree"
+    rm -rf "$tree/firmware"
     git -C "$root" archive HEAD firmware | tar -x -C "$tree"
     row="| $sha"
     for spec in "mps2-an386 thumbv7em-none-eabihf an386" "mps2-an385 thumbv6m-none-eabi an385" \
