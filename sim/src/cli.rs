@@ -1,8 +1,14 @@
 //! The command line. Scripts use these names: keep them.
+//!
+//! Built with clap's builder API (no derive macro, so no proc-macro stack to
+//! compile): [`command`] declares every option, [`Cli::from_matches`] turns
+//! clap's matches into the typed options the rest of the simulator uses.
 
+use std::ffi::OsString;
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand, ValueEnum};
+use clap::builder::PossibleValue;
+use clap::{Arg, ArgAction, ArgMatches, ValueEnum, value_parser};
 use glisten::ShadingMode;
 use glisten::transform::MAX_VIEWPORT;
 
@@ -12,40 +18,33 @@ pub const DEFAULT_OUT: &str = "glisten.png";
 /// Most lights `--light` can give (the core's `MAX_LIGHTS`).
 pub const MAX_LIGHTS: usize = glisten::shade::MAX_LIGHTS;
 
-/// Renders a mesh with glisten's fixed-point Phong shading, headless to a
-/// PNG (the default) or in a live window, and prints the renderer's counters.
-#[derive(Debug, Parser)]
-#[command(name = "glisten-sim", version, args_conflicts_with_subcommands = true)]
+/// The parsed command line: a subcommand, or the options of a render.
+#[derive(Debug)]
 pub struct Cli {
     /// A subcommand; without one, render.
-    #[command(subcommand)]
     pub command: Option<Command>,
     /// What to render and how.
-    #[command(flatten)]
     pub render: RenderArgs,
 }
 
 /// Subcommands.
-#[derive(Debug, Subcommand)]
+#[derive(Debug)]
 pub enum Command {
-    /// Write an OBJ file's mesh (fitted to the unit sphere, with normals,
-    /// quantised to the core's formats) as Rust `const` data for firmware.
+    /// `convert`: write an OBJ file's mesh as Rust `const` data.
     Convert(ConvertArgs),
 }
 
 /// Options of `convert`.
-#[derive(Debug, Args)]
+#[derive(Debug)]
 pub struct ConvertArgs {
     /// The OBJ file.
-    #[arg(value_name = "FILE.obj")]
     pub input: PathBuf,
     /// Where to write the Rust source (default: standard output).
-    #[arg(long, value_name = "FILE.rs")]
     pub out: Option<PathBuf>,
 }
 
 /// Output colour format.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
     /// 16-bit RGB565 (5/6/5 bits per channel), as on most SPI displays.
     Rgb565,
@@ -63,82 +62,327 @@ impl Format {
     }
 }
 
+impl ValueEnum for Format {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[Self::Rgb565, Self::Rgb888]
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.name()).help(match self {
+            Self::Rgb565 => "16-bit RGB565 (5/6/5 bits per channel), as on most SPI displays",
+            Self::Rgb888 => "24-bit RGB888",
+        }))
+    }
+}
+
 /// The options of a render (no subcommand).
-#[derive(Clone, Debug, Args)]
+#[derive(Clone, Debug)]
 pub struct RenderArgs {
-    /// Built-in mesh (teapot, sphere, icosphere, torus), optionally with a
-    /// resolution (teapot:6, sphere:12x6, icosphere:8, torus:48x24), or a
-    /// path to an OBJ file.
-    #[arg(long, value_name = "NAME|FILE", default_value = "teapot")]
+    /// `--mesh`: a built-in mesh, with an optional resolution, or an OBJ
+    /// file.
     pub mesh: String,
-    /// Shading mode: blinn, lambert, cutoff, adaptive or paper.
-    #[arg(long, value_name = "MODE", default_value = "adaptive", value_parser = parse_mode)]
+    /// `--mode`.
     pub mode: ShadingMode,
-    /// Image size in pixels.
-    #[arg(long, value_name = "WxH", default_value = "240x240", value_parser = parse_size, allow_hyphen_values = true)]
+    /// `--size`: width and height in pixels.
     pub size: (u16, u16),
-    /// Output colour format.
-    #[arg(long, value_enum, default_value_t = Format::Rgb565)]
+    /// `--format`.
     pub format: Format,
-    /// Render in bands of H rows (default: the whole frame at once).
-    #[arg(long, value_name = "H", value_parser = parse_band, allow_hyphen_values = true)]
+    /// `--band`: rows per band; `None` for the whole frame at once.
     pub band: Option<u16>,
-    /// Material shininess n (1..=2048; default 64).
-    #[arg(long, value_name = "N", value_parser = parse_shininess, allow_hyphen_values = true)]
+    /// `--shininess`.
     pub shininess: Option<u16>,
-    /// Material specular coefficient ks.
-    #[arg(long, value_name = "F", value_parser = parse_finite, allow_hyphen_values = true)]
+    /// `--ks`.
     pub ks: Option<f32>,
-    /// Material diffuse coefficient kd.
-    #[arg(long, value_name = "F", value_parser = parse_finite, allow_hyphen_values = true)]
+    /// `--kd`.
     pub kd: Option<f32>,
-    /// Material ambient coefficient ka.
-    #[arg(long, value_name = "F", value_parser = parse_finite, allow_hyphen_values = true)]
+    /// `--ka`.
     pub ka: Option<f32>,
-    /// Material colour, linear RGB, each channel in 0..=1.
-    #[arg(long, value_name = "R,G,B", value_parser = parse_triple, allow_hyphen_values = true)]
+    /// `--color`: linear RGB.
     pub color: Option<[f32; 3]>,
-    /// Direction towards a light (x right, y up, z towards the viewer);
-    /// repeat for up to 4 lights. Default: the demo light, from the upper
-    /// left, in front.
-    #[arg(long, value_name = "X,Y,Z", value_parser = parse_triple, allow_hyphen_values = true)]
+    /// `--light`, repeated: directions towards the lights.
     pub light: Vec<[f32; 3]>,
-    /// Intensity of every light (1.0 = full scale).
-    #[arg(long, value_name = "F", value_parser = parse_finite, allow_hyphen_values = true)]
+    /// `--light-intensity`.
     pub light_intensity: Option<f32>,
-    /// Yaw of the model (degrees, about the vertical axis), or where the
-    /// turntable starts.
-    #[arg(long, value_name = "DEG", default_value_t = 0.0, value_parser = parse_finite_f64, allow_hyphen_values = true)]
+    /// `--yaw`, degrees.
     pub yaw: f64,
-    /// Tilt of the turntable towards the camera (degrees; default 15).
-    #[arg(long, value_name = "DEG", value_parser = parse_finite_f64, allow_hyphen_values = true)]
+    /// `--pitch`, degrees.
     pub pitch: Option<f64>,
-    /// Camera distance from the model's centre; the model is fitted to the
-    /// unit sphere (default 3.3).
-    #[arg(long, value_name = "D", value_parser = parse_finite, allow_hyphen_values = true)]
+    /// `--distance`.
     pub distance: Option<f32>,
-    /// Render a turntable of N frames over 360 degrees of yaw; the counters
-    /// are summed over the frames.
-    #[arg(long, value_name = "N", default_value_t = 1, value_parser = parse_frames, allow_hyphen_values = true)]
+    /// `--frames`.
     pub frames: u32,
-    /// PNG of the last frame (default: glisten.png).
-    #[arg(long, value_name = "FILE.png")]
+    /// `--out`.
     pub out: Option<PathBuf>,
-    /// Enlarge the PNG K times (1..=16).
-    #[arg(long, value_name = "K", default_value_t = 1, value_parser = parse_scale, allow_hyphen_values = true)]
+    /// `--scale`.
     pub scale: u32,
-    /// Write the counters, summed over the frames, as a JSON object.
-    #[arg(long, value_name = "FILE")]
+    /// `--stats-json`.
     pub stats_json: Option<PathBuf>,
-    /// Also render every frame in blinn mode and report the largest channel
-    /// difference; with --out, also write FILE.diff.png.
-    #[arg(long)]
+    /// `--compare`.
     pub compare: bool,
-    /// Show a live window instead (needs the `window` cargo feature); see
-    /// --help for the keys.
-    #[arg(long_help = crate::live::window_help())]
-    #[arg(long, conflicts_with_all = ["out", "stats_json", "compare", "frames", "scale"])]
+    /// `--window`.
     pub window: bool,
+}
+
+/// The whole command line: the render options, and the `convert`
+/// subcommand. Every option's help is here.
+pub fn command() -> clap::Command {
+    // A valued option `--NAME VALUE` (its id is NAME) with its help; values
+    // may start with a hyphen (negative numbers) unless told otherwise.
+    let valued = |name: &'static str, value_name: &'static str, help: &'static str| {
+        Arg::new(name)
+            .long(name)
+            .value_name(value_name)
+            .help(help)
+            .allow_hyphen_values(true)
+    };
+    let convert = clap::Command::new("convert")
+        .about(
+            "Write an OBJ file's mesh (fitted to the unit sphere, with normals, quantised to \
+             the core's formats) as Rust `const` data for firmware",
+        )
+        .arg(
+            Arg::new("input")
+                .value_name("FILE.obj")
+                .help("The OBJ file")
+                .required(true)
+                .value_parser(value_parser!(PathBuf)),
+        )
+        .arg(
+            Arg::new("out")
+                .long("out")
+                .value_name("FILE.rs")
+                .help("Where to write the Rust source (default: standard output)")
+                .value_parser(value_parser!(PathBuf)),
+        );
+    clap::Command::new("glisten-sim")
+        .version(env!("CARGO_PKG_VERSION"))
+        .about(
+            "Renders a mesh with glisten's fixed-point Phong shading, headless to a PNG (the \
+             default) or in a live window, and prints the renderer's counters",
+        )
+        .args_conflicts_with_subcommands(true)
+        .subcommand(convert)
+        .arg(
+            valued(
+                "mesh",
+                "NAME|FILE",
+                "Built-in mesh (teapot, sphere, icosphere, torus), optionally with a resolution \
+                 (teapot:6, sphere:12x6, icosphere:8, torus:48x24), or a path to an OBJ file",
+            )
+            .allow_hyphen_values(false)
+            .default_value("teapot"),
+        )
+        .arg(
+            valued(
+                "mode",
+                "MODE",
+                "Shading mode: blinn, lambert, cutoff, adaptive or paper",
+            )
+            .allow_hyphen_values(false)
+            .default_value("adaptive")
+            .value_parser(parse_mode),
+        )
+        .arg(
+            valued("size", "WxH", "Image size in pixels")
+                .default_value("240x240")
+                .value_parser(parse_size),
+        )
+        .arg(
+            Arg::new("format")
+                .long("format")
+                .value_name("FORMAT")
+                .help("Output colour format")
+                .default_value(Format::Rgb565.name())
+                .value_parser(value_parser!(Format)),
+        )
+        .arg(
+            valued(
+                "band",
+                "H",
+                "Render in bands of H rows (default: the whole frame at once)",
+            )
+            .value_parser(parse_band),
+        )
+        .arg(
+            valued(
+                "shininess",
+                "N",
+                "Material shininess n (1..=2048; default 64)",
+            )
+            .value_parser(parse_shininess),
+        )
+        .arg(valued("ks", "F", "Material specular coefficient ks").value_parser(parse_finite))
+        .arg(valued("kd", "F", "Material diffuse coefficient kd").value_parser(parse_finite))
+        .arg(valued("ka", "F", "Material ambient coefficient ka").value_parser(parse_finite))
+        .arg(
+            valued(
+                "color",
+                "R,G,B",
+                "Material colour, linear RGB, each channel in 0..=1",
+            )
+            .value_parser(parse_triple),
+        )
+        .arg(
+            valued(
+                "light",
+                "X,Y,Z",
+                "Direction towards a light (x right, y up, z towards the viewer); repeat for up \
+                 to 4 lights. Default: the demo light, from the upper left, in front",
+            )
+            .action(ArgAction::Append)
+            .value_parser(parse_triple),
+        )
+        .arg(
+            valued(
+                "light-intensity",
+                "F",
+                "Intensity of every light (1.0 = full scale)",
+            )
+            .value_parser(parse_finite),
+        )
+        .arg(
+            valued(
+                "yaw",
+                "DEG",
+                "Yaw of the model (degrees, about the vertical axis), or where the turntable \
+                 starts",
+            )
+            .default_value("0")
+            .value_parser(parse_finite_f64),
+        )
+        .arg(
+            valued(
+                "pitch",
+                "DEG",
+                "Tilt of the turntable towards the camera (degrees; default 15)",
+            )
+            .value_parser(parse_finite_f64),
+        )
+        .arg(
+            valued(
+                "distance",
+                "D",
+                "Camera distance from the model's centre; the model is fitted to the unit sphere \
+                 (default 3.3)",
+            )
+            .value_parser(parse_finite),
+        )
+        .arg(
+            valued(
+                "frames",
+                "N",
+                "Render a turntable of N frames over 360 degrees of yaw; the counters are summed \
+                 over the frames",
+            )
+            .default_value("1")
+            .value_parser(parse_frames),
+        )
+        .arg(
+            valued(
+                "out",
+                "FILE.png",
+                "PNG of the last frame (default: glisten.png)",
+            )
+            .allow_hyphen_values(false)
+            .value_parser(value_parser!(PathBuf)),
+        )
+        .arg(
+            valued("scale", "K", "Enlarge the PNG K times (1..=16)")
+                .default_value("1")
+                .value_parser(parse_scale),
+        )
+        .arg(
+            valued(
+                "stats-json",
+                "FILE",
+                "Write the counters, summed over the frames, as a JSON object",
+            )
+            .allow_hyphen_values(false)
+            .value_parser(value_parser!(PathBuf)),
+        )
+        .arg(
+            Arg::new("compare")
+                .long("compare")
+                .action(ArgAction::SetTrue)
+                .help(
+                    "Also render every frame in blinn mode and report the largest channel \
+                     difference; with --out, also write FILE.diff.png",
+                ),
+        )
+        .arg(
+            Arg::new("window")
+                .long("window")
+                .action(ArgAction::SetTrue)
+                .help(
+                    "Show a live window instead (needs the `window` cargo feature); see --help \
+                     for the keys",
+                )
+                .long_help(crate::live::window_help())
+                .conflicts_with_all(["out", "stats-json", "compare", "frames", "scale"]),
+        )
+}
+
+impl Cli {
+    /// Parses the process's arguments.
+    pub fn try_parse() -> Result<Self, clap::Error> {
+        Self::try_parse_from(std::env::args_os())
+    }
+
+    /// Parses `args` (the first is the program name).
+    pub fn try_parse_from<I, T>(args: I) -> Result<Self, clap::Error>
+    where
+        I: IntoIterator<Item = T>,
+        T: Into<OsString> + Clone,
+    {
+        command()
+            .try_get_matches_from(args)
+            .map(|m| Self::from_matches(&m))
+    }
+
+    /// The typed options of matches of [`command`].
+    pub fn from_matches(m: &ArgMatches) -> Self {
+        let command = match m.subcommand() {
+            Some(("convert", c)) => Some(Command::Convert(ConvertArgs {
+                input: one(c, "input"),
+                out: c.get_one("out").cloned(),
+            })),
+            _ => None,
+        };
+        let render = RenderArgs {
+            mesh: one(m, "mesh"),
+            mode: one(m, "mode"),
+            size: one(m, "size"),
+            format: one(m, "format"),
+            band: m.get_one("band").copied(),
+            shininess: m.get_one("shininess").copied(),
+            ks: m.get_one("ks").copied(),
+            kd: m.get_one("kd").copied(),
+            ka: m.get_one("ka").copied(),
+            color: m.get_one("color").copied(),
+            light: m
+                .get_many("light")
+                .map(|v| v.copied().collect())
+                .unwrap_or_default(),
+            light_intensity: m.get_one("light-intensity").copied(),
+            yaw: one(m, "yaw"),
+            pitch: m.get_one("pitch").copied(),
+            distance: m.get_one("distance").copied(),
+            frames: one(m, "frames"),
+            out: m.get_one("out").cloned(),
+            scale: one(m, "scale"),
+            stats_json: m.get_one("stats-json").cloned(),
+            compare: m.get_flag("compare"),
+            window: m.get_flag("window"),
+        };
+        Self { command, render }
+    }
+}
+
+/// The value of an option that has a default (or is required).
+fn one<T: Clone + Send + Sync + 'static>(m: &ArgMatches, id: &str) -> T {
+    m.get_one::<T>(id)
+        .cloned()
+        .unwrap_or_else(|| panic!("--{id} has a default"))
 }
 
 fn parse_mode(s: &str) -> Result<ShadingMode, String> {
@@ -255,7 +499,6 @@ mod tests {
 
     #[test]
     fn command_line_is_consistent() {
-        use clap::CommandFactory;
-        Cli::command().debug_assert();
+        command().debug_assert();
     }
 }

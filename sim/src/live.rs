@@ -180,7 +180,6 @@ mod tests {
     use super::*;
     use crate::run::new_display;
     use crate::stage::Stage;
-    use clap::Parser;
     use embedded_graphics::pixelcolor::Rgb565;
 
     fn scene() -> Stage {

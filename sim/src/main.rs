@@ -10,7 +10,6 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use clap::Parser;
 use clap::error::ErrorKind;
 use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
 use glisten::OutputColor;

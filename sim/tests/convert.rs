@@ -100,7 +100,6 @@ fn included_meshes_hold_what_the_loader_loads() {
 
 #[test]
 fn included_meshes_render_like_the_obj_files() {
-    use clap::Parser;
     let cli = Cli::try_parse_from(["glisten-sim", "--size", "48x40", "--frames", "6"]).unwrap();
     let scene = Stage::from_args(&cli.render).unwrap();
     let settings = RenderSettings {
@@ -121,7 +120,6 @@ fn included_meshes_render_like_the_obj_files() {
 
 #[test]
 fn included_materials_render_like_the_obj_file() {
-    use clap::Parser;
     const FRAMES: u32 = 6;
     let cli = Cli::try_parse_from([
         "glisten-sim",
@@ -206,7 +204,6 @@ fn included_materials_render_like_the_obj_file() {
 
 #[test]
 fn each_box_of_the_pair_shows_its_own_material() {
-    use clap::Parser;
     let cli = Cli::try_parse_from(["glisten-sim", "--size", "96x64"]).unwrap();
     let scene = Stage::from_args(&cli.render).unwrap();
     let loaded = load_obj_with_warnings(&data("pair.obj")).unwrap();

@@ -10,7 +10,6 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::Parser;
 use embedded_graphics::pixelcolor::Rgb565;
 use glisten::{Mesh, ShadingMode};
 use glisten_sim::cli::Cli;
