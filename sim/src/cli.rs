@@ -121,6 +121,8 @@ pub struct RenderArgs {
     pub compare: bool,
     /// `--window`.
     pub window: bool,
+    /// `--scene`: a scene file or a built-in scene's name.
+    pub scene: Option<String>,
 }
 
 /// The whole command line: the render options, and the `convert`
@@ -171,6 +173,29 @@ pub fn command() -> clap::Command {
             )
             .allow_hyphen_values(false)
             .default_value("teapot"),
+        )
+        .arg(
+            valued(
+                "scene",
+                "FILE.toml|NAME",
+                "Render a scene instead: a scene file (TOML: objects with their own pose and \
+                 material, a camera, lights; see the README) or a built-in scene (gems)",
+            )
+            .allow_hyphen_values(false)
+            .conflicts_with_all([
+                "mesh",
+                "light",
+                "light-intensity",
+                "yaw",
+                "pitch",
+                "distance",
+                "color",
+                "ka",
+                "kd",
+                "ks",
+                "shininess",
+                "window",
+            ]),
         )
         .arg(
             valued(
@@ -373,6 +398,7 @@ impl Cli {
             stats_json: m.get_one("stats-json").cloned(),
             compare: m.get_flag("compare"),
             window: m.get_flag("window"),
+            scene: m.get_one("scene").cloned(),
         };
         Self { command, render }
     }

@@ -11,6 +11,8 @@
 //! - [`stage`]: material, lights, camera and poses from the options;
 //! - [`run`]: rendering a turntable, the `--compare` reference render, and
 //!   the counters summed over the frames;
+//! - [`scene`]: scene files (`--scene`): several objects, a camera that
+//!   looks at a target, lights;
 //! - [`report`]: the counter table and the `--stats-json` object;
 //! - [`output`]: PNG files, written atomically;
 //! - [`convert`]: the `convert` subcommand (an OBJ as Rust `const` data);
@@ -27,6 +29,7 @@ pub mod meshes;
 pub mod output;
 pub mod report;
 pub mod run;
+pub mod scene;
 pub mod stage;
 #[cfg(feature = "window")]
 pub mod window;

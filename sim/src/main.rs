@@ -13,10 +13,11 @@ use std::time::Instant;
 use clap::error::ErrorKind;
 use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
 use glisten::OutputColor;
+use glisten::Viewport;
 use glisten_sim::cli::{Cli, Command, ConvertArgs, DEFAULT_OUT, Format, RenderArgs};
-use glisten_sim::run::{RenderSettings, render_turntable_with_materials};
+use glisten_sim::run::{self, Outcome, RenderSettings, render_turntable_with_materials};
 use glisten_sim::stage::Stage;
-use glisten_sim::{Error, convert, meshes, output, report};
+use glisten_sim::{Error, convert, meshes, output, report, scene};
 
 /// Turntables of at least this many frames show a progress bar (when
 /// standard error is a terminal).
@@ -169,6 +170,9 @@ fn run_render<C>(args: &RenderArgs) -> Result<(), Error>
 where
     C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
 {
+    if let Some(scene) = &args.scene {
+        return run_scene::<C>(args, scene);
+    }
     let stage = Stage::from_args(args)?;
     if args.window {
         let loaded = meshes::load_with_warnings(&args.mesh)?;
@@ -190,18 +194,11 @@ where
 
     // Every destination is checked before the mesh is loaded or anything
     // rendered; nothing is written until every file is encoded.
-    let out: PathBuf = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(DEFAULT_OUT));
-    check_png_name(&out)?;
-    let diff_out = (args.compare && args.out.is_some()).then(|| output::diff_path(&out));
-    let mut destinations: Vec<&std::path::Path> = vec![&out];
-    destinations.extend(diff_out.as_deref());
-    destinations.extend(args.stats_json.as_deref());
+    let (destinations, diff) = destinations(args)?;
+    let destinations: Vec<&std::path::Path> = destinations.iter().map(PathBuf::as_path).collect();
     let input = meshes::input_path(&args.mesh);
     let inputs: Vec<&std::path::Path> = input.as_deref().into_iter().collect();
-    let mut outputs = output::Outputs::prepare(&destinations, &inputs)?;
+    let outputs = output::Outputs::prepare(&destinations, &inputs)?;
 
     let loaded = meshes::load_with_warnings(&args.mesh)?;
     if let Some(code) = interrupts.received() {
@@ -232,27 +229,7 @@ where
         })?;
     let elapsed = start.elapsed();
 
-    let check = |interrupts: &output::Interrupts| match interrupts.received() {
-        Some(code) => Err(Error::Interrupted(code)),
-        None => Ok(()),
-    };
-    let mut index = 0;
-    outputs.write(index, &output::png_bytes(&outcome.image, args.scale)?)?;
-    check(&interrupts)?;
-    if diff_out.is_some()
-        && let Some(diff) = &outcome.diff
-    {
-        index += 1;
-        outputs.write(index, &output::png_bytes(diff, args.scale)?)?;
-        check(&interrupts)?;
-    }
-    if args.stats_json.is_some() {
-        index += 1;
-        let json = report::json(&outcome.totals, outcome.comparison.as_ref());
-        outputs.write(index, json.as_bytes())?;
-        check(&interrupts)?;
-    }
-    let written = outputs.commit()?;
+    let written = write_results(outputs, &outcome, args, diff, &interrupts)?;
 
     let lights = stage.lighting.lights().len();
     let shininess = match materials.len() {
@@ -281,26 +258,172 @@ where
         outcome.comparison.as_ref(),
         lights,
     ));
-    let frames = if args.compare {
-        2 * stage.frames
-    } else {
-        stage.frames
+    text.push_str(&timing_and_files(
+        elapsed,
+        stage.frames,
+        args.compare,
+        &written,
+    ));
+    // The files are written: a closed standard output (`| head`) is no error.
+    let _ = std::io::stdout().write_all(text.as_bytes());
+    Ok(())
+}
+
+/// Writes the image, the difference image (when `diff`) and the stats JSON
+/// (with `--stats-json`) of `outcome` through `outputs`, in the order they
+/// were prepared, and commits them: the paths written.
+fn write_results<C>(
+    mut outputs: output::Outputs,
+    outcome: &Outcome<C>,
+    args: &RenderArgs,
+    diff: bool,
+    interrupts: &output::Interrupts,
+) -> Result<Vec<PathBuf>, Error>
+where
+    C: OutputColor + RgbColor + Into<Rgb888>,
+{
+    let check = |interrupts: &output::Interrupts| match interrupts.received() {
+        Some(code) => Err(Error::Interrupted(code)),
+        None => Ok(()),
     };
-    text.push_str(&format!(
+    let mut index = 0;
+    outputs.write(index, &output::png_bytes(&outcome.image, args.scale)?)?;
+    check(interrupts)?;
+    if diff && let Some(diff) = &outcome.diff {
+        index += 1;
+        outputs.write(index, &output::png_bytes(diff, args.scale)?)?;
+        check(interrupts)?;
+    }
+    if args.stats_json.is_some() {
+        index += 1;
+        let json = report::json(&outcome.totals, outcome.comparison.as_ref());
+        outputs.write(index, json.as_bytes())?;
+        check(interrupts)?;
+    }
+    outputs.commit()
+}
+
+/// The report's last lines: the time per frame, and the files written.
+fn timing_and_files(
+    elapsed: std::time::Duration,
+    frames: u32,
+    compare: bool,
+    written: &[PathBuf],
+) -> String {
+    let frames = if compare { 2 * frames } else { frames };
+    let mut text = format!(
         "time: {:.2} ms per frame ({} frame{} rendered{})\n",
         elapsed.as_secs_f64() * 1000.0 / f64::from(frames),
         frames,
         if frames == 1 { "" } else { "s" },
-        if args.compare {
+        if compare {
             ", half of them in blinn mode"
         } else {
             ""
         },
-    ));
+    );
     for path in written {
         text.push_str(&format!("wrote {}\n", path.display()));
     }
-    // The files are written: a closed standard output (`| head`) is no error.
+    text
+}
+
+/// The destinations of a render: `--out` (or the default), the difference
+/// image with `--compare --out`, and `--stats-json`, in that order; and
+/// whether the difference image is among them.
+fn destinations(args: &RenderArgs) -> Result<(Vec<PathBuf>, bool), Error> {
+    let out: PathBuf = args
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_OUT));
+    check_png_name(&out)?;
+    let diff_out = (args.compare && args.out.is_some()).then(|| output::diff_path(&out));
+    let diff = diff_out.is_some();
+    let mut all = vec![out];
+    all.extend(diff_out);
+    all.extend(args.stats_json.clone());
+    Ok((all, diff))
+}
+
+/// Renders the scene `--scene` names (see `glisten_sim::scene`).
+fn run_scene<C>(args: &RenderArgs, name: &str) -> Result<(), Error>
+where
+    C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
+{
+    let (w, h) = args.size;
+    let viewport = Viewport::new(w, h)
+        .ok_or_else(|| Error::input(format!("--size {w}x{h} is out of range")))?;
+    let interrupts = output::Interrupts::install()?;
+    let spec = scene::load(name)?;
+
+    // Every destination is checked against the other files and the inputs
+    // (the scene file and its meshes) before anything is rendered.
+    let (destinations, diff) = destinations(args)?;
+    let destinations: Vec<&std::path::Path> = destinations.iter().map(PathBuf::as_path).collect();
+    let scene_file = scene::input_path(name);
+    let mut inputs: Vec<&std::path::Path> = scene_file.as_deref().into_iter().collect();
+    inputs.extend(spec.mesh_files());
+    let outputs = output::Outputs::prepare(&destinations, &inputs)?;
+
+    spec.check_viewer()?;
+    let (loaded, warnings) = spec.load_meshes()?;
+    if let Some(code) = interrupts.received() {
+        return Err(Error::Interrupted(code));
+    }
+    warn(&warnings);
+    let mut renderer = scene::SceneRenderer::<C>::new(&spec, &loaded, viewport, args.band)?;
+    let settings = RenderSettings {
+        mode: args.mode,
+        band: args.band,
+        compare: args.compare,
+    };
+    let frames = args.frames;
+    let show_progress = frames >= PROGRESS_MIN_FRAMES && std::io::stderr().is_terminal();
+    let start = Instant::now();
+    let outcome = run::render_frames(
+        renderer.new_display(),
+        frames,
+        settings,
+        |frame, mode, display| renderer.render(frame, frames, mode, display),
+        |done| {
+            if let Some(code) = interrupts.received() {
+                eprintln!("error: {}", Error::Interrupted(code));
+                std::process::exit(i32::from(code));
+            }
+            if show_progress {
+                progress(done, frames);
+            }
+        },
+    )?;
+    let elapsed = start.elapsed();
+    let written = write_results(outputs, &outcome, args, diff, &interrupts)?;
+
+    let (vertices, triangles) = renderer.size();
+    let (objects, lights, materials) = (
+        renderer.object_count(),
+        renderer.light_count(),
+        renderer.material_count(),
+    );
+    let plural = |n: usize| if n == 1 { "" } else { "s" };
+    let mut text = format!(
+        "{}: {objects} object{}, {vertices} vertices, {triangles} triangles; {w}x{h} {}, {}, \
+         {lights} light{}, {materials} material{}, {frames} frame{}{}\n",
+        spec.name,
+        plural(objects),
+        args.format.name(),
+        args.mode.name(),
+        plural(lights),
+        plural(materials),
+        plural(frames as usize),
+        args.band
+            .map_or(String::new(), |b| format!(", bands of {b} rows")),
+    );
+    text.push_str(&report::table(
+        &outcome.totals,
+        outcome.comparison.as_ref(),
+        lights,
+    ));
+    text.push_str(&timing_and_files(elapsed, frames, args.compare, &written));
     let _ = std::io::stdout().write_all(text.as_bytes());
     Ok(())
 }

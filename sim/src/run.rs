@@ -277,19 +277,39 @@ pub fn render_turntable_with_materials<C: OutputColor + RgbColor>(
     materials: &[MaterialRange],
     stage: &Stage,
     settings: RenderSettings,
-    mut progress: impl FnMut(u32),
+    progress: impl FnMut(u32),
 ) -> Result<Outcome<C>, Error> {
     let mut renderer = Renderer::<C>::with_materials(mesh, materials, stage, settings.band)?;
-    let mut image = new_display::<C>(stage);
-    let mut reference = settings.compare.then(|| new_display::<C>(stage));
+    render_frames(
+        new_display::<C>(stage),
+        stage.frames,
+        settings,
+        |frame, mode, display| renderer.render(&stage.pose(&mesh, frame), mode, None, display),
+        progress,
+    )
+}
+
+/// Renders `frames` frames with `render` (given the frame, the mode and the
+/// display to draw into) as `settings` say, into copies of `blank`: the
+/// counters summed, and with `--compare` each frame again in blinn mode and
+/// the differences; `progress` is called after each frame with the number
+/// of frames done. The loop of [`render_turntable`] and of scenes.
+pub fn render_frames<C: OutputColor + RgbColor>(
+    blank: SimulatorDisplay<C>,
+    frames: u32,
+    settings: RenderSettings,
+    mut render: impl FnMut(u32, ShadingMode, &mut SimulatorDisplay<C>) -> Result<Stats, Error>,
+    mut progress: impl FnMut(u32),
+) -> Result<Outcome<C>, Error> {
+    let mut reference = settings.compare.then(|| blank.clone());
+    let mut image = blank;
     let mut totals = Totals::default();
     let mut comparison = settings.compare.then(Comparison::default);
-    for frame in 0..stage.frames {
-        let pose = stage.pose(&mesh, frame);
-        let stats = renderer.render(&pose, settings.mode, None, &mut image)?;
+    for frame in 0..frames {
+        let stats = render(frame, settings.mode, &mut image)?;
         totals.add(&stats);
         if let (Some(reference), Some(comparison)) = (reference.as_mut(), comparison.as_mut()) {
-            let blinn = renderer.render(&pose, ShadingMode::Blinn, None, reference)?;
+            let blinn = render(frame, ShadingMode::Blinn, reference)?;
             if settings.mode != ShadingMode::Blinn {
                 totals.add_significant(blinn.specular_significant);
             }

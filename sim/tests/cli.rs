@@ -3,6 +3,7 @@
 //! nothing, and big meshes work up to the vertex limit.
 
 mod common;
+mod scenes;
 
 use common::{TempDir, int, run_ok, stats};
 use glisten::ShadingMode;

@@ -81,6 +81,8 @@ const SCENES: &[(&str, &[&str])] = &[
             "1000",
         ],
     ),
+    // The built-in scene: five objects of their own materials, two lights.
+    ("gems", &["--scene", "gems", "--size", "96x64"]),
 ];
 
 /// The OBJ fixtures, rendered from `tests/data/`.

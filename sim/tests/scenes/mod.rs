@@ -1,0 +1,395 @@
+//! Scene files end to end (`--scene`): each kind of bad input is one line
+//! naming the key, exit status 2, nothing written; a scene renders with the
+//! counters its objects add up to; the built-in scenes render. A module of
+//! the `cli` test binary (`cargo test -p glisten-sim --test cli scenes`),
+//! so that it links no binary of its own.
+
+use crate::common::{TempDir, data, int, run_in, run_ok, stats};
+
+/// Runs with `args` plus `--out` and `--stats-json` in a fresh directory
+/// holding only `files`, and checks the failure: status 2, one line on
+/// stderr containing each of `messages`, no new file.
+fn rejects(test: &str, files: &[(&str, &str)], args: &[&str], messages: &[&str]) {
+    let dir = TempDir::new(&format!("scene-{test}"));
+    for (name, text) in files {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    let before = dir.files();
+    let mut all = args.to_vec();
+    all.extend(["--out", "out.png", "--stats-json", "s.json"]);
+    let out = run_in(dir.path(), &all);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{test}: {err}");
+    assert_eq!(err.lines().count(), 1, "{test}: one line: {err}");
+    for message in messages {
+        assert!(
+            err.contains(message),
+            "{test}: expected '{message}' in: {err}"
+        );
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(dir.files(), before, "{test}: no file written");
+}
+
+/// A scene file `s.toml` of `text` is refused with `messages`.
+fn rejects_scene(test: &str, text: &str, messages: &[&str]) {
+    rejects(test, &[("s.toml", text)], &["--scene", "s.toml"], messages);
+}
+
+const TEAPOT: &str = "[[objects]]\nmesh = \"teapot:4\"\n";
+
+#[test]
+fn bad_values_and_unknown_keys_name_the_key() {
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            "unknown-top",
+            "backgorund = [0, 0, 0]\n",
+            &["s.toml: backgorund: unknown key", "background"],
+        ),
+        (
+            "background",
+            "background = [0, 300, 0]\n",
+            &["s.toml: background: expected three whole numbers in 0..=255"],
+        ),
+        (
+            "ambient",
+            "ambient = \"dim\"\n",
+            &["s.toml: ambient: expected an array of three numbers"],
+        ),
+        (
+            "fov",
+            "[camera]\nfov_y = 200.0\n",
+            &["s.toml: camera.fov_y: 200 is out of range", "1..=170"],
+        ),
+        (
+            "far",
+            "[camera]\nnear = 2.0\nfar = 1.0\n",
+            &["s.toml: camera.far: must be beyond camera.near"],
+        ),
+        (
+            "depth-ratio",
+            "[camera]\nnear = 0.004\nfar = 30.0\n",
+            &["s.toml: camera.far: far / near", "4096"],
+        ),
+        (
+            "viewer",
+            "[camera]\nviewer = \"near\"\n",
+            &["s.toml: camera.viewer: 'near'", "\"infinite\" or \"local\""],
+        ),
+        (
+            "camera-key",
+            "[camera]\nlook_at = [0, 0, 0]\n",
+            &["s.toml: camera.look_at: unknown key"],
+        ),
+        (
+            "light-type",
+            "[[lights]]\ntype = \"area\"\n",
+            &["s.toml: lights[0].type: 'area'"],
+        ),
+        (
+            "light-key",
+            "[[lights]]\ntype = \"directional\"\ndirection = [0, 1, 0]\ncolour = [1, 1, 1]\n",
+            &["s.toml: lights[0].colour: unknown key"],
+        ),
+        (
+            "direction",
+            "[[lights]]\ntype = \"directional\"\ndirection = [0, 0, 0]\n",
+            &["s.toml: lights[0].direction: a direction must not be zero"],
+        ),
+        (
+            "intensity",
+            "[[lights]]\ntype = \"directional\"\ndirection = [0, 1, 0]\nintensity = [1, -1, 1]\n",
+            &["s.toml: lights[0].intensity: each component must be within 0..=16"],
+        ),
+        (
+            "attenuation",
+            "[[lights]]\ntype = \"point\"\nposition = [0, 2, 0]\nattenuation = [0, 0, 0]\n",
+            &["s.toml: lights[0].attenuation", "must not all be zero"],
+        ),
+        (
+            "cone",
+            "[[lights]]\ntype = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\ninner = 35\nouter = 30\n",
+            &["s.toml: lights[0].inner: 35 is beyond lights[0].outer (30)"],
+        ),
+        (
+            "cone-range",
+            "[[lights]]\ntype = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\ninner = 10\nouter = 120\n",
+            &["s.toml: lights[0].outer: 120 is out of range"],
+        ),
+        (
+            "object-key",
+            "[[objects]]\nmesh = \"teapot:4\"\nsize = 2\n",
+            &["s.toml: objects[0].size: unknown key"],
+        ),
+        (
+            "scale",
+            "[[objects]]\nmesh = \"teapot:4\"\nscale = -1\n",
+            &["s.toml: objects[0].scale: -1 is out of range"],
+        ),
+        (
+            "fit",
+            "[[objects]]\nmesh = \"teapot:4\"\nfit = \"yes\"\n",
+            &["s.toml: objects[0].fit: expected true or false"],
+        ),
+        (
+            "material",
+            "[[objects]]\nmesh = \"teapot:4\"\nmaterial = { kd = 20 }\n",
+            &["s.toml: objects[0].material.kd: 20 is out of range"],
+        ),
+        (
+            "shininess",
+            "[[objects]]\nmesh = \"teapot:4\"\nmaterial = { shininess = 5000 }\n",
+            &["s.toml: objects[0].material.shininess", "1..=2048"],
+        ),
+        (
+            "colour",
+            "[[objects]]\nmesh = \"teapot:4\"\nmaterial = { color = [2, 0, 0] }\n",
+            &["s.toml: objects[0].material.color: each component must be within 0..=1"],
+        ),
+        (
+            "mesh-missing",
+            "[[objects]]\nscale = 1.0\n",
+            &["s.toml: objects[0].mesh: missing"],
+        ),
+        (
+            "syntax",
+            "background = [0, 0,, 0]\n",
+            &["s.toml: not valid TOML at line 1"],
+        ),
+    ];
+    for (test, text, messages) in cases {
+        // The objects come last, after any [camera] or [[lights]] table.
+        let text = if text.contains("[[objects]]") {
+            text.to_string()
+        } else {
+            format!("{text}{TEAPOT}")
+        };
+        rejects_scene(test, &text, messages);
+    }
+}
+
+#[test]
+fn missing_files_and_meshes() {
+    rejects_scene(
+        "no-objects",
+        "background = [0, 0, 0]\n",
+        &["s.toml: objects: missing"],
+    );
+    rejects(
+        "no-file",
+        &[],
+        &["--scene", "nowhere.toml"],
+        &["cannot read scene file nowhere.toml"],
+    );
+    rejects(
+        "unknown-name",
+        &[],
+        &["--scene", "gemz"],
+        &["unknown scene 'gemz'", "gems"],
+    );
+    rejects(
+        "directory",
+        &[],
+        &["--scene", "."],
+        &["cannot read scene file .: it is a directory"],
+    );
+    rejects_scene(
+        "no-obj",
+        "[[objects]]\nmesh = \"models/missing.obj\"\n",
+        &[
+            "s.toml: objects[0].mesh: 'models/missing.obj'",
+            "does not exist",
+        ],
+    );
+    rejects_scene(
+        "bad-built-in",
+        "[[objects]]\nmesh = \"torus:big\"\n",
+        &["s.toml: objects[0].mesh: bad resolution 'big' for torus"],
+    );
+    rejects(
+        "bad-obj",
+        &[
+            ("s.toml", "[[objects]]\nmesh = \"m.obj\"\n"),
+            ("m.obj", "v 0 0 0\nf 1 2 3\n"),
+        ],
+        &["--scene", "s.toml"],
+        &["s.toml: objects[0].mesh: "],
+    );
+}
+
+#[test]
+fn what_the_core_cannot_draw_yet_is_refused() {
+    rejects_scene(
+        "point",
+        &format!(
+            "[[lights]]\ntype = \"point\"\nposition = [1, 2, 1]\nattenuation = [1, 0, 0.1]\n{TEAPOT}"
+        ),
+        &["s.toml: lights[0].type: \"point\" lights are not supported yet"],
+    );
+    rejects_scene(
+        "spot",
+        &format!(
+            "[[lights]]\ntype = \"directional\"\ndirection = [0, 1, 0]\n\
+             [[lights]]\ntype = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\ninner = 20\nouter = 30\n{TEAPOT}"
+        ),
+        &["s.toml: lights[1].type: \"spot\" lights are not supported yet"],
+    );
+    rejects_scene(
+        "local",
+        &format!("[camera]\nviewer = \"local\"\n{TEAPOT}"),
+        &["s.toml: camera.viewer: \"local\" is not supported yet"],
+    );
+}
+
+#[test]
+fn flags_that_a_scene_replaces_are_refused_beside_it() {
+    for flag in [
+        &["--mesh", "torus"][..],
+        &["--light", "0,1,0"],
+        &["--yaw", "30"],
+        &["--pitch", "10"],
+        &["--distance", "4"],
+        &["--ks", "0.5"],
+        &["--window"],
+    ] {
+        let mut args = vec!["--scene", "gems"];
+        args.extend_from_slice(flag);
+        rejects(
+            &format!("flag{}", flag[0].trim_start_matches('-')),
+            &[],
+            &args,
+            &["cannot be used with", flag[0]],
+        );
+    }
+}
+
+/// The scene of `tests/data/scene.toml`: a teapot, an OBJ with its own
+/// materials (two objects for the core) and a sphere of one material.
+#[test]
+fn a_scene_renders_with_the_counters_of_its_objects() {
+    let dir = TempDir::new("scene-counters");
+    let scene = data("scene.toml");
+    let scene = scene.to_str().unwrap();
+    let s = stats(dir.path(), &["--scene", scene, "--size", "64x48"]);
+    assert_eq!(int(&s, "frames"), 1);
+    // Every object's triangles are counted, once.
+    let pair = data("pair.obj");
+    let triangles_of = |mesh: &str| {
+        int(
+            &stats(dir.path(), &["--mesh", mesh, "--size", "8x8"]),
+            "triangles",
+        )
+    };
+    let expected = triangles_of("teapot:4")
+        + triangles_of(pair.to_str().unwrap())
+        + triangles_of("sphere:12x6");
+    let triangles = int(&s, "triangles");
+    assert_eq!(triangles, expected, "{s:?}");
+    assert_eq!(
+        int(&s, "triangles_culled") + int(&s, "triangles_rasterized"),
+        triangles
+    );
+    assert!(int(&s, "pixels_shaded") > 300, "{s:?}");
+    // Two lights: each shaded pixel is two specular pairs.
+    assert_eq!(
+        int(&s, "specular_evaluated") + int(&s, "specular_skipped"),
+        2 * int(&s, "pixels_shaded")
+    );
+    // The report names the objects: pair.obj renders as one object per
+    // material range.
+    let out = run_ok(
+        dir.path(),
+        &["--scene", scene, "--size", "64x48", "--out", "x.png"],
+    );
+    assert!(out.starts_with(&format!("{scene}: 4 objects, ")), "{out}");
+    assert!(out.contains("2 lights"), "{out}");
+
+    // Bands and the orbit: the same counters in bands; over 4 frames the
+    // camera turns about the target, so the frames differ.
+    let banded = stats(
+        dir.path(),
+        &["--scene", scene, "--size", "64x48", "--band", "5"],
+    );
+    assert_eq!(banded, s);
+    let orbit = stats(
+        dir.path(),
+        &[
+            "--scene",
+            scene,
+            "--size",
+            "64x48",
+            "--frames",
+            "4",
+            "--compare",
+        ],
+    );
+    assert_eq!(int(&orbit, "frames"), 4);
+    assert_eq!(int(&orbit, "triangles"), 4 * triangles);
+    assert!(
+        int(&orbit, "max_diff") <= 1,
+        "adaptive is within 1 LSB of blinn"
+    );
+    assert_ne!(int(&orbit, "pixels_shaded"), 4 * int(&s, "pixels_shaded"));
+}
+
+/// A scene of one object, seen by the demo camera (at 3.3, clip planes 1.5
+/// either side of the model), renders exactly what `--mesh` renders
+/// without the turntable's tilt: the same pose, the same pixels, the same
+/// counters.
+#[test]
+fn a_scene_of_the_demo_renders_what_the_mesh_options_render() {
+    let dir = TempDir::new("scene-demo");
+    for yaw in ["0", "30", "-100"] {
+        let text = format!(
+            "[camera]\nnear = 1.8\nfar = 4.8\n[[objects]]\nmesh = \"teapot:4\"\nrotation = [0, {yaw}, 0]\n"
+        );
+        std::fs::write(dir.join("demo.toml"), text).unwrap();
+        let scene = stats(
+            dir.path(),
+            &["--scene", "demo.toml", "--size", "64x64", "--compare"],
+        );
+        let scene_png = std::fs::read(dir.join("out.png")).unwrap();
+        let mesh = stats(
+            dir.path(),
+            &[
+                "--mesh",
+                "teapot:4",
+                "--pitch",
+                "0",
+                "--yaw",
+                yaw,
+                "--size",
+                "64x64",
+                "--compare",
+            ],
+        );
+        let mesh_png = std::fs::read(dir.join("out.png")).unwrap();
+        assert_eq!(scene, mesh, "yaw {yaw}");
+        assert!(scene_png == mesh_png, "yaw {yaw}: the images differ");
+    }
+}
+
+#[test]
+fn the_built_in_scenes_render() {
+    let dir = TempDir::new("scene-gems");
+    let s = stats(
+        dir.path(),
+        &[
+            "--scene",
+            "gems",
+            "--size",
+            "96x64",
+            "--compare",
+            "--format",
+            "rgb888",
+        ],
+    );
+    assert!(int(&s, "pixels_shaded") > 500, "{s:?}");
+    assert!(int(&s, "max_diff") <= 1);
+    let out = run_ok(
+        dir.path(),
+        &["--scene", "gems", "--size", "48x32", "--out", "g.png"],
+    );
+    assert!(out.starts_with("gems: 5 objects, "), "{out}");
+    assert!(out.contains("2 lights, 5 materials"), "{out}");
+}
