@@ -296,8 +296,8 @@ pub fn command() -> clap::Command {
             valued(
                 "frames",
                 "N",
-                "Render a turntable of N frames over 360 degrees of yaw; the counters are summed \
-                 over the frames",
+                "Render a turntable of N frames over 360 degrees of yaw (with --scene, the camera \
+                 orbits its target); the counters are summed over the frames",
             )
             .default_value("1")
             .value_parser(parse_frames),

@@ -1002,11 +1002,18 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
         self.parts.len()
     }
 
-    /// Vertices and triangles over all objects.
+    /// Vertices and triangles over all the scene's objects (an OBJ file's
+    /// vertices counted once, though each of its materials' objects
+    /// transforms them all).
     pub fn size(&self) -> (usize, usize) {
-        self.parts.iter().fold((0, 0), |(v, t), p| {
-            (v + p.mesh.vertex_count(), t + p.mesh.triangle_count())
-        })
+        let mut vertices = 0;
+        for (k, part) in self.parts.iter().enumerate() {
+            if k == 0 || self.parts[k - 1].object != part.object {
+                vertices += part.mesh.vertex_count();
+            }
+        }
+        let triangles = self.parts.iter().map(|p| p.mesh.triangle_count()).sum();
+        (vertices, triangles)
     }
 
     /// The number of distinct materials.

@@ -301,8 +301,21 @@ fn a_scene_renders_with_the_counters_of_its_objects() {
         dir.path(),
         &["--scene", scene, "--size", "64x48", "--out", "x.png"],
     );
-    assert!(out.starts_with(&format!("{scene}: 4 objects, ")), "{out}");
-    assert!(out.contains("2 lights"), "{out}");
+    // Each mesh's vertices once, as `--mesh` reports them.
+    let vertices_of = |mesh: &str| -> u64 {
+        let out = run_ok(
+            dir.path(),
+            &["--mesh", mesh, "--size", "8x8", "--out", "m.png"],
+        );
+        let head = out.split(" vertices").next().unwrap();
+        head.rsplit(' ').next().unwrap().parse().unwrap()
+    };
+    let vertices =
+        vertices_of("teapot:4") + vertices_of(pair.to_str().unwrap()) + vertices_of("sphere:12x6");
+    assert!(
+        out.starts_with(&format!("{scene}: 4 objects, {vertices} vertices, {triangles} triangles; 64x48 rgb565, adaptive, 2 lights, 4 materials, 1 frame\n")),
+        "{out}"
+    );
 
     // Bands and the orbit: the same counters in bands; over 4 frames the
     // camera turns about the target, so the frames differ.
