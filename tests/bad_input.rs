@@ -334,3 +334,118 @@ fn bad_poses_cameras_materials_and_lights_are_errors() {
         );
     }
 }
+
+#[test]
+fn bad_point_and_spot_lights_are_errors() {
+    use glisten::setup::{PointLight, SpotLight};
+    let shading = |l: glisten::setup::Light| {
+        let lighting = Lighting::new([0.2; 3])
+            .with_light(DirectionalLight::white([0.0, 0.0, 1.0], 1.0))
+            .unwrap()
+            .with_light(l)
+            .unwrap();
+        Shading::<Rgb565>::new(&Material::PLASTIC, &lighting, Budget::default()).map(|_| ())
+    };
+    let point = PointLight::white([0.0, 1.0, -3.0], 1.0, [1.0, 0.0, 0.5]);
+    let spot = |inner: f32, outer: f32| SpotLight::new(point, [0.0, -1.0, 0.0], inner, outer);
+    assert_eq!(shading(point.into()), Ok(()));
+    assert_eq!(shading(spot(10.0, 20.0).into()), Ok(()));
+    assert_eq!(shading(spot(20.0, 20.0).into()), Ok(()), "a hard edge");
+    let reason = |r: Result<(), SetupError>| match r {
+        Err(SetupError::Light { index: 1, reason }) => reason,
+        other => panic!("{other:?}"),
+    };
+    for attenuation in [
+        [0.0, 1.0, 1.0],
+        [-1.0, 0.0, 0.0],
+        [1.0, -0.1, 0.0],
+        [1.0, 0.0, -0.1],
+        [f32::NAN, 0.0, 0.0],
+        [1.0, f32::INFINITY, 0.0],
+        [1e-6, 1.0, 0.0],
+    ] {
+        let p = PointLight {
+            attenuation,
+            ..point
+        };
+        assert!(
+            reason(shading(p.into())).contains("attenuation"),
+            "{attenuation:?}"
+        );
+    }
+    let far = PointLight {
+        position: [5000.0, 0.0, 0.0],
+        ..point
+    };
+    assert!(reason(shading(far.into())).contains("position"));
+    let nan = PointLight {
+        position: [0.0, f32::NAN, 0.0],
+        ..point
+    };
+    assert!(reason(shading(nan.into())).contains("position"));
+    // The brightest intensity, at d = 0, is intensity / a: within 16.
+    let bright = PointLight::white([0.0; 3], 1.0, [0.01, 0.0, 1.0]);
+    assert!(reason(shading(bright.into())).contains("below 16"));
+    let dark = PointLight {
+        intensity: [-1.0, 0.0, 0.0],
+        ..point
+    };
+    assert!(reason(shading(dark.into())).contains("intensity"));
+    assert!(reason(shading(spot(30.0, 20.0).into())).contains("inner"));
+    assert!(reason(shading(spot(-1.0, 20.0).into())).contains("angles"));
+    assert!(reason(shading(spot(10.0, 95.0).into())).contains("angles"));
+    assert!(reason(shading(spot(f32::NAN, 20.0).into())).contains("angles"));
+    let aimless = SpotLight::new(point, [0.0; 3], 10.0, 20.0);
+    assert!(reason(shading(aimless.into())).contains("direction"));
+    // Five lights of any kinds are too many.
+    let mut lighting = Lighting::new([0.0; 3]);
+    for _ in 0..4 {
+        lighting = lighting.with_light(point).unwrap();
+    }
+    assert_eq!(
+        lighting.clone().with_light(point).unwrap_err(),
+        SetupError::TooManyLights
+    );
+    assert_eq!(
+        lighting
+            .with_light(DirectionalLight::white([0.0, 0.0, 1.0], 1.0))
+            .unwrap_err(),
+        SetupError::TooManyLights
+    );
+}
+
+#[test]
+fn a_light_or_the_eye_on_the_surface_does_not_panic() {
+    use glisten::setup::{PointLight, SpotLight, Viewer};
+    // The triangle is at z = -4 in view space, spanning +-1: lights on it,
+    // behind it and at the eye, a spot pointing away, and the viewer local.
+    let lights: [glisten::setup::Light; 5] = [
+        PointLight::white([0.0, 0.0, -4.0], 1.0, [1.0, 0.0, 0.0]).into(),
+        PointLight::white([0.3, -0.2, -4.0], 1.0, [1.0, 1.0, 1.0]).into(),
+        PointLight::white([0.0, 0.0, -6.0], 1.0, [1.0, 0.0, 0.0]).into(),
+        PointLight::white([0.0, 0.0, 0.0], 1.0, [1.0, 0.0, 0.0]).into(),
+        SpotLight::new(
+            PointLight::white([0.0, 0.0, -3.0], 1.0, [1.0, 0.0, 0.0]),
+            [0.0, 0.0, 1.0],
+            0.0,
+            0.0,
+        )
+        .into(),
+    ];
+    for light in lights {
+        let lighting = Lighting::new([0.2; 3])
+            .with_light(light)
+            .unwrap()
+            .with_viewer(Viewer::Local);
+        let shading =
+            Shading::<Rgb565>::new(&Material::PLASTIC, &lighting, Budget::default()).unwrap();
+        let p = positions();
+        let n = vec![Normal::PLUS_Z; 3];
+        let mesh = Mesh::new(&p, &n, &[[0, 1, 2]]).unwrap();
+        for mode in ShadingMode::ALL {
+            let r = render(mesh, &shading, &camera(), &pose(), mode, 8);
+            check_stats(&r.stats, 1);
+            assert!(r.stats.pixels_shaded > 0);
+        }
+    }
+}

@@ -8,7 +8,9 @@
 
 use embedded_graphics::pixelcolor::{Rgb565, Rgb888, RgbColor};
 use glisten::math::trig::Angle;
-use glisten::setup::{DirectionalLight, Material, demo};
+use glisten::setup::{
+    DirectionalLight, Light, Lighting, Material, PointLight, SpotLight, Viewer, demo,
+};
 use glisten::{OutputColor, ShadingMode};
 use glisten_tests::image::max_difference;
 use glisten_tests::meshes::{self, OwnedMesh};
@@ -95,6 +97,129 @@ fn check_both(mesh: &OwnedMesh, size: u16, poses: u32) {
         mesh.name,
         100.0 * t as f64 / b as f64
     );
+}
+
+/// Local lighting cycled through the poses (view space; the model's centre
+/// is at `z = -3.3`, radius 1): a point light near the model, a point light
+/// with a near viewer, a spot on the model with a near viewer, a spot whose
+/// cone misses part of the model beside a directional light, and a point
+/// and a directional light with the viewer near.
+fn local_lighting(i: usize) -> Lighting {
+    let point = PointLight::white([1.2, 1.5, -1.6], 1.0, [1.0, 0.2, 0.3]);
+    let spot = SpotLight::new(
+        PointLight::new([-0.8, 1.8, -1.5], [1.0, 0.9, 0.8], [0.6, 0.0, 0.15]),
+        [0.35, -0.8, -0.9],
+        12.0,
+        28.0,
+    );
+    let narrow = SpotLight::new(
+        PointLight::white([0.0, 0.3, -0.6], 1.0, [1.0, 0.0, 0.0]),
+        [0.3, -0.2, -1.0],
+        5.0,
+        9.0,
+    );
+    let ambient = Lighting::new(demo::AMBIENT);
+    let with = |l: Lighting, x: Light| l.with_light(x).expect("at most 4 lights");
+    match i % 5 {
+        0 => with(ambient, point.into()),
+        1 => with(ambient, point.into()).with_viewer(Viewer::Local),
+        2 => with(ambient, spot.into()).with_viewer(Viewer::Local),
+        3 => with(with(ambient, narrow.into()), demo::LIGHT.into()),
+        _ => with(
+            with(
+                ambient,
+                DirectionalLight::white([1.0, 0.2, 0.4], 0.6).into(),
+            ),
+            PointLight::new([-1.0, -0.8, -1.4], [0.9, 0.5, 0.3], [0.5, 0.5, 0.0]).into(),
+        )
+        .with_viewer(Viewer::Local),
+    }
+}
+
+/// As [`check`], under [`local_lighting`]: the adaptive and cutoff images
+/// within 1 LSB of blinn, evaluating exactly the terms blinn finds
+/// significant, and no significant term in a triangle the classifier calls
+/// Lambert. Returns the worst difference, and how many triangles adaptive
+/// classed Lambert and Blinn over the frames with `n >= 64`.
+fn check_local<C: OutputColor + RgbColor>(
+    mesh: &OwnedMesh,
+    size: u16,
+    poses: u32,
+) -> (i32, u64, u64) {
+    let (mut worst, mut lambert, mut blinn_tris) = (0, 0u64, 0u64);
+    for &n in &SHININESS {
+        for pose_index in 0..poses {
+            let mut stage = Stage::demo(size, Material::PLASTIC.with_shininess(n));
+            stage.lighting = local_lighting(pose_index as usize + usize::from(n));
+            let lights = stage.lighting.count() as u32;
+            let shading = stage.shading::<C>();
+            let camera = stage.camera();
+            let m = mesh.mesh().expect("valid mesh");
+            let pose = demo::pose(
+                &m,
+                Angle::from_degrees(7 * n as i32),
+                pose_index,
+                poses,
+                stage.distance,
+            );
+            let blinn = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 16);
+            check_stats(&blinn.stats, lights);
+            assert_eq!(
+                blinn.stats.specular_missed,
+                Some(0),
+                "{} n={n} pose {pose_index}: a significant term in a Lambert triangle",
+                mesh.name
+            );
+            for mode in [ShadingMode::Adaptive, ShadingMode::Cutoff] {
+                let r = render(m, &shading, &camera, &pose, mode, 16);
+                check_stats(&r.stats, lights);
+                let (d, _) = max_difference(&blinn.image, &r.image);
+                assert!(
+                    d <= 1,
+                    "{} n={n} pose {pose_index} {mode:?}: {d} LSB",
+                    mesh.name
+                );
+                assert_eq!(
+                    Some(r.stats.specular_evaluated),
+                    blinn.stats.specular_significant,
+                    "{} n={n} pose {pose_index} {mode:?}",
+                    mesh.name
+                );
+                worst = worst.max(d);
+                if mode == ShadingMode::Adaptive && n >= 64 {
+                    lambert += u64::from(r.stats.triangles_lambert);
+                    blinn_tris += u64::from(r.stats.triangles_blinn);
+                }
+            }
+        }
+    }
+    (worst, lambert, blinn_tris)
+}
+
+/// [`check_local`] in both formats; with `share`, at least that share of
+/// the triangles (`n >= 64`) must be classed Lambert.
+fn check_local_both(mesh: &OwnedMesh, size: u16, poses: u32, share: Option<f64>) {
+    let (d565, lambert, blinn) = check_local::<Rgb565>(mesh, size, poses);
+    let (d888, _, _) = check_local::<Rgb888>(mesh, size, poses);
+    eprintln!(
+        "{} (local lights): max difference {d565} LSB (Rgb565), {d888} LSB (Rgb888); adaptive classed {lambert} triangles Lambert, {blinn} Blinn",
+        mesh.name
+    );
+    // The cones must decide: with a sharp highlight, many triangles of a
+    // smooth mesh are far from it (the small ones are never classified, so
+    // count as Blinn). Under directional lights the shares are about the
+    // same: 10% on the teapot at 128 pixels.
+    if let Some(share) = share {
+        let got = lambert as f64 / (lambert + blinn) as f64;
+        assert!(got >= share, "{lambert} Lambert, {blinn} Blinn");
+    }
+}
+
+#[test]
+fn local_lights_and_viewer() {
+    check_local_both(&meshes::sphere(32, 16), 96, 5, Some(0.5));
+    check_local_both(&meshes::torus(48, 24), 96, 5, None);
+    check_local_both(&meshes::teapot(), 128, 5, Some(0.08));
 }
 
 #[test]

@@ -84,6 +84,8 @@ pub(crate) const MAX_CLIPPED: usize = 9;
 struct Point {
     c: ClipVertex,
     normal: [i32; 3],
+    /// Model space, 16.16 bits (for local lighting).
+    position: [i32; 3],
 }
 
 /// The clip planes, in the order they are applied, with their outcode bits.
@@ -125,12 +127,15 @@ fn lerp(a: i64, b: i64, num: i128, den: i128) -> i64 {
 /// in `clip_bits` (the OR of its vertices' outcodes; all six planes if it
 /// holds [`Outcode::NEAR`], see the module doc) and projects the result: a
 /// convex polygon of up to [`MAX_CLIPPED`] screen vertices in the
-/// triangle's winding, or fewer than three if nothing is left.
+/// triangle's winding, or fewer than three if nothing is left. With
+/// `model` given, the polygon's model-space positions (16.16 bits, for local
+/// lighting) are pushed to it, one per screen vertex.
 pub(crate) fn clip_triangle(
     t: &Transform,
     positions: [Vec3; 3],
     normals: [[i32; 3]; 3],
     clip_bits: Outcode,
+    mut model: Option<&mut Vec<[i32; 3], MAX_CLIPPED>>,
 ) -> Vec<ScreenVertex, MAX_CLIPPED> {
     let mut poly: Vec<Point, MAX_CLIPPED> = Vec::new();
     for (p, n) in positions.into_iter().zip(normals) {
@@ -138,6 +143,7 @@ pub(crate) fn clip_triangle(
         let _ = poly.push(Point {
             c: t.clip_coords(p),
             normal: n,
+            position: p.to_bits(),
         });
     }
     // Behind the near plane, a vertex's other bits mean nothing and the new
@@ -179,8 +185,20 @@ pub(crate) fn clip_triangle(
                         den,
                     ) as i32
                 });
+                let position: [i32; 3] = core::array::from_fn(|j| {
+                    lerp(
+                        i64::from(inside.position[j]),
+                        i64::from(outside.position[j]),
+                        d_in,
+                        den,
+                    ) as i32
+                });
                 // A convex polygon gains at most one vertex per plane.
-                let _ = out.push(Point { c, normal });
+                let _ = out.push(Point {
+                    c,
+                    normal,
+                    position,
+                });
             }
         }
         poly = out;
@@ -198,6 +216,9 @@ pub(crate) fn clip_triangle(
             inv_w: i32::from(v.inv_w),
             normal: p.normal,
         });
+        if let Some(model) = model.as_deref_mut() {
+            let _ = model.push(p.position);
+        }
     }
     screen
 }

@@ -198,10 +198,12 @@ pub(crate) struct RasterTriangle {
 pub(crate) trait Varying {
     /// Carried from pixel to pixel along a row.
     type State: Copy;
+    /// What each pixel gets.
+    type Value: Copy;
     /// The state at a row's first covered pixel, with edge values `e`.
     fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> Self::State;
     /// The value at a covered pixel with edge values `e`.
-    fn value(&self, raster: &RasterTriangle, state: &Self::State, e: &[i32; 3]) -> [i32; 3];
+    fn value(&self, raster: &RasterTriangle, state: &Self::State, e: &[i32; 3]) -> Self::Value;
     /// The state one pixel to the right.
     fn step(&self, state: &mut Self::State);
 }
@@ -215,6 +217,7 @@ struct InterpolatedNormal;
 
 impl Varying for InterpolatedNormal {
     type State = ();
+    type Value = [i32; 3];
 
     #[inline(always)]
     fn start(&self, _: &RasterTriangle, _: &[i32; 3]) {}
@@ -268,6 +271,7 @@ impl Blend {
 
 impl Varying for Blend {
     type State = [i32; 3];
+    type Value = [i32; 3];
 
     #[inline(always)]
     fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
@@ -285,6 +289,71 @@ impl Varying for Blend {
             *sc = sc.wrapping_add(d);
         }
     }
+}
+
+/// The surface point of local lighting, interpolated perspective-correctly
+/// like the normal: each vertex position `P_k` (in a triangle's own units,
+/// below `2^14`) is premultiplied by its perspective weight `f_k`, and at a
+/// pixel with weights `w_k`
+///
+/// ```text
+/// p = sum_k w_k f_k P_k / sum_k w_k f_k
+/// ```
+///
+/// from the two sums and one table-and-Newton [`Reciprocal`] of the second
+/// (no division). The products are rounded to a unit, so `p` is within a
+/// few units (about `2^-12` of the triangle's size) of exact.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PositionPlane {
+    /// `(P_k f_k) >> 16`, below 2^14.
+    g: [[i32; 3]; 3],
+    /// `f_k >> 1`, below 2^15.
+    f: [i32; 3],
+}
+
+impl PositionPlane {
+    /// The plane of vertex positions `p` (units, below 2^14) and perspective
+    /// weights `inv_w`.
+    pub fn new(p: [[i32; 3]; 3], inv_w: [i32; 3]) -> Self {
+        let f = perspective_factors(inv_w);
+        Self {
+            g: core::array::from_fn(|k| p[k].map(|c| (c * f[k]) >> 16)),
+            f: f.map(|x| x >> 1),
+        }
+    }
+}
+
+/// The interpolated normal (as [`InterpolatedNormal`]) and the surface
+/// point (see [`PositionPlane`]), in the triangle's units.
+#[derive(Clone, Copy, Debug)]
+struct NormalAndPoint<'a>(&'a PositionPlane);
+
+impl Varying for NormalAndPoint<'_> {
+    type State = ();
+    type Value = ([i32; 3], [i64; 3]);
+
+    #[inline(always)]
+    fn start(&self, _: &RasterTriangle, _: &[i32; 3]) {}
+
+    #[inline(always)]
+    fn value(&self, raster: &RasterTriangle, _: &(), e: &[i32; 3]) -> ([i32; 3], [i64; 3]) {
+        let w = raster.weights(e);
+        let [n0, n1, n2] = &raster.normals;
+        let n = core::array::from_fn(|c| {
+            (w[0] * n0[c] + w[1] * n1[c] + w[2] * n2[c]) >> raster.normal_shift
+        });
+        let [g0, g1, g2] = &self.0.g;
+        let f = &self.0.f;
+        // sum w_k < 2^16 and each factor below 2^15: both sums fit.
+        let s = (w[0] * f[0] + w[1] * f[1] + w[2] * f[2]).max(1);
+        let r = Reciprocal::new(s as u32);
+        // p = q 2^15 / s: q / s = (sum w f P / 2^16) / (sum w f / 2).
+        let p = core::array::from_fn(|c| r.ratio(w[0] * g0[c] + w[1] * g1[c] + w[2] * g2[c], 15));
+        (n, p)
+    }
+
+    #[inline(always)]
+    fn step(&self, _: &mut ()) {}
 }
 
 /// `v 2^PLANE_FRACTION / a` for a triangle's doubled area `a`, through one
@@ -480,7 +549,7 @@ impl RasterTriangle {
         y_from: i32,
         y_to: i32,
         varying: &V,
-        mut pixel: impl FnMut(i32, i32, u16, [i32; 3]),
+        mut pixel: impl FnMut(i32, i32, u16, V::Value),
     ) {
         let y_from = self.y_min.max(y_from);
         let y_to = self.y_max.min(y_to);
@@ -571,7 +640,21 @@ impl RasterTriangle {
         })
     }
 
-    /// The depth test and store of both: `shade` runs only for the pixels
+    /// [`Self::rasterize`] with the surface point as well: `shade(n, p)`
+    /// with `p` in the units of `plane` (see [`PositionPlane`]).
+    #[inline(always)]
+    pub fn rasterize_local<C: Copy>(
+        &self,
+        band: &mut BandBuffer<'_, C>,
+        band_y0: i32,
+        band_rows: i32,
+        plane: &PositionPlane,
+        shade: impl FnMut(([i32; 3], [i64; 3])) -> C,
+    ) -> u32 {
+        self.rasterize_varying(band, band_y0, band_rows, &NormalAndPoint(plane), shade)
+    }
+
+    /// The depth test and store of all: `shade` runs only for the pixels
     /// that pass.
     #[inline(always)]
     fn rasterize_varying<C: Copy, V: Varying>(
@@ -580,7 +663,7 @@ impl RasterTriangle {
         band_y0: i32,
         band_rows: i32,
         varying: &V,
-        mut shade: impl FnMut([i32; 3]) -> C,
+        mut shade: impl FnMut(V::Value) -> C,
     ) -> u32 {
         let width = band.width;
         let mut shaded = 0;

@@ -22,6 +22,7 @@
 //! | [`bands`] | band geometry, the home-band rule, the binning pass, [`Bins`] |
 //! | `triangle` | the cull predicate of the pass and the walk, locate, set-up and clipping hand-off |
 //! | `tiers` | each triangle's lights and tier per mode, and the per-tier piece drawer |
+//! | `local` | the same three for a frame with point or spot lights or a local viewer |
 //! | `counting` | the counters: per triangle and per piece |
 //! | `coverage` | [`Frame::draw_coverage`] |
 //! | [`objects`] | [`Object`]: several meshes, each with its pose and material, in one frame |
@@ -43,6 +44,7 @@ use crate::transform::{Camera, Outcode, Pose, PoseError, ProjectedVertex, Transf
 pub mod bands;
 mod counting;
 mod coverage;
+mod local;
 pub mod objects;
 pub mod storage;
 mod tiers;
@@ -500,6 +502,9 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         band: &mut BandBuffer<'_, C>,
         stats: &mut Stats,
     ) -> Visited {
+        if let Some(local) = &self.shader.local {
+            return self.draw_local(tri, clip_bits, range, band, stats, local);
+        }
         self.visit(tri, clip_bits, range, &mut |raster, classes| {
             rasterize(
                 &self.shader,

@@ -201,5 +201,11 @@ fn clipped_polygon(
     normals: [Normal; 3],
     clip_bits: Outcode,
 ) -> heapless::Vec<ScreenVertex, MAX_CLIPPED> {
-    clip_triangle(transform, positions, normals.map(Normal::to_i32), clip_bits)
+    clip_triangle(
+        transform,
+        positions,
+        normals.map(Normal::to_i32),
+        clip_bits,
+        None,
+    )
 }

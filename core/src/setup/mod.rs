@@ -18,14 +18,18 @@ pub mod shapes;
 pub mod teapot;
 mod teapot_data;
 
-pub use crate::shade::{Budget, DirectionalLight, Lighting, Material};
+pub use crate::shade::{
+    Budget, DirectionalLight, Light, Lighting, Material, PointLight, SpotLight, Viewer,
+};
 
 /// The old home of the materials, lights and budget (now in
 /// [`crate::shade`]) and of [`DIRECTION_ERROR`](lighting::DIRECTION_ERROR)
 /// (now the rasterizer's); these paths are kept.
 pub mod lighting {
     pub use crate::raster::DIRECTION_ERROR;
-    pub use crate::shade::{Budget, DirectionalLight, Lighting, Material};
+    pub use crate::shade::{
+        Budget, DirectionalLight, Light, Lighting, Material, PointLight, SpotLight, Viewer,
+    };
 }
 
 /// Why a camera, material or light was rejected.

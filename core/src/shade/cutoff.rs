@@ -113,7 +113,7 @@ pub const COS_NEVER: i32 = i32::MAX;
 /// plus the refined reciprocal square root's `2^-26` and 2 units of rounding.
 /// About `e sin(gamma_n)`: the cone widens by `e` = 0.11 degrees at most.
 #[allow(clippy::float_arithmetic)] // set-up, once per light
-fn margin_q30(c: f32) -> i32 {
+pub(super) fn margin_q30(c: f32) -> i32 {
     let e = crate::raster::DIRECTION_ERROR;
     let lo = (c - 2.0 * e).max(0.0);
     let sin = sqrt(1.0 - lo * lo);
@@ -138,7 +138,7 @@ fn exp2(x: f32) -> f32 {
 /// The smallest Q30 cosine `c` in `0..=2^30` with `significant(c)`, by
 /// bisection (`significant` must be monotone, as it is through
 /// [`pow_q30`]), or [`COS_NEVER`] if even `c = 1` is not.
-fn first_significant(significant: impl Fn(i32) -> bool) -> i32 {
+pub(super) fn first_significant(significant: impl Fn(i32) -> bool) -> i32 {
     let (mut lo, mut hi) = (0i32, Q30_ONE as i32);
     if !significant(hi) {
         return COS_NEVER;

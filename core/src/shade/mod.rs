@@ -55,11 +55,16 @@ use crate::transform::Pose;
 
 mod cutoff;
 mod lighting;
+pub(crate) mod local;
 
 pub use cutoff::{COS_NEVER, COS_ONE, Cutoff};
-pub use lighting::{Budget, DirectionalLight, Lighting, Material};
+pub use lighting::{
+    Budget, DirectionalLight, Light, Lighting, Material, PointLight, SpotLight, Viewer,
+};
+pub use local::{LEVELS, LocalClass, classify_local};
+use local::{LocalFrame, LocalTerms};
 
-/// Most directional lights a [`Shading`] can have.
+/// Most lights (of every kind) a [`Shading`] can have.
 pub const MAX_LIGHTS: usize = 4;
 
 /// Which specular test the renderer runs; see the crate documentation for
@@ -151,6 +156,14 @@ pub struct Shading<C> {
     pub(crate) shininess: u16,
     /// The Gouraud tier's test, when the budget has a share for it.
     pub(crate) gouraud: Option<GouraudBound>,
+    /// The point and spot lights' own terms (their `lights` entries hold
+    /// the factors and the full-intensity cut-off).
+    pub(crate) local: Vec<LocalTerms, MAX_LIGHTS>,
+    /// Where the viewer is.
+    pub(crate) viewer: Viewer,
+    /// The classifier's margin for any cut-off (the largest), for the cones
+    /// of local lighting.
+    pub(crate) local_margin: i32,
     pub(crate) _color: PhantomData<C>,
 }
 
@@ -221,9 +234,12 @@ impl<C: OutputColor> Shading<C> {
             lights: Vec::new(),
             shininess: m.shininess,
             gouraud: None,
+            local: Vec::new(),
+            viewer: lighting.viewer(),
+            local_margin: cutoff::margin_q30(0.0),
             _color: PhantomData,
         };
-        let count = lighting.lights().len();
+        let count = lighting.count();
         for (index, light) in lighting.lights().iter().enumerate() {
             if !light.intensity.iter().all(|&i| coefficient(i)) {
                 return Err(SetupError::Light {
@@ -265,7 +281,16 @@ impl<C: OutputColor> Shading<C> {
             // At most MAX_LIGHTS lights: Lighting's Vec has the same capacity.
             let _ = shading.lights.push(terms);
         }
-        if let Budget::Split { gouraud, .. } = budget {
+        let first = lighting.lights().len();
+        for (k, light) in lighting.local_lights().iter().enumerate() {
+            let (terms, local) =
+                LocalTerms::new(&shading, light, first + k, count as u32, budget, m, &q12)?;
+            let _ = shading.lights.push(terms);
+            let _ = shading.local.push(local);
+        }
+        // The Gouraud tier's bound assumes each light's L is constant over
+        // a triangle: not under a point or spot light.
+        if let (Budget::Split { gouraud, .. }, true) = (budget, shading.local.is_empty()) {
             shading.gouraud = GouraudBound::new::<C>(&shading.lights, gouraud);
         }
         Ok(shading)
@@ -286,6 +311,46 @@ impl<C: OutputColor> Shading<C> {
     pub fn specular_term(&self, light: &LightTerms, cos_q30: i32) -> [u32; 3] {
         let p = pow_q30(cos_q30.max(0) as u32, self.shininess) >> 14;
         light.specular.map(|k| k.scale_q16(p))
+    }
+
+    /// Whether the term of `light` at this cosine, scaled by `s` (Q16, at
+    /// most 1: a point or spot light's attenuation), is significant with `k`
+    /// lights sharing a budget of `budget_q16 / 2^16` LSB: as
+    /// [`Self::is_significant`], with the power scaled as the shader scales
+    /// it, `(p s) >> 16`.
+    pub fn is_significant_scaled(
+        &self,
+        light: &LightTerms,
+        cos_q30: i32,
+        k: u32,
+        budget_q16: u32,
+        s: u32,
+    ) -> bool {
+        let p = pow_q30(cos_q30.max(0) as u32, self.shininess) >> 14;
+        let p = ((u64::from(p) * u64::from(s.min(1 << 16))) >> 16) as u32;
+        let term = light.specular.map(|f| f.scale_q16(p));
+        (0..3).any(|ch| {
+            u64::from(term[ch]) * u64::from(C::MAX_CODE[ch]) * u64::from(k) >= u64::from(budget_q16)
+        })
+    }
+
+    /// Where the viewer is.
+    pub const fn viewer(&self) -> Viewer {
+        self.viewer
+    }
+
+    /// Whether a point or spot light or a local viewer makes `L` or `V` vary
+    /// per pixel.
+    pub fn is_local(&self) -> bool {
+        !self.local.is_empty() || self.viewer == Viewer::Local
+    }
+
+    /// The cut-off (Q30) of light `index` (a point or spot light) at
+    /// intensity level `j` (its terms times `2^-j`, `j < LEVELS`), `None`
+    /// for a directional light.
+    pub fn level_cutoff(&self, index: usize, j: usize) -> Option<i32> {
+        let t = self.local.iter().find(|t| usize::from(t.index) == index)?;
+        t.levels.get(j).copied()
     }
 
     /// Whether a term of `light` at this cosine is significant with `k`
@@ -466,6 +531,11 @@ pub(crate) struct PixelShader {
     pub shininess: u16,
     pub max_code: [u32; 3],
     pub gouraud: Option<GouraudBound>,
+    /// Towards the viewer at infinity, model space, Q15.
+    pub viewer: [i32; 3],
+    /// Point and spot lights and a local viewer; `None`: the frame takes
+    /// the directional path, untouched.
+    pub local: Option<LocalFrame>,
 }
 
 impl PixelShader {
@@ -501,6 +571,8 @@ impl PixelShader {
             shininess: shading.shininess(),
             max_code: C::MAX_CODE,
             gouraud: shading.gouraud,
+            viewer,
+            local: LocalFrame::new(shading, pose),
         }
     }
 
