@@ -92,3 +92,101 @@ fn within_one_lsb_of_the_f64_reference() {
         }
     }
 }
+
+/// Point and spot lights and a near viewer: blinn mode against the f64
+/// reference, which computes the surface point, `L`, `V`, `H`, the
+/// attenuation and the spot factor exactly at each pixel. The same bound
+/// as for directional lights: at most 1 LSB per channel, on at most 5% of
+/// the pixels; ties at most 1% (two lights have two terminators). Up to
+/// n = 512: at n = 2048 the term near a highlight's peak moves by 2048
+/// times the cosine's error, and a Q15 normal or half vector is then worth
+/// several LSB; this holds for directional lights too (a white light along
+/// `[120, 150, 163.3]` on the 48x24 sphere, frame 0 of 3, is 5 LSB off at
+/// one pixel), which the directional test's light happens to avoid.
+#[test]
+fn local_lights_within_one_lsb_of_the_f64_reference() {
+    use glisten::setup::{DirectionalLight, Lighting, PointLight, SpotLight, Viewer};
+    let point = PointLight::white([1.2, 1.5, -1.6], 1.0, [1.0, 0.2, 0.3]);
+    let spot = SpotLight::new(
+        PointLight::new([-0.8, 1.8, -1.5], [1.0, 0.9, 0.8], [0.6, 0.0, 0.15]),
+        [0.35, -0.8, -0.9],
+        12.0,
+        28.0,
+    );
+    let scenes = [
+        Lighting::new(demo::AMBIENT).with_light(point).unwrap(),
+        Lighting::new(demo::AMBIENT)
+            .with_light(point)
+            .unwrap()
+            .with_viewer(Viewer::Local),
+        Lighting::new(demo::AMBIENT)
+            .with_light(spot)
+            .unwrap()
+            .with_light(DirectionalLight::white([1.0, 0.2, 0.4], 0.5))
+            .unwrap()
+            .with_viewer(Viewer::Local),
+    ];
+    for mesh in [meshes::sphere(48, 24), meshes::teapot()] {
+        for n in [1u16, 64, 512] {
+            for (s, lighting) in scenes.iter().enumerate() {
+                let mut stage = Stage::demo(160, Material::PLASTIC.with_shininess(n));
+                stage.lighting = lighting.clone();
+                let (worst, hist, ties) = errors_of::<Rgb888>(&mesh, &stage, 3);
+                let total: u64 = hist.iter().sum();
+                eprintln!(
+                    "{} n={n} scene {s}: max {worst} LSB, histogram {hist:?}, {ties} ties left out",
+                    mesh.name
+                );
+                assert!(
+                    ties * 100 <= total,
+                    "{} n={n} scene {s}: {ties} ties",
+                    mesh.name
+                );
+                assert!(worst <= 1, "{} n={n} scene {s}: {worst} LSB", mesh.name);
+                assert!(
+                    hist[1] * 20 <= total,
+                    "{} n={n} scene {s}: {hist:?}",
+                    mesh.name
+                );
+            }
+        }
+    }
+}
+
+/// [`errors`] for a given stage.
+fn errors_of<C: OutputColor + RgbColor>(
+    mesh: &OwnedMesh,
+    stage: &Stage,
+    poses: u32,
+) -> (i32, [u64; 4], u64) {
+    let mut worst = 0;
+    let mut hist = [0u64; 4];
+    let mut ties = 0;
+    for i in 0..poses {
+        let shading = stage.shading::<C>();
+        let camera = stage.camera();
+        let m = mesh.mesh().expect("valid mesh");
+        let pose = demo::pose(&m, Angle::from_degrees(13), i, poses, stage.distance);
+        let fixed = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 0);
+        let reference = render_reference::<C>(
+            m,
+            &pose,
+            &camera,
+            &stage.material,
+            &stage.lighting,
+            &fixed.vertices,
+        );
+        for (k, r) in reference.codes.iter().enumerate() {
+            let Some(r) = r else { continue };
+            if reference.ambiguous[k] {
+                ties += 1;
+                continue;
+            }
+            let f = channels(fixed.image.pixels[k]);
+            let e = (0..3).map(|c| (f[c] - r[c]).abs()).max().unwrap();
+            worst = worst.max(e);
+            hist[e.min(3) as usize] += 1;
+        }
+    }
+    (worst, hist, ties)
+}

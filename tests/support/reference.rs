@@ -9,7 +9,7 @@
 //! scene's definition: the quantised mesh (16.16 positions, Q1.14 normals),
 //! the pose, the camera's near and far planes, the material and lights.
 
-use glisten::setup::{Lighting, Material};
+use glisten::setup::{Light, Lighting, Material, Viewer};
 use glisten::transform::Outcode;
 use glisten::{Camera, Mesh, OutputColor, Pose, ProjectedVertex};
 
@@ -71,6 +71,44 @@ pub fn render_reference<C: OutputColor>(
         core::array::from_fn(|j| (0..3).map(|k| rot[k][j] * v[k]).sum())
     };
     let viewer = to_model([0.0, 0.0, 1.0]);
+    // A view-space point in model space: pivot + R^T (v - position) / scale.
+    let point_to_model = |v: [f64; 3]| -> [f64; 3] {
+        let d = to_model(core::array::from_fn(|k| v[k] - position[k]));
+        core::array::from_fn(|k| pivot[k] + d[k] / scale)
+    };
+    let eye = (lighting.viewer() == Viewer::Local).then(|| point_to_model([0.0; 3]));
+    // Point and spot lights in model space: position, intensity / a,
+    // [b / a, c / a] per view-space unit, and the spot's axis with
+    // (cos outer, cos inner).
+    #[allow(clippy::type_complexity)]
+    let locals: Vec<([f64; 3], [f64; 3], [f64; 2], Option<([f64; 3], f64, f64)>)> = lighting
+        .local_lights()
+        .iter()
+        .map(|l| {
+            let (point, spot) = match l {
+                Light::Point(p) => (*p, None),
+                Light::Spot(s) => (s.point(), Some(s)),
+                Light::Directional(_) => unreachable!("local lights only"),
+            };
+            let [a, b, c] = point.attenuation.map(f64::from);
+            let spot = spot.map(|s| {
+                let axis = normalize(to_model(normalize(s.direction.map(f64::from))));
+                let cos = |deg: f32| f64::from(deg).to_radians().cos();
+                (axis, cos(s.outer), cos(s.inner))
+            });
+            (
+                point_to_model(point.position.map(f64::from)),
+                point.intensity.map(|i| f64::from(i) / a),
+                [b / a, c / a],
+                spot,
+            )
+        })
+        .collect();
+    let model_positions: Vec<[f64; 3]> = mesh
+        .positions()
+        .iter()
+        .map(|p| p.to_bits().map(|b| f64::from(b) / 65536.0))
+        .collect();
     let lights: Vec<([f64; 3], [f64; 3], [f64; 3])> = lighting
         .lights()
         .iter()
@@ -169,7 +207,47 @@ pub fn render_reference<C: OutputColor>(
                 }));
                 let mut intensity = ambient;
                 terminator[i] = false;
-                for &(l, hv, il) in &lights {
+                // The surface point, perspective-correct, and what varies
+                // with it: V, and each point or spot light's L and factor.
+                let p: [f64; 3] = core::array::from_fn(|c| {
+                    (0..3)
+                        .map(|k| mu[k] * model_positions[idx[k]][c])
+                        .sum::<f64>()
+                        / inv_w
+                });
+                let v = eye.map_or(viewer, |e| normalize(core::array::from_fn(|k| e[k] - p[k])));
+                let half = |l: [f64; 3]| {
+                    let sum: [f64; 3] = core::array::from_fn(|k| l[k] + v[k]);
+                    if dot(sum, sum) < 1e-18 {
+                        [0.0; 3]
+                    } else {
+                        normalize(sum)
+                    }
+                };
+                let mut shaded: Vec<([f64; 3], [f64; 3], [f64; 3])> = lights
+                    .iter()
+                    .map(|&(l, hv, il)| (l, if eye.is_some() { half(l) } else { hv }, il))
+                    .collect();
+                for &(lp, il, [b, c], spot) in &locals {
+                    let to: [f64; 3] = core::array::from_fn(|k| lp[k] - p[k]);
+                    let d = dot(to, to).sqrt();
+                    let l = normalize(to);
+                    let dv = d * scale;
+                    let mut s = 1.0 / (1.0 + b * dv + c * dv * dv);
+                    if let Some((axis, co, ci)) = spot {
+                        let cos = -dot(l, axis);
+                        s *= if cos <= co {
+                            0.0
+                        } else if cos >= ci {
+                            1.0
+                        } else {
+                            let t = (cos - co) / (ci - co);
+                            t * t * (3.0 - 2.0 * t)
+                        };
+                    }
+                    shaded.push((l, half(l), il.map(|x| x * s)));
+                }
+                for &(l, hv, il) in &shaded {
                     let cl = dot(n, l);
                     let ch = dot(n, hv);
                     let visible = ch > 0.0 && ks * ch.powi(n_exp) * 255.0 >= 0.5;

@@ -349,13 +349,15 @@ impl LocalFrame {
     }
 }
 
-/// The unit vector along `v` (Q15) and `|v| 2^13`, from one reciprocal
-/// square root: `v` is shifted so its largest component is in `[2^14,
-/// 2^15)`, `|v'|^2 < 2^32`. Each component within 1 unit of exact (the
-/// reciprocal is within `2^-26`, the rounding half a unit); the length within
-/// `2^-13` relative. `None` for zero.
+/// The unit vector along `v` in Q30 and `|v| 2^13`, from one reciprocal
+/// square root: `v` is shifted so its largest component is in `[2^29,
+/// 2^30)` (30 significant bits), its squared length (below `2^62`) taken to
+/// its top 32 bits for [`InvLength`]. Each component is within `2^-26`
+/// relative of exact (the reciprocal's error; the truncations are below
+/// `2^-28`), and so is the length. `None` for zero. [`q15`] rounds it to
+/// Q15.
 #[inline]
-pub(crate) fn unit(v: [i64; 3]) -> Option<([i32; 3], u64)> {
+pub(crate) fn unit30(v: [i64; 3]) -> Option<([i32; 3], u64)> {
     let max = v[0]
         .unsigned_abs()
         .max(v[1].unsigned_abs())
@@ -364,21 +366,34 @@ pub(crate) fn unit(v: [i64; 3]) -> Option<([i32; 3], u64)> {
         return None;
     }
     let bits = 64 - max.leading_zeros() as i32; // 1..=64
-    let sh = bits - 15;
-    let s: [i32; 3] = if sh >= 0 {
-        v.map(|c| (c >> sh) as i32)
+    let sh = bits - 30;
+    let s: [i64; 3] = if sh >= 0 {
+        v.map(|c| c >> sh)
     } else {
-        v.map(|c| (c << -sh) as i32)
+        v.map(|c| c << -sh)
     };
-    let nn = s
-        .iter()
-        .map(|&c| (c * c) as u32)
-        .fold(0u32, u32::wrapping_add);
-    let inv = InvLength::coarse(nn)?.refined();
-    let u = s.map(|c| (inv.cosine(c << 15) + (1 << 14)) >> 15);
-    let len = inv.cosine((nn >> 2) as i32).max(0) as u64;
+    // Below 3 2^60; its top bits, below 3 2^30 and at least 2^28.
+    let nn = s.iter().map(|&c| (c * c) as u64).sum::<u64>();
+    let top = (nn >> 30) as u32;
+    let inv = InvLength::coarse(top)?.refined();
+    // c / |s| in Q30 = c 2^15 / sqrt(top): the cosine of a "dot" c.
+    let u = s.map(|c| inv.cosine(c as i32));
+    // |s| 2^13 = sqrt(top) 2^28 = cosine(top / 4) 2^15.
+    let len = (inv.cosine((top >> 2) as i32).max(0) as u64) << 15;
     let len = if sh >= 0 { len << sh } else { len >> -sh };
     Some((u, len))
+}
+
+/// A Q30 vector rounded to Q15.
+#[inline(always)]
+pub(crate) fn q15(u: [i32; 3]) -> [i32; 3] {
+    u.map(|c| (c + (1 << 14)) >> 15)
+}
+
+/// [`unit30`] rounded to Q15: each component within 1 unit of exact.
+#[inline]
+pub(crate) fn unit(v: [i64; 3]) -> Option<([i32; 3], u64)> {
+    unit30(v).map(|(u, len)| (q15(u), len))
 }
 
 /// `A(d) = 1 / (1 + b d + c d^2)` in Q16 for a distance `d` (16.16 bits)
@@ -654,28 +669,32 @@ impl PixelShader {
         let Some(inv) = InvLength::coarse(nn) else {
             return self.to_codes(acc);
         };
-        let v = match local.eye {
-            None => self.viewer,
-            Some(_) => unit(sub(tri.eye, p)).map_or([0, 0, 0], |(u, _)| u),
+        // V and each L in Q30, so that H = normalize(L + V) is rounded to
+        // Q15 once.
+        let v30 = match local.eye {
+            None => self.viewer.map(|c| c << 15),
+            Some(_) => unit30(sub(tri.eye, p)).map_or([0, 0, 0], |(u, _)| u),
         };
         let mut k = 0;
         for (i, light) in self.lights.iter().enumerate() {
-            let (l, s, directional) = match local.lights.get(k) {
+            let (l30, s, directional) = match local.lights.get(k) {
                 Some(fl) if fl.index == i => {
                     k += 1;
-                    let (l, len) = unit(sub(tri.light[k - 1], p)).unwrap_or(([0; 3], 0));
+                    let (l30, len) = unit30(sub(tri.light[k - 1], p)).unwrap_or(([0; 3], 0));
+                    let l = q15(l30);
                     let att = attenuation(tri.length_q16(len), fl.attenuation);
                     let s = match &fl.spot {
                         None => att,
                         Some(spot) => {
                             let cos = -super::dot(l, spot.axis);
-                            (att * spot_factor(cos, spot)) >> 16
+                            ((u64::from(att) * u64::from(spot_factor(cos, spot))) >> 16) as u32
                         }
                     };
-                    (l, s, false)
+                    (l30, s, false)
                 }
-                _ => (light.l, 1 << 16, true),
+                _ => (light.l.map(|c| c << 15), 1 << 16, true),
             };
+            let l = if directional { light.l } else { q15(l30) };
             let dl = super::dot(n, l);
             let cos_l = inv.cosine_q16(dl);
             if cos_l > 0 {
@@ -690,7 +709,7 @@ impl PixelShader {
             let h = if directional && local.eye.is_none() {
                 light.h
             } else {
-                let sum = core::array::from_fn(|c| i64::from(l[c]) + i64::from(v[c]));
+                let sum = core::array::from_fn(|c| i64::from(l30[c]) + i64::from(v30[c]));
                 unit(sum).map_or([0, 0, 0], |(u, _)| u)
             };
             let cut = tri.cut[i];
@@ -786,5 +805,62 @@ pub fn classify_local<C: OutputColor>(
         bound_q16: tri.bound[light],
         bounded: cone.is_some(),
         needs_specular: needs,
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::float_arithmetic)] // tests compare against f64 references
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unit_vectors_and_lengths_against_f64() {
+        let cases: [[i64; 3]; 7] = [
+            [1, 0, 0],
+            [3, -4, 12],
+            [1 << 40, 7, -(1 << 39)],
+            [-12_345, 67_890, 3],
+            [65_535, 65_535, 65_535],
+            [(1 << 30) + 17, -(1 << 29), 5],
+            [-1_000_000_007, 3, 999_999_999],
+        ];
+        for v in cases {
+            let (u, len) = unit30(v).unwrap();
+            let f = v.map(|c| c as f64);
+            let n = (f[0] * f[0] + f[1] * f[1] + f[2] * f[2]).sqrt();
+            for k in 0..3 {
+                let exact = f[k] / n * f64::from(1u32 << 30);
+                assert!(
+                    (f64::from(u[k]) - exact).abs() <= 64.0 + exact.abs() * 2e-8,
+                    "{v:?}: {u:?}"
+                );
+            }
+            let l = len as f64 / 8192.0;
+            assert!(
+                (l - n).abs() <= n * 1e-7 + 1.0 / 8192.0,
+                "{v:?}: {l} vs {n}"
+            );
+        }
+        assert_eq!(unit30([0; 3]), None);
+    }
+
+    #[test]
+    fn attenuation_and_spot_factor() {
+        assert!(attenuation(0, [0, 0]) >= 65535);
+        // 1 / (1 + 0.5 d + 0.25 d^2) at d = 2: 1/3.
+        let a = attenuation(2 << 16, [1 << 15, 1 << 14]);
+        assert!((f64::from(a) / 65536.0 - 1.0 / 3.0).abs() < 2e-5, "{a}");
+        let far = attenuation(u64::MAX, [1 << 16, 1 << 16]);
+        assert!(far <= 2, "{far}");
+        let s = FrameSpot {
+            axis: [0, 0, 1 << 15],
+            cos_outer: 1 << 29,
+            cos_inner: 3 << 28,
+            slope: ((1u64 << 46) / (1 << 28)) as u32,
+        };
+        assert_eq!(spot_factor(1 << 29, &s), 0);
+        assert_eq!(spot_factor(3 << 28, &s), 1 << 16);
+        // Halfway: t = 1/2, smoothstep 1/2.
+        assert_eq!(spot_factor((1 << 29) + (1 << 27), &s), 1 << 15);
     }
 }
