@@ -100,9 +100,29 @@ pub(crate) struct LocalTerms {
     /// `b / a` and `c / a`, Q16.
     pub attenuation: [u32; 2],
     pub spot: Option<SpotTerms>,
-    /// The cut-off (Q30) of the light's terms times `2^-j`, `j` in
-    /// `0..LEVELS`; [`COS_NEVER`] where none is significant.
-    pub levels: [i32; LEVELS],
+    /// The cut-off of the light's terms times `2^-j`, `j` in `0..LEVELS`,
+    /// in Q16 rounded down (see [`level_cut`]): 32 bytes a light.
+    pub levels: [u16; LEVELS],
+}
+
+/// A cut-off stored in a level: [`COS_NEVER`] as `u16::MAX`, others in Q16
+/// rounded down (at most 65534), which only ever lowers it.
+fn store_level(cut_q30: i32) -> u16 {
+    if cut_q30 == COS_NEVER {
+        u16::MAX
+    } else {
+        (cut_q30 >> 14).clamp(0, 65534) as u16
+    }
+}
+
+/// The Q30 cut-off of a stored level.
+#[inline]
+pub(crate) fn level_cut(level: u16) -> i32 {
+    if level == u16::MAX {
+        COS_NEVER
+    } else {
+        i32::from(level) << 14
+    }
 }
 
 /// `cos(deg)` for `deg` in `[0, 90]` by its Taylor series (to `x^18`,
@@ -222,14 +242,14 @@ impl LocalTerms {
         let brightest =
             super::DirectionalLight::new([0.0, 0.0, 1.0], point.intensity.map(|i| i / a));
         terms.cutoff = super::Cutoff::new(shading, &terms, &brightest, m.ks, count, budget);
-        let mut levels = [terms.cutoff.cos_q30; LEVELS];
+        let mut levels = [store_level(terms.cutoff.cos_q30); LEVELS];
         if let Budget::Lsb(e) | Budget::Split { specular: e, .. } = budget {
             let budget_q16 = (round(e * 65536.0).max(1)) as u32;
             for (j, level) in levels.iter_mut().enumerate().skip(1) {
                 let s = 65536u32 >> j;
-                *level = first_significant(|cos| {
+                *level = store_level(first_significant(|cos| {
                     shading.is_significant_scaled(&terms, cos, count, budget_q16, s)
-                });
+                }));
             }
         }
         let q16 = |x: f32| round(x * 65536.0).clamp(0, i64::from(u32::MAX)) as u32;
@@ -258,14 +278,14 @@ pub(crate) struct FrameSpot {
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FrameLocal {
     /// Its index among the frame's lights.
-    pub index: usize,
+    pub index: u8,
     /// Model space, 16.16 bits.
     pub position: [i64; 3],
     /// `b / a` and `c / a` per model-space unit (the pose's scale taken in),
     /// Q16.
     pub attenuation: [u64; 2],
     pub spot: Option<FrameSpot>,
-    pub levels: [i32; LEVELS],
+    pub levels: [u16; LEVELS],
 }
 
 /// What a frame with point or spot lights or a local viewer adds to the
@@ -313,7 +333,7 @@ impl LocalFrame {
             });
             let [b, c] = t.attenuation.map(u64::from);
             let light = FrameLocal {
-                index: usize::from(t.index),
+                index: t.index,
                 position: point_to_model(pose, t.position.map(i64::from)),
                 attenuation: [
                     (b * scale) >> 16,
@@ -521,8 +541,8 @@ impl TriangleLocal {
             {
                 s = 0;
             }
-            tri.bound[l.index] = s;
-            tri.cut[l.index] = if s == 0 {
+            tri.bound[usize::from(l.index)] = s;
+            tri.cut[usize::from(l.index)] = if s == 0 {
                 COS_NEVER
             } else {
                 // The largest j with s <= 2^(16 - j).
@@ -530,7 +550,7 @@ impl TriangleLocal {
                     .saturating_sub(15)
                     .min(LEVELS - 1);
                 let j = if s > (1 << 16) >> j { j - 1 } else { j };
-                l.levels[j]
+                level_cut(l.levels[j])
             };
         }
         tri
@@ -574,7 +594,7 @@ impl TriangleLocal {
             let sin = ((i128::from(r) << 30) / i128::from(d)) as i64 + 1;
             Some(sin + (sin >> 4))
         };
-        let l0 = match local.lights.iter().find(|l| l.index == i) {
+        let l0 = match local.lights.iter().find(|l| usize::from(l.index) == i) {
             None => shader.lights[i].l,
             Some(l) => {
                 let v = sub(l.position, self.origin);
@@ -678,7 +698,7 @@ impl PixelShader {
         let mut k = 0;
         for (i, light) in self.lights.iter().enumerate() {
             let (l30, s, directional) = match local.lights.get(k) {
-                Some(fl) if fl.index == i => {
+                Some(fl) if usize::from(fl.index) == i => {
                     k += 1;
                     let (l30, len) = unit30(sub(tri.light[k - 1], p)).unwrap_or(([0; 3], 0));
                     let l = q15(l30);

@@ -345,12 +345,12 @@ impl<C: OutputColor> Shading<C> {
         !self.local.is_empty() || self.viewer == Viewer::Local
     }
 
-    /// The cut-off (Q30) of light `index` (a point or spot light) at
-    /// intensity level `j` (its terms times `2^-j`, `j < LEVELS`), `None`
-    /// for a directional light.
+    /// The cut-off (Q30, rounded down to a multiple of `2^-16`) of light
+    /// `index` (a point or spot light) at intensity level `j` (its terms
+    /// times `2^-j`, `j < LEVELS`); `None` for a directional light.
     pub fn level_cutoff(&self, index: usize, j: usize) -> Option<i32> {
         let t = self.local.iter().find(|t| usize::from(t.index) == index)?;
-        t.levels.get(j).copied()
+        t.levels.get(j).copied().map(local::level_cut)
     }
 
     /// Whether a term of `light` at this cosine is significant with `k`
