@@ -253,3 +253,103 @@ fn shared_meshes() {
         }
     }
 }
+
+/// Exact special cases of local lighting: without a specular term a near
+/// viewer changes nothing; a spot pointing away from the model, or a point
+/// light attenuated to nothing, leaves the ambient term alone; a point
+/// light far away in one direction is, to within 1 LSB of diffuse, a
+/// directional light along it; and a spot that covers the model differs
+/// from its point light only outside its inner cone.
+#[test]
+fn local_lighting_special_cases() {
+    let mesh = meshes::sphere(32, 16);
+    let m = mesh.mesh().expect("valid mesh");
+    let image = |material: Material, lighting: Lighting, mode: ShadingMode| {
+        let mut stage = Stage::demo(64, material);
+        stage.lighting = lighting;
+        let shading = stage.shading::<Rgb888>();
+        let pose = demo::pose(&m, Angle::from_degrees(30), 0, 1, stage.distance);
+        render(m, &shading, &stage.camera(), &pose, mode, 16)
+    };
+    let ambient = || Lighting::new(demo::AMBIENT);
+    let matte = Material::new([0.7, 0.5, 0.3], 0.2, 0.8, 0.0, 16);
+    for mode in ShadingMode::ALL {
+        let infinite = image(matte, ambient().with_light(demo::LIGHT).unwrap(), mode);
+        let local = image(
+            matte,
+            ambient()
+                .with_light(demo::LIGHT)
+                .unwrap()
+                .with_viewer(Viewer::Local),
+            mode,
+        );
+        assert_eq!(infinite.image.pixels, local.image.pixels, "{mode:?}");
+        let dark = image(Material::PLASTIC, ambient(), mode);
+        let away = SpotLight::new(
+            PointLight::white([0.0, 0.0, -1.5], 1.0, [1.0, 0.0, 0.0]),
+            [0.0, 0.0, 1.0],
+            10.0,
+            20.0,
+        );
+        let spot_away = image(Material::PLASTIC, ambient().with_light(away).unwrap(), mode);
+        assert_eq!(dark.image.pixels, spot_away.image.pixels, "{mode:?}");
+        let faint = PointLight::white([0.0, 3.0, -3.3], 1.0, [1.0, 0.0, 3e4]);
+        let faint = image(
+            Material::PLASTIC,
+            ambient().with_light(faint).unwrap(),
+            mode,
+        );
+        assert_eq!(dark.image.pixels, faint.image.pixels, "{mode:?}");
+    }
+    // Far away along the demo light: L is within 1e-3 of its direction.
+    let d = demo::LIGHT.direction;
+    let far = PointLight::white(
+        [
+            2000.0 * d[0] / 1.118,
+            2000.0 * d[1] / 1.118,
+            2000.0 * d[2] / 1.118 - 3.3,
+        ],
+        1.0,
+        [1.0, 0.0, 0.0],
+    );
+    let directional = image(
+        matte,
+        ambient().with_light(demo::LIGHT).unwrap(),
+        ShadingMode::Blinn,
+    );
+    let point = image(
+        matte,
+        ambient().with_light(far).unwrap(),
+        ShadingMode::Blinn,
+    );
+    let (diff, _) = max_difference(&directional.image, &point.image);
+    assert!(diff <= 1, "{diff} LSB");
+    // A wide spot over a point light: equal inside its inner cone, darker
+    // outside, never brighter.
+    let point = PointLight::white([0.0, 0.0, -1.2], 1.0, [1.0, 0.0, 0.0]);
+    let spot = SpotLight::new(point, [0.0, 0.0, -1.0], 15.0, 25.0);
+    let p = image(
+        Material::PLASTIC,
+        ambient().with_light(point).unwrap(),
+        ShadingMode::Blinn,
+    );
+    let s = image(
+        Material::PLASTIC,
+        ambient().with_light(spot).unwrap(),
+        ShadingMode::Blinn,
+    );
+    let (mut same, mut darker) = (0, 0);
+    for (a, b) in p.image.pixels.iter().zip(&s.image.pixels) {
+        let (a, b) = (
+            glisten_tests::image::channels(*a),
+            glisten_tests::image::channels(*b),
+        );
+        assert!((0..3).all(|c| b[c] <= a[c]), "{a:?} {b:?}");
+        if a == b {
+            same += 1;
+        } else {
+            darker += 1;
+        }
+    }
+    assert!(same > 100 && darker > 100, "{same} equal, {darker} darker");
+}

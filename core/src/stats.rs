@@ -49,7 +49,10 @@ pub struct Stats {
     pub specular_tested: u32,
     /// In `Blinn` mode, the (pixel, light) pairs whose specular term is at
     /// least the light's share of the budget (1 LSB for one light): the floor
-    /// no method within the budget can go under. `None` in other modes.
+    /// no method within the budget can go under. For a point or spot light
+    /// the test is against the triangle's cut-off (that of the light's
+    /// largest intensity over the triangle), which cutoff and adaptive use
+    /// too. `None` in other modes.
     pub specular_significant: Option<u32>,
     /// With auditing on (`Blinn` mode only), significant (pixel, light)
     /// pairs in triangles the exact classifier calls Lambert for that light:

@@ -4,7 +4,7 @@
 //! # Per pixel (the reference, and every mode's diffuse)
 //!
 //! With the surface point `p` (interpolated perspective-correctly from the
-//! vertex positions, see [`PositionPlane`](crate::raster::PositionPlane)),
+//! vertex positions, see `raster::PositionPlane`),
 //! for a point or spot light at `P` and the eye at `E`:
 //!
 //! ```text
@@ -26,7 +26,7 @@
 //! A term `s t` is significant exactly when `t` is at the cut-off of the
 //! light's intensity times `s`. Those cut-offs are found at set-up by the
 //! same bisection as [`super::Cutoff`], for `s = 2^-j`, `j = 0 ..`
-//! [`LEVELS`] ([`LocalTerms::levels`]). A triangle inside the bounding sphere
+//! [`LEVELS`] (`LocalTerms::levels`). A triangle inside the bounding sphere
 //! `(o, r)` gets, per light, the level of the largest `s` any of its pixels
 //! can have: `A` at the nearest point of the sphere, `max(|P - o| - r, 0)`
 //! (less the per-pixel distance's error), times 1, or 0 when the sphere is

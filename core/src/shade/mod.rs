@@ -2,8 +2,11 @@
 //! precomputed per-light terms and cut-offs they use.
 //!
 //! Per colour channel, with the renormalised interpolated normal `N`, the
-//! direction towards light `l` `L`, the viewer at infinity `V` (so the half
-//! vector `H = (L + V) / |L + V|` is constant per light and frame):
+//! direction towards light `l` `L`, the viewer at infinity `V` (so for a
+//! directional light the half vector `H = (L + V) / |L + V|` is constant per
+//! light and frame; point and spot lights and a local viewer make `L`, `V`
+//! and `H` vary per pixel and scale `Il` by an attenuation and a spot
+//! factor, see [`local`]):
 //!
 //! ```text
 //! I = Ia ka C + sum_l Il ( kd C max(0, N.L) + ks S(N.H) )
@@ -55,7 +58,7 @@ use crate::transform::Pose;
 
 mod cutoff;
 mod lighting;
-pub(crate) mod local;
+pub mod local;
 
 pub use cutoff::{COS_NEVER, COS_ONE, Cutoff};
 pub use lighting::{
@@ -144,7 +147,7 @@ impl LightTerms {
     }
 }
 
-/// A material lit by up to [`MAX_LIGHTS`] directional lights, precomputed in
+/// A material lit by up to [`MAX_LIGHTS`] lights, precomputed in
 /// fixed point for output colour format `C`: built once by [`Shading::new`],
 /// used every frame.
 #[derive(Clone, Debug, PartialEq, Eq)]
