@@ -102,8 +102,9 @@ fn check_both(mesh: &OwnedMesh, size: u16, poses: u32) {
 /// Local lighting cycled through the poses (view space; the model's centre
 /// is at `z = -3.3`, radius 1): a point light near the model, a point light
 /// with a near viewer, a spot on the model with a near viewer, a spot whose
-/// cone misses part of the model beside a directional light, and a point
-/// and a directional light with the viewer near.
+/// cone misses part of the model beside a directional light, a point and a
+/// directional light with the viewer near, and a directional light alone
+/// with the viewer near (which keeps the Gouraud tier).
 fn local_lighting(i: usize) -> Lighting {
     let point = PointLight::white([1.2, 1.5, -1.6], 1.0, [1.0, 0.2, 0.3]);
     let spot = SpotLight::new(
@@ -120,7 +121,7 @@ fn local_lighting(i: usize) -> Lighting {
     );
     let ambient = Lighting::new(demo::AMBIENT);
     let with = |l: Lighting, x: Light| l.with_light(x).expect("at most 4 lights");
-    match i % 5 {
+    match i % 6 {
         0 => with(ambient, point.into()),
         1 => with(ambient, point.into()).with_viewer(Viewer::Local),
         2 => with(ambient, spot.into()).with_viewer(Viewer::Local),
@@ -139,14 +140,16 @@ fn local_lighting(i: usize) -> Lighting {
 /// As [`check`], under [`local_lighting`]: the adaptive and cutoff images
 /// within 1 LSB of blinn, evaluating exactly the terms blinn finds
 /// significant, and no significant term in a triangle the classifier calls
-/// Lambert. Returns the worst difference, and how many triangles adaptive
-/// classed Lambert and Blinn over the frames with `n >= 64`.
+/// Lambert. Returns the worst difference, how many triangles adaptive
+/// classed Lambert and Blinn over the frames with `n >= 64`, and how many
+/// it shaded Gouraud (only ever without point or spot lights).
 fn check_local<C: OutputColor + RgbColor>(
     mesh: &OwnedMesh,
     size: u16,
     poses: u32,
-) -> (i32, u64, u64) {
+) -> (i32, u64, u64, u64) {
     let (mut worst, mut lambert, mut blinn_tris) = (0, 0u64, 0u64);
+    let mut gouraud = 0u64;
     for &n in &SHININESS {
         for pose_index in 0..poses {
             let mut stage = Stage::demo(size, Material::PLASTIC.with_shininess(n));
@@ -186,6 +189,13 @@ fn check_local<C: OutputColor + RgbColor>(
                     mesh.name
                 );
                 worst = worst.max(d);
+                if mode == ShadingMode::Adaptive {
+                    gouraud += u64::from(r.stats.triangles_gouraud);
+                    // Gouraud only without point or spot lights.
+                    if !stage.lighting.local_lights().is_empty() {
+                        assert_eq!(r.stats.triangles_gouraud, 0);
+                    }
+                }
                 if mode == ShadingMode::Adaptive && n >= 64 {
                     lambert += u64::from(r.stats.triangles_lambert);
                     blinn_tris += u64::from(r.stats.triangles_blinn);
@@ -193,16 +203,16 @@ fn check_local<C: OutputColor + RgbColor>(
             }
         }
     }
-    (worst, lambert, blinn_tris)
+    (worst, lambert, blinn_tris, gouraud)
 }
 
 /// [`check_local`] in both formats; with `share`, at least that share of
 /// the triangles (`n >= 64`) must be classed Lambert.
 fn check_local_both(mesh: &OwnedMesh, size: u16, poses: u32, share: Option<f64>) {
-    let (d565, lambert, blinn) = check_local::<Rgb565>(mesh, size, poses);
-    let (d888, _, _) = check_local::<Rgb888>(mesh, size, poses);
+    let (d565, lambert, blinn, gouraud) = check_local::<Rgb565>(mesh, size, poses);
+    let (d888, _, _, _) = check_local::<Rgb888>(mesh, size, poses);
     eprintln!(
-        "{} (local lights): max difference {d565} LSB (Rgb565), {d888} LSB (Rgb888); adaptive classed {lambert} triangles Lambert, {blinn} Blinn",
+        "{} (local lights): max difference {d565} LSB (Rgb565), {d888} LSB (Rgb888); adaptive classed {lambert} triangles Lambert, {blinn} Blinn; {gouraud} Gouraud (Rgb565)",
         mesh.name
     );
     // The cones must decide: with a sharp highlight, many triangles of a
@@ -220,6 +230,35 @@ fn local_lights_and_viewer() {
     check_local_both(&meshes::sphere(32, 16), 96, 5, Some(0.5));
     check_local_both(&meshes::torus(48, 24), 96, 5, None);
     check_local_both(&meshes::teapot(), 128, 5, Some(0.08));
+}
+
+/// A near viewer alone keeps the Gouraud tier (the diffuse term does not
+/// depend on the viewer): on a sphere fine and large enough for it, the
+/// adaptive frame shades triangles Gouraud and stays within 1 LSB of blinn,
+/// evaluating exactly its significant terms.
+#[test]
+fn a_near_viewer_keeps_the_gouraud_tier() {
+    let mesh = meshes::sphere(48, 24);
+    let m = mesh.mesh().expect("valid mesh");
+    let mut stage = Stage::demo(192, Material::PLASTIC);
+    stage.lighting = Lighting::new(demo::AMBIENT)
+        .with_light(demo::LIGHT)
+        .unwrap()
+        .with_viewer(Viewer::Local);
+    let shading = stage.shading::<Rgb565>();
+    let camera = stage.camera();
+    let pose = demo::pose(&m, Angle::from_degrees(10), 0, 1, stage.distance);
+    let blinn = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 16);
+    let adaptive = render(m, &shading, &camera, &pose, ShadingMode::Adaptive, 16);
+    check_stats(&adaptive.stats, 1);
+    assert_eq!(blinn.stats.specular_missed, Some(0));
+    assert!(adaptive.stats.triangles_gouraud > 0, "{:?}", adaptive.stats);
+    let (d, _) = max_difference(&blinn.image, &adaptive.image);
+    assert!(d <= 1, "{d} LSB");
+    assert_eq!(
+        Some(adaptive.stats.specular_evaluated),
+        blinn.stats.specular_significant
+    );
 }
 
 #[test]

@@ -30,7 +30,14 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 continue;
             };
             self.visit(tri, clip_bits, &range, &mut |raster, classes| {
-                let c = color(index, classes.mask != 0);
+                // Under local lighting the classes are those of its own path.
+                let mask = match &self.shader.local {
+                    None => classes.mask,
+                    Some(local) => {
+                        self.local_mask(tri, local, !clip_bits.is_none(), raster.area2())
+                    }
+                };
+                let c = color(index, mask != 0);
                 raster.walk(0, height - 1, |x, y, _, _| {
                     if result.is_ok() {
                         result = target.draw_iter(core::iter::once(Pixel(Point::new(x, y), c)));

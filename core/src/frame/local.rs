@@ -126,6 +126,23 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         }
     }
 
+    /// Whether [`Self::draw_local`] classes `tri` Blinn for some light
+    /// (`clipped`: it crosses a clip plane; `area2` that of its raster, for
+    /// an unclipped one), for [`Self::draw_coverage`].
+    pub(super) fn local_mask(
+        &self,
+        tri: &Triangle,
+        local: &LocalFrame,
+        clipped: bool,
+        area2: i32,
+    ) -> u8 {
+        let idx = tri.map(usize::from);
+        let normals = idx.map(|i| self.mesh.normals()[i]);
+        let lit = TriangleLocal::new(&self.shader, local, idx.map(|i| self.mesh.positions()[i]));
+        let inv_w = (!clipped).then(|| idx.map(|i| self.vertices[i].inv_w));
+        self.classify_local(normals, inv_w, area2, &lit, local).mask
+    }
+
     /// [`Self::classify`] under local lighting: the same tiers per mode, the
     /// classifier run with each light's cone for `H` over the triangle's
     /// sphere (`TriangleLocal::cone`; Blinn for a light where it does not
