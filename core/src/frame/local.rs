@@ -28,7 +28,10 @@ use super::{Frame, RenderOptions};
 
 impl<C: OutputColor> Frame<'_, '_, C> {
     /// [`Self::visit`] and the drawing of its pieces, for a frame with local
-    /// lighting `local`.
+    /// lighting `local`. Out of line, like `visit`: its bounds, planes and
+    /// clipping buffers stay out of the stack frame of the directional
+    /// path's triangle walk.
+    #[inline(never)]
     pub(super) fn draw_local(
         &self,
         tri: &Triangle,
