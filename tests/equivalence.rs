@@ -392,3 +392,51 @@ fn local_lighting_special_cases() {
     }
     assert!(same > 100 && darker > 100, "{same} equal, {darker} darker");
 }
+
+/// Clipped triangles under local lighting: the camera 0.3 outside a unit
+/// sphere, its near plane at 0.35 cutting a hole in the front, a point
+/// light and the viewer near. The clipped pieces carry their model positions through the
+/// clipper; adaptive stays within 1 LSB of blinn at the floor, and the
+/// image is lit (the point light shows).
+#[test]
+fn clipped_triangles_under_a_point_light() {
+    use glisten::{Camera, Viewport};
+    let mesh = meshes::sphere(48, 24);
+    let m = mesh.mesh().expect("valid mesh");
+    let lighting = Lighting::new(demo::AMBIENT)
+        .with_light(PointLight::white([0.4, 0.5, -0.3], 1.0, [1.0, 0.5, 0.5]))
+        .unwrap()
+        .with_viewer(Viewer::Local);
+    let shading = glisten::Shading::<Rgb565>::new(
+        &Material::PLASTIC,
+        &lighting,
+        glisten::setup::Budget::default(),
+    )
+    .unwrap();
+    let camera = Camera::perspective(Viewport::new(96, 96).unwrap(), 90.0, 0.35, 10.0).unwrap();
+    let dark = glisten::Shading::<Rgb565>::new(
+        &Material::PLASTIC,
+        &Lighting::new(demo::AMBIENT),
+        glisten::setup::Budget::default(),
+    )
+    .unwrap();
+    for i in 0..4 {
+        let pose = demo::pose_with_pitch(&m, Angle::from_degrees(20), Angle::ZERO, i, 4, 1.3);
+        let blinn = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 16);
+        assert!(blinn.stats.triangles_clipped > 0, "{:?}", blinn.stats);
+        assert_eq!(blinn.stats.specular_missed, Some(0));
+        for mode in [ShadingMode::Adaptive, ShadingMode::Cutoff] {
+            let r = render(m, &shading, &camera, &pose, mode, 16);
+            check_stats(&r.stats, 1);
+            let (d, _) = max_difference(&blinn.image, &r.image);
+            assert!(d <= 1, "pose {i} {mode:?}: {d} LSB");
+            assert_eq!(
+                Some(r.stats.specular_evaluated),
+                blinn.stats.specular_significant
+            );
+        }
+        let unlit = render(m, &dark, &camera, &pose, ShadingMode::Blinn, 16);
+        let (d, _) = max_difference(&blinn.image, &unlit.image);
+        assert!(d > 8, "pose {i}: the light adds only {d} LSB");
+    }
+}
