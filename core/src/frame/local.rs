@@ -14,7 +14,7 @@ use crate::mesh::Triangle;
 use crate::raster::{
     EXACT_WEIGHTS_AREA2, PositionPlane, RasterTriangle, ScreenVertex, direction_error_holds,
 };
-use crate::shade::local::{LocalFrame, TriangleLocal};
+use crate::shade::local::{LocalFrame, LocalTerms, TriangleLocal};
 use crate::shade::{PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
 use crate::stats::Stats;
 use crate::target::{BandBuffer, OutputColor};
@@ -44,7 +44,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let idx = tri.map(usize::from);
         let normals = idx.map(|i| self.mesh.normals()[i]);
         let positions = idx.map(|i| self.mesh.positions()[i]);
-        let lit = TriangleLocal::new(&self.shader, local, positions);
+        let lit = TriangleLocal::new(&self.shader, local, self.local_terms, positions);
         let draw = |raster: &RasterTriangle,
                     classes: Classes,
                     plane: &PositionPlane,
@@ -53,6 +53,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             rasterize_local(
                 &self.shader,
                 local,
+                self.local_terms,
                 &lit,
                 &self.options,
                 stats,
@@ -141,7 +142,12 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     ) -> u8 {
         let idx = tri.map(usize::from);
         let normals = idx.map(|i| self.mesh.normals()[i]);
-        let lit = TriangleLocal::new(&self.shader, local, idx.map(|i| self.mesh.positions()[i]));
+        let lit = TriangleLocal::new(
+            &self.shader,
+            local,
+            self.local_terms,
+            idx.map(|i| self.mesh.positions()[i]),
+        );
         let inv_w = (!clipped).then(|| idx.map(|i| self.vertices[i].inv_w));
         self.classify_local(normals, inv_w, area2, &lit, local).mask
     }
@@ -226,6 +232,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
 fn rasterize_local<C: OutputColor>(
     shader: &PixelShader,
     local: &LocalFrame,
+    terms: &[LocalTerms],
     lit: &TriangleLocal,
     options: &RenderOptions<C>,
     stats: &mut Stats,
@@ -263,6 +270,7 @@ fn rasterize_local<C: OutputColor>(
         raster.rasterize_local(band, y0, rows, plane, |(n, p)| {
             let codes = shader.shade_local(
                 local,
+                terms,
                 lit,
                 n,
                 p,

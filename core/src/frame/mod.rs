@@ -224,6 +224,9 @@ pub struct Frame<'m, 'v, C> {
     vertices: &'v [ProjectedVertex],
     transform: Transform,
     shader: PixelShader,
+    /// The shading's point and spot lights (their cones and cut-off
+    /// levels), read by the local path only.
+    local_terms: &'m [crate::shade::local::LocalTerms],
     options: RenderOptions<C>,
     viewport: Viewport,
     stats: Stats,
@@ -261,6 +264,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             vertices,
             transform,
             shader: PixelShader::for_frame(scene.shading, pose),
+            local_terms: scene.shading.local_terms(),
             options,
             viewport: scene.camera.viewport(),
             stats,

@@ -284,8 +284,20 @@ pub(crate) struct FrameLocal {
     /// `b / a` and `c / a` per model-space unit (the pose's scale taken in),
     /// Q16.
     pub attenuation: [u64; 2],
-    pub spot: Option<FrameSpot>,
-    pub levels: [u16; LEVELS],
+    /// A spot's axis, model space, Q15 unit (zero for a point light); its
+    /// cone and the cut-off levels are read from the [`LocalTerms`].
+    pub axis: [i32; 3],
+}
+
+/// The cone of light `t` for a frame, with its axis `axis` in model space.
+#[inline(always)]
+fn spot_of(t: &LocalTerms, axis: [i32; 3]) -> Option<FrameSpot> {
+    t.spot.map(|s| FrameSpot {
+        axis,
+        cos_outer: s.cos_outer,
+        cos_inner: s.cos_inner,
+        slope: s.slope,
+    })
 }
 
 /// What a frame with point or spot lights or a local viewer adds to the
@@ -325,12 +337,10 @@ impl LocalFrame {
         let scale = u64::from(pose.scale.to_bits().max(1) as u32);
         let mut lights = Vec::new();
         for t in &shading.local {
-            let spot = t.spot.map(|s| FrameSpot {
-                axis: pose.to_model(s.direction).unwrap_or([0, 0, 0]),
-                cos_outer: s.cos_outer,
-                cos_inner: s.cos_inner,
-                slope: s.slope,
-            });
+            let axis = t
+                .spot
+                .and_then(|s| pose.to_model(s.direction))
+                .unwrap_or([0, 0, 0]);
             let [b, c] = t.attenuation.map(u64::from);
             let light = FrameLocal {
                 index: t.index,
@@ -339,8 +349,7 @@ impl LocalFrame {
                     (b * scale) >> 16,
                     ((c * scale) >> 16).saturating_mul(scale) >> 16,
                 ],
-                spot,
-                levels: t.levels,
+                axis,
             };
             let _ = lights.push(light);
         }
@@ -490,7 +499,13 @@ fn len2(v: [i64; 3]) -> u128 {
 impl TriangleLocal {
     /// The bounds of a triangle with model-space vertices `p` under
     /// `shader`'s lights.
-    pub fn new(shader: &PixelShader, local: &LocalFrame, p: [Vec3; 3]) -> Self {
+    /// `terms`: the shading's point and spot lights, in the frame's order.
+    pub fn new(
+        shader: &PixelShader,
+        local: &LocalFrame,
+        terms: &[LocalTerms],
+        p: [Vec3; 3],
+    ) -> Self {
         let p = p.map(|v| v.to_bits().map(i64::from));
         let origin: [i64; 3] = core::array::from_fn(|k| {
             let lo = p[0][k].min(p[1][k]).min(p[2][k]);
@@ -536,7 +551,7 @@ impl TriangleLocal {
             let mut s = attenuation(near, l.attenuation)
                 .saturating_add(2)
                 .min(1 << 16);
-            if let Some(spot) = &l.spot
+            if let Some(spot) = &spot_of(&terms[k], l.axis)
                 && outside_cone(spot, sub(origin, l.position), d, radius)
             {
                 s = 0;
@@ -550,7 +565,7 @@ impl TriangleLocal {
                     .saturating_sub(15)
                     .min(LEVELS - 1);
                 let j = if s > (1 << 16) >> j { j - 1 } else { j };
-                level_cut(l.levels[j])
+                level_cut(terms[k].levels[j])
             };
         }
         tri
@@ -667,7 +682,8 @@ fn outside_cone(spot: &FrameSpot, w: [i64; 3], d: i64, r: i64) -> bool {
 }
 
 impl PixelShader {
-    /// Shades one pixel of a triangle `tri` under local lighting: normal `n`
+    /// Shades one pixel of a triangle `tri` under local lighting (`terms`:
+    /// the shading's point and spot lights): normal `n`
     /// (Q15, any length) at point `p` (the triangle's units). As
     /// [`Self::shade`] otherwise; `mask` bit `i` means light `i`'s specular
     /// term is evaluated (or tested) under `policy`.
@@ -676,6 +692,7 @@ impl PixelShader {
     pub(crate) fn shade_local(
         &self,
         local: &LocalFrame,
+        terms: &[LocalTerms],
         tri: &TriangleLocal,
         n: [i32; 3],
         p: [i64; 3],
@@ -703,7 +720,7 @@ impl PixelShader {
                     let (l30, len) = unit30(sub(tri.light[k - 1], p)).unwrap_or(([0; 3], 0));
                     let l = q15(l30);
                     let att = attenuation(tri.length_q16(len), fl.attenuation);
-                    let s = match &fl.spot {
+                    let s = match &spot_of(&terms[k - 1], fl.axis) {
                         None => att,
                         Some(spot) => {
                             let cos = -super::dot(l, spot.axis);
@@ -812,7 +829,7 @@ pub fn classify_local<C: OutputColor>(
         margin: shading.local_margin,
         cuts: core::array::from_fn(|i| shader.lights.get(i).map_or(COS_NEVER, |l| l.cut)),
     });
-    let tri = TriangleLocal::new(&shader, &local, positions);
+    let tri = TriangleLocal::new(&shader, &local, &shading.local, positions);
     let cut = tri.cut[light];
     let cone = tri.cone(&shader, &local, light);
     let needs = cut != COS_NEVER

@@ -337,6 +337,11 @@ impl<C: OutputColor> Shading<C> {
         })
     }
 
+    /// The point and spot lights' own terms.
+    pub(crate) fn local_terms(&self) -> &[LocalTerms] {
+        &self.local
+    }
+
     /// Where the viewer is.
     pub const fn viewer(&self) -> Viewer {
         self.viewer
