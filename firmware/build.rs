@@ -3,9 +3,11 @@
 //!
 //! The scene is the machine's own (`scenes::MAIN` or `scenes::MICROBIT`), or
 //! with the `peer` feature `scenes::PEER`, whose mesh is read here from
-//! `../shared/meshes/teapot.obj` beside the repository. The mesh is made on
-//! the host by the workspace's mesh crate, `glisten-mesh`, as the host test
-//! makes it (`scenes.rs`), so both render the same triangles, and written as
+//! `../shared/meshes/teapot.obj` beside the repository, or with the `floor`
+//! feature `scenes::FLOOR`, whose floor grid (`scenes::FloorGrid`) is baked
+//! too, as module `floor`. The mesh is made on the host by the workspace's
+//! mesh crate, `glisten-mesh`, as the host test makes it (`scenes.rs`), so
+//! both render the same triangles, and written as
 //! Rust by that crate's one generator (`glisten_mesh::rust`, which
 //! `glisten-sim convert` uses too). Everything is written to `OUT_DIR`
 //! (build output, never committed).
@@ -32,13 +34,13 @@ use scenes::FirmwareScene;
 const MODES: [&str; 4] = ["blinn", "lambert", "cutoff", "adaptive"];
 
 /// A machine: its feature, its QEMU name, its memory map and its own scene
-/// (the one it renders without the `peer` feature).
+/// (the one it renders without the `peer` or `floor` feature).
 struct Machine {
     feature: &'static str,
     name: &'static str,
     memory: &'static str,
     scene: FirmwareScene,
-    /// Whether it can hold the peer scene.
+    /// Whether it can hold the peer scene and the floor scene.
     peer: bool,
 }
 
@@ -103,7 +105,21 @@ fn main() {
         "{} cannot hold the peer scene: build it for an385 or an386",
         machine.name
     );
-    let mut scene = if peer { scenes::PEER } else { machine.scene };
+    let floor = env::var_os("CARGO_FEATURE_FLOOR").is_some();
+    assert!(
+        !floor || machine.peer,
+        "{} cannot hold the floor scene: build it for an385 or an386",
+        machine.name
+    );
+    assert!(
+        !(peer && floor),
+        "enable at most one scene feature: peer or floor"
+    );
+    let mut scene = match (peer, floor) {
+        (true, _) => scenes::PEER,
+        (_, true) => scenes::FLOOR,
+        _ => machine.scene,
+    };
     // Fewer frames, for profile.sh: the figures are then the mean over them.
     if let Ok(v) = env::var("GLISTEN_FRAME_COUNT") {
         scene.frame_count = v
@@ -175,6 +191,15 @@ fn main() {
         .mesh
         .load(root)
         .unwrap_or_else(|e| panic!("scene {}: {e}", scene.name));
+    let floor_mesh = scene.floor.map(|f| {
+        f.mesh()
+            .unwrap_or_else(|e| panic!("scene {}: {e}", scene.name))
+    });
+    assert_eq!(
+        floor_mesh.is_some(),
+        floor,
+        "the `floor` feature renders the scenes with a floor, and only those"
+    );
     let machine_name = core_name(machine, &target);
     fs::write(
         out.join("baked.rs"),
@@ -182,6 +207,7 @@ fn main() {
             &scene,
             &machine_name,
             &mesh,
+            floor_mesh.as_ref(),
             band_rows,
             binned.then_some(bin_bytes),
             &crcs,
@@ -193,11 +219,12 @@ fn main() {
 /// The generated module: scene constants, the expected CRCs, and the mesh
 /// as `glisten_mesh::rust` writes it (`static` arrays `POSITIONS`,
 /// `NORMALS`, `TRIANGLES` and the `const MESH`, validated when it is
-/// compiled).
+/// compiled), and with a floor the same for the floor in module `floor`.
 fn scene_source(
     scene: &FirmwareScene,
     machine: &str,
     mesh: &OwnedMesh,
+    floor: Option<&OwnedMesh>,
     band_rows: usize,
     bins: Option<usize>,
     crcs: &[u32],
@@ -240,6 +267,12 @@ fn scene_source(
     let _ = writeln!(w, "pub const BIN_BYTES: usize = {};", bins.unwrap_or(0));
     let _ = writeln!(w, "/// Mesh vertices.");
     let _ = writeln!(w, "pub const VERTICES: usize = {};", mesh.positions.len());
+    let _ = writeln!(w, "/// Floor vertices (0: no floor).");
+    let _ = writeln!(
+        w,
+        "pub const FLOOR_VERTICES: usize = {};",
+        floor.map_or(0, |f| f.positions.len())
+    );
     let _ = writeln!(w, "/// Expected CRC of each mode, in the order of `MODES`.");
     let _ = writeln!(w, "pub const EXPECTED_CRC: [u32; 4] = {:#010x?};", crcs);
     let _ = writeln!(w);
@@ -252,5 +285,18 @@ fn scene_source(
             mesh.triangles.len()
         ),
     ));
+    if let Some(floor) = floor {
+        s.push_str("\n/// The floor, drawn after the mesh.\npub mod floor {\n");
+        s.push_str(&glisten_mesh::rust::rust_source(
+            floor,
+            &format!(
+                "The floor of scene {}: {} vertices, {} triangles.",
+                scene.name,
+                floor.positions.len(),
+                floor.triangles.len()
+            ),
+        ));
+        s.push_str("}\n");
+    }
     s
 }

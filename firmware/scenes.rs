@@ -6,6 +6,10 @@
 // pixels are the same by construction, and the CRCs in `expected-crc.txt`
 // must match on every target.
 //
+// A scene may have a floor (`FirmwareScene::floor`): a second object,
+// drawn with `RenderStorage::render_objects` after the mesh, with its own
+// material and pose (`view::floor_pose`).
+//
 // Plain `std` code (it runs on the host only). The including crate must have
 // `src/view.rs` as its module `view` and depend on `glisten-mesh`, the
 // workspace's mesh crate (built-in shapes and the one OBJ loader).
@@ -46,6 +50,56 @@ pub struct FirmwareScene {
     pub binned: bool,
     /// Bytes of bins when `binned`.
     pub bin_bytes: usize,
+    /// A floor under the mesh, drawn as a second object; `None`: the mesh
+    /// alone.
+    pub floor: Option<FloorGrid>,
+}
+
+/// A square floor grid in the plane y = 0, centred on the origin, normals
+/// +y, counter-clockwise seen from above.
+#[derive(Clone, Copy, Debug)]
+pub struct FloorGrid {
+    /// Cells per side (two triangles a cell).
+    pub cells: u16,
+    /// Half the side, 16.16 bits.
+    pub half_side: i32,
+}
+
+impl FloorGrid {
+    /// The grid as a mesh: `(cells + 1)^2` vertices, `2 cells^2` triangles,
+    /// the vertex at column `i` (x) and row `j` (z) at `-half + i side /
+    /// cells` (16.16 bits, rounded towards zero).
+    pub fn mesh(self) -> Result<glisten_mesh::OwnedMesh, String> {
+        let n = i64::from(self.cells);
+        let coordinate = |i: i64| ((2 * i - n) * i64::from(self.half_side) / n) as i32;
+        let up = glisten::math::Normal::from_bits(0, 1 << 14, 0);
+        let mut mesh = glisten_mesh::OwnedMesh {
+            name: format!("floor {0}x{0}", self.cells),
+            ..Default::default()
+        };
+        for j in 0..=n {
+            for i in 0..=n {
+                mesh.positions.push(glisten::math::Vec3::from_bits(
+                    coordinate(i),
+                    0,
+                    coordinate(j),
+                ));
+                mesh.normals.push(up);
+            }
+        }
+        let index = |i: i64, j: i64| (j * (n + 1) + i) as u16;
+        for j in 0..n {
+            for i in 0..n {
+                // (x, z), (x, z + 1), (x + 1, z): the normal is +y.
+                let (a, b) = (index(i, j), index(i, j + 1));
+                let (c, d) = (index(i + 1, j + 1), index(i + 1, j));
+                mesh.triangles.push([a, b, d]);
+                mesh.triangles.push([b, c, d]);
+            }
+        }
+        mesh.mesh().map_err(|e| format!("{}: {e}", mesh.name))?;
+        Ok(mesh)
+    }
 }
 
 /// Which mesh a scene draws.
@@ -127,6 +181,7 @@ pub const MAIN: FirmwareScene = FirmwareScene {
     band_rows: 16,
     binned: true,
     bin_bytes: 512,
+    floor: None,
 };
 
 /// The peer scene of issue 8, on which other renderers were measured:
@@ -148,8 +203,31 @@ pub const PEER: FirmwareScene = FirmwareScene {
     ..MAIN
 };
 
+/// The floor scene of issue 9: the default teapot (2,256 triangles, 1,178
+/// vertices, 2 units long) standing on an 8x8 grid 8 units square (128
+/// triangles, 81 vertices) under a point light, the camera low over the
+/// floor so that the floor crosses the near plane ([`View::Floor`]),
+/// 240x240 Rgb565 on dark blue; frames 0..7 of an 8-frame turn of the
+/// teapot (45 degrees a frame). The firmware's `floor` builds render it on
+/// mps2-an386 (M4F) and, as the v6-M build, on mps2-an385.
+pub const FLOOR: FirmwareScene = FirmwareScene {
+    name: "floor",
+    view: View::Floor,
+    frame: 0,
+    frame_count: 8,
+    frames: 8,
+    background: [2, 5, 8],
+    floor: Some(FloorGrid {
+        cells: 8,
+        half_side: 4 << 16,
+    }),
+    // The demo scene's 16-row bands and 512 bytes of bins (shared between
+    // the objects by triangle count).
+    ..MAIN
+};
+
 /// Every scene, for the host test.
-pub const SCENES: [FirmwareScene; 3] = [MAIN, MICROBIT, PEER];
+pub const SCENES: [FirmwareScene; 4] = [MAIN, MICROBIT, PEER, FLOOR];
 
 /// The micro:bit's scene: the largest that fits its 16 KB of RAM. The
 /// renderer keeps 10 bytes of vertex state per mesh vertex and needs about

@@ -10,7 +10,11 @@
 //! `../shared/meshes/teapot.obj` beside the repository, so its checks are
 //! tests of their own, `#[ignore]`d like every test that needs
 //! `../shared/meshes` (CI runs them with `-- --ignored`); the other tests
-//! keep its lines in `expected-crc.txt` as they are.
+//! keep its lines in `expected-crc.txt` as they are. The floor scene (a
+//! teapot and a floor, two objects, the floor clipped at the near plane)
+//! also has its pixels checked against blinn mode in every measured frame
+//! (cutoff and adaptive within 1 LSB, evaluating exactly the significant
+//! terms) and for every mode against the band height and the bins.
 //!
 //! After a change to the core's output: `GLISTEN_BLESS=1 cargo test --test
 //! firmware_crc -- --include-ignored` rewrites the file (without
@@ -20,9 +24,11 @@ use std::path::Path;
 use std::sync::Mutex;
 
 use embedded_graphics::pixelcolor::Rgb565;
-use embedded_graphics::prelude::Size;
+use embedded_graphics::prelude::{DrawTarget, Size};
 use glisten::setup::Budget;
-use glisten::{Mesh, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode};
+use glisten::{
+    Object, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode, Stats,
+};
 
 #[path = "../firmware/src/crc.rs"]
 mod crc;
@@ -36,6 +42,7 @@ mod scenes {
 
 use crc::{Crc32, CrcDisplay};
 use glisten_mesh::OwnedMesh;
+use glisten_tests::image::{Image, max_difference};
 use scenes::FirmwareScene;
 
 const EXPECTED_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/firmware/expected-crc.txt");
@@ -53,39 +60,97 @@ const MODES: [ShadingMode; 4] = [
     ShadingMode::Adaptive,
 ];
 
-/// CRC of `spec`'s first frame rendered in `mode` in bands of `band_rows`
-/// rows (with that many bytes of bins if `bins` is given), as the firmware
-/// renders it, and the number of shaded pixels.
-fn render(
+/// A scene's meshes: its mesh, and its floor if it has one.
+struct Meshes {
+    mesh: OwnedMesh,
+    floor: Option<OwnedMesh>,
+}
+
+/// `spec`'s meshes, as the firmware's build script makes them.
+fn load(spec: &FirmwareScene) -> Meshes {
+    Meshes {
+        mesh: spec.mesh.load(root()).expect("mesh"),
+        floor: spec.floor.map(|f| f.mesh().expect("floor")),
+    }
+}
+
+/// Renders `spec`'s first frame in `mode` in bands of `band_rows` rows
+/// (with that many bytes of bins if `bins` is given) to `target`, as the
+/// firmware renders it: the mesh alone with `render`, or the mesh and then
+/// the floor with `render_objects`. `audit`: run blinn mode's audit of the
+/// classifier too (`RenderOptions::audit`; the firmware does not).
+fn render_to<D: DrawTarget<Color = Rgb565>>(
     spec: &FirmwareScene,
-    data: &OwnedMesh,
-    mode: ShadingMode,
+    data: &Meshes,
+    (mode, audit): (ShadingMode, bool),
     band_rows: usize,
     bins: Option<usize>,
-) -> (u32, u32) {
-    let mesh = Mesh::new(&data.positions, &data.normals, &data.triangles).expect("valid mesh");
+    target: &mut D,
+) -> Stats
+where
+    D::Error: std::fmt::Debug,
+{
+    let mesh = data.mesh.mesh().expect("valid mesh");
     let viewport = glisten::Viewport::new(spec.width, spec.height).expect("viewport");
     let camera = spec.view.camera(viewport).expect("camera");
     let lighting = spec.view.lighting();
     let shading = Shading::<Rgb565>::new(&spec.view.material(), &lighting, Budget::default())
         .expect("shading");
     let pose = spec.view.pose(&mesh, spec.frame, spec.frames);
-    let scene = Scene {
-        mesh,
-        shading: &shading,
-        camera: &camera,
-    };
     let [r, g, b] = spec.background;
-    let options = RenderOptions::new(Rgb565::new(r, g, b)).with_mode(mode);
-    let mut vertices = vec![ProjectedVertex::default(); mesh.vertex_count()];
+    let mut options = RenderOptions::new(Rgb565::new(r, g, b)).with_mode(mode);
+    options.audit = audit;
+    let floor = data.floor.as_ref().map(|f| f.mesh().expect("valid floor"));
+    let vertex_count = mesh.vertex_count() + floor.map_or(0, |f| f.vertex_count());
+    let mut vertices = vec![ProjectedVertex::default(); vertex_count];
     let pixels = usize::from(spec.width) * band_rows;
     let mut colors = vec![Rgb565::new(0, 0, 0); pixels];
     let mut depths = vec![0u16; pixels];
     let mut bins = vec![0u8; bins.unwrap_or(0)];
+    let mut buffers = RenderBuffers::new(&mut vertices, &mut colors, &mut depths, &mut bins);
+    match floor {
+        None => {
+            let scene = Scene {
+                mesh,
+                shading: &shading,
+                camera: &camera,
+            };
+            buffers.render(&scene, &pose, options, target)
+        }
+        Some(floor) => {
+            let floor_shading =
+                Shading::<Rgb565>::new(&view::FLOOR_FLOOR_MATERIAL, &lighting, Budget::default())
+                    .expect("floor shading");
+            let objects = [
+                Object {
+                    mesh,
+                    shading: &shading,
+                    pose,
+                },
+                Object {
+                    mesh: floor,
+                    shading: &floor_shading,
+                    pose: view::floor_pose(),
+                },
+            ];
+            buffers.render_objects(&camera, &objects, options, target)
+        }
+    }
+    .expect("render")
+}
+
+/// CRC of `spec`'s first frame rendered in `mode` in bands of `band_rows`
+/// rows (with that many bytes of bins if `bins` is given), as the firmware
+/// renders it, and the number of shaded pixels.
+fn render(
+    spec: &FirmwareScene,
+    data: &Meshes,
+    mode: ShadingMode,
+    band_rows: usize,
+    bins: Option<usize>,
+) -> (u32, u32) {
     let mut display = CrcDisplay::new(Size::new(spec.width.into(), spec.height.into()));
-    let stats = RenderBuffers::new(&mut vertices, &mut colors, &mut depths, &mut bins)
-        .render(&scene, &pose, options, &mut display)
-        .expect("render");
+    let stats = render_to(spec, data, (mode, false), band_rows, bins, &mut display);
     (
         display.frame_crc().expect("whole frame written"),
         stats.pixels_shaded,
@@ -132,7 +197,7 @@ fn check_crcs(shared: bool) {
             );
             continue;
         }
-        let data = spec.mesh.load(root()).expect("mesh");
+        let data = load(&spec);
         for mode in MODES {
             let bins = spec.binned.then_some(spec.bin_bytes);
             let (crc, pixels) = render(&spec, &data, mode, spec.band_rows, bins);
@@ -192,7 +257,7 @@ fn measured_frames_render_whole(shared: bool) {
         .into_iter()
         .filter(|s| needs_shared(s) == shared)
     {
-        let data = spec.mesh.load(root()).expect("mesh");
+        let data = load(&spec);
         let frames = spec.frame..spec.frame + spec.frame_count;
         let pixels: u32 = frames
             .clone()
@@ -226,19 +291,100 @@ fn peer_scene_measured_frames_render_whole() {
     }
 }
 
-#[test]
-fn band_height_and_binning_do_not_change_the_pixels() {
-    let spec = scenes::MAIN;
-    let data = spec.mesh.load(root()).expect("mesh");
+/// The pixels of `spec` do not depend on the band height or the bins.
+fn pixels_do_not_depend_on_bands(spec: &FirmwareScene) {
+    let data = load(spec);
     let rows = usize::from(spec.height);
-    let whole = render(&spec, &data, ShadingMode::Adaptive, rows, None);
+    let whole = render(spec, &data, ShadingMode::Adaptive, rows, None);
     // No bins, the firmware's bins, and bins that cover several triangles.
     for rows in [1, 7, 8, 12, 16] {
         for bins in [None, Some(spec.bin_bytes), Some(64)] {
             assert_eq!(
-                render(&spec, &data, ShadingMode::Adaptive, rows, bins),
+                render(spec, &data, ShadingMode::Adaptive, rows, bins),
                 whole,
-                "{rows} rows, bins {bins:?}"
+                "{}: {rows} rows, bins {bins:?}",
+                spec.name
+            );
+        }
+    }
+}
+
+#[test]
+fn band_height_and_binning_do_not_change_the_pixels() {
+    pixels_do_not_depend_on_bands(&scenes::MAIN);
+}
+
+/// The floor scene, two objects in a shared depth buffer with the floor
+/// clipped at the near plane, in every mode and every measured frame.
+#[test]
+fn floor_scene_pixels_do_not_depend_on_bands() {
+    let spec = scenes::FLOOR;
+    for mode in MODES {
+        let data = load(&spec);
+        for frame in spec.frame..spec.frame + spec.frame_count {
+            let spec = FirmwareScene { frame, ..spec };
+            let whole = render(&spec, &data, mode, usize::from(spec.height), None);
+            for rows in [1, 7, 16] {
+                for bins in [None, Some(spec.bin_bytes), Some(64)] {
+                    assert_eq!(
+                        render(&spec, &data, mode, rows, bins),
+                        whole,
+                        "{} frame {frame} {}: {rows} rows, bins {bins:?}",
+                        spec.name,
+                        mode.name()
+                    );
+                }
+            }
+        }
+    }
+    pixels_do_not_depend_on_bands(&spec);
+}
+
+/// On the floor scene (every measured frame) cutoff and adaptive stay
+/// within 1 LSB per channel of blinn and evaluate exactly the specular
+/// terms blinn finds significant, and blinn's audit finds no significant
+/// term in a triangle classed Lambert; the floor is clipped at the near
+/// plane.
+#[test]
+fn floor_scene_adaptive_is_within_1_lsb_of_blinn() {
+    let spec = scenes::FLOOR;
+    let data = load(&spec);
+    let (w, h) = (u32::from(spec.width), u32::from(spec.height));
+    for frame in spec.frame..spec.frame + spec.frame_count {
+        let spec = FirmwareScene { frame, ..spec };
+        let bins = Some(spec.bin_bytes);
+        let mut blinn = Image::new(w, h);
+        let b = render_to(
+            &spec,
+            &data,
+            (ShadingMode::Blinn, true),
+            spec.band_rows,
+            bins,
+            &mut blinn,
+        );
+        assert_eq!(b.specular_missed, Some(0), "frame {frame}: {b:?}");
+        assert!(b.triangles_clipped > 0, "frame {frame}: nothing clipped");
+        assert!(
+            b.specular_significant > Some(0),
+            "frame {frame}: no highlight"
+        );
+        for mode in [ShadingMode::Cutoff, ShadingMode::Adaptive] {
+            let mut image = Image::new(w, h);
+            let s = render_to(
+                &spec,
+                &data,
+                (mode, false),
+                spec.band_rows,
+                bins,
+                &mut image,
+            );
+            let (d, _) = max_difference(&blinn, &image);
+            assert!(d <= 1, "frame {frame} {}: {d} LSB", mode.name());
+            assert_eq!(
+                Some(s.specular_evaluated),
+                b.specular_significant,
+                "frame {frame} {}",
+                mode.name()
             );
         }
     }
@@ -277,7 +423,7 @@ fn crc_is_crc32_iso_hdlc() {
 /// The display refuses anything but whole rows in order.
 #[test]
 fn display_refuses_out_of_order_writes() {
-    use embedded_graphics::prelude::{DrawTarget, Point};
+    use embedded_graphics::prelude::Point;
     use embedded_graphics::primitives::Rectangle;
     let mut d = CrcDisplay::new(Size::new(4, 2));
     let row = |y| Rectangle::new(Point::new(0, y), Size::new(4, 1));

@@ -10,6 +10,12 @@
 //! [`clock`] for how SysTick counts instructions under QEMU). Exits through
 //! semihosting with status 0 if every CRC is the one the host computes
 //! (`expected-crc.txt`), 1 otherwise, and 1 on a panic.
+//!
+//! With the `floor` feature the scene has a second object, the floor
+//! ([`baked::floor`]), drawn after the mesh with its own material and pose
+//! by `RenderStorage::render_objects`; that call has no hook between the
+//! vertex passes and the bands, so its mode lines give `vertex_pass=-` and
+//! `bands=-` and only the sum, `instructions=`.
 
 #![no_std]
 #![no_main]
@@ -44,6 +50,8 @@ use embedded_graphics::primitives::Rectangle;
 use glisten::setup::Budget;
 use glisten::transform::ProjectedVertex;
 use glisten::{Mesh, RenderOptions, RenderStorage, Scene, Shading, ShadingMode, Stats, Viewport};
+#[cfg(feature = "floor")]
+use glisten::{Object, Pose};
 
 use clock::Clock;
 use crc::CrcDisplay;
@@ -62,10 +70,17 @@ const MESH: Mesh<'static> = baked::MESH;
 /// Pixels in one band.
 const BAND_PIXELS: usize = baked::WIDTH as usize * baked::BAND_ROWS;
 
-/// The renderer's buffers: the vertex pass's, one band of
-/// [`baked::BAND_ROWS`] rows, and the bins (none unless the scene is
-/// binned).
-type Storage = RenderStorage<Rgb565, { baked::VERTICES }, BAND_PIXELS, { baked::BIN_BYTES }>;
+/// Vertices of the vertex buffer: the mesh's and the floor's.
+const VERTEX_STATE: usize = baked::VERTICES + baked::FLOOR_VERTICES;
+
+/// The renderer's buffers: the vertex pass's (the mesh's and the
+/// floor's), one band of [`baked::BAND_ROWS`] rows, and the bins (none
+/// unless the scene is binned).
+type Storage = RenderStorage<Rgb565, VERTEX_STATE, BAND_PIXELS, { baked::BIN_BYTES }>;
+
+/// Whether the mode lines split the frame into vertex pass and bands
+/// (not with a floor: see the crate documentation).
+const SPLIT: bool = !cfg!(feature = "floor");
 
 /// Background colour of the frame.
 const BACKGROUND: Rgb565 = Rgb565::new(
@@ -117,13 +132,14 @@ fn run(clock: &Clock, storage: &mut Storage) -> bool {
     let (executed, measured) = clock::calibrate(clock, CALIBRATION_LOOPS);
     let (num, den) = clock::INSTRUCTIONS_PER_TICK;
     hprintln!(
-        "glisten firmware on {}: scene {} {}x{}, {} triangles, {} vertices, bands of {} rows{}{}",
+        "glisten firmware on {}: scene {} {}x{}, {} triangles, {} vertices{}, bands of {} rows{}{}",
         baked::MACHINE,
         baked::NAME,
         baked::WIDTH,
         baked::HEIGHT,
         MESH.triangle_count(),
         MESH.vertex_count(),
+        FloorCounts,
         baked::BAND_ROWS,
         if baked::BINNED { ", binned" } else { "" },
         Frames
@@ -159,6 +175,19 @@ fn run(clock: &Clock, storage: &mut Storage) -> bool {
         shading: &shading,
         camera: &camera,
     };
+    #[cfg(feature = "floor")]
+    let floor_shading =
+        match Shading::<Rgb565>::new(&view::FLOOR_FLOOR_MATERIAL, &lighting, Budget::default()) {
+            Ok(s) => s,
+            Err(e) => return fail(e),
+        };
+    #[cfg(feature = "floor")]
+    let floor = Floor {
+        shading: &floor_shading,
+        pose: view::floor_pose(),
+    };
+    #[cfg(not(feature = "floor"))]
+    let floor = NoFloor;
     for (mode, expected) in MODES.into_iter().zip(baked::EXPECTED_CRC) {
         // The CRC of the first frame; counters and costs summed over all.
         let mut first_crc = None;
@@ -166,7 +195,7 @@ fn run(clock: &Clock, storage: &mut Storage) -> bool {
         let mut cost = Cost::default();
         for frame in baked::FRAME..baked::FRAME + baked::FRAME_COUNT {
             let pose = view.pose(&MESH, frame, baked::FRAMES);
-            let (crc, s, c) = match render(clock, &scene, &pose, mode, storage) {
+            let (crc, s, c) = match render(clock, &scene, &floor, &pose, mode, storage) {
                 Ok(r) => r,
                 Err(()) => return false,
             };
@@ -185,7 +214,7 @@ fn run(clock: &Clock, storage: &mut Storage) -> bool {
     let untouched = cortex_m_stack::stack_painted();
     hprintln!(
         "memory: vertex buffer {} B, band {} B ({} rows x {} px x 4 B), bins {} B, stack used {} B, {} B never touched",
-        baked::VERTICES * core::mem::size_of::<ProjectedVertex>(),
+        VERTEX_STATE * core::mem::size_of::<ProjectedVertex>(),
         BAND_PIXELS * 4,
         baked::BAND_ROWS,
         baked::WIDTH,
@@ -208,6 +237,19 @@ fn run(clock: &Clock, storage: &mut Storage) -> bool {
     ok
 }
 
+/// The floor drawn after the mesh: its shading and pose.
+#[cfg(feature = "floor")]
+#[derive(Debug)]
+struct Floor<'a> {
+    shading: &'a Shading<Rgb565>,
+    pose: Pose,
+}
+
+/// No floor: the mesh alone.
+#[cfg(not(feature = "floor"))]
+#[derive(Debug)]
+struct NoFloor;
+
 /// Renders one frame in `mode`: its CRC, counters and cost. Errors are
 /// printed. Not inlined, so that its stack frame (the renderer's) is not
 /// added to the caller's.
@@ -215,6 +257,8 @@ fn run(clock: &Clock, storage: &mut Storage) -> bool {
 fn render(
     clock: &Clock,
     scene: &Scene<'_, Rgb565>,
+    #[cfg(feature = "floor")] floor: &Floor<'_>,
+    #[cfg(not(feature = "floor"))] _: &NoFloor,
     pose: &glisten::Pose,
     mode: ShadingMode,
     storage: &mut Storage,
@@ -226,14 +270,37 @@ fn render(
         ticks: 0,
     };
     let start = clock.now();
+    #[cfg(not(feature = "floor"))]
     let mut vertex_pass = start;
-    let stats = storage
-        .render_with(scene, pose, options, &mut display, || {
-            vertex_pass = clock.now();
-        })
-        .map_err(|e| {
-            fail(e);
-        })?;
+    #[cfg(feature = "floor")]
+    let vertex_pass = start;
+    #[cfg(not(feature = "floor"))]
+    let stats = storage.render_with(scene, pose, options, &mut display, || {
+        vertex_pass = clock.now();
+    });
+    // The mesh first: where the two meet at equal depth, it keeps the
+    // pixel. No hook after the vertex passes: all of it counts as bands.
+    #[cfg(feature = "floor")]
+    let stats = storage.render_objects(
+        scene.camera,
+        &[
+            Object {
+                mesh: scene.mesh,
+                shading: scene.shading,
+                pose: *pose,
+            },
+            Object {
+                mesh: baked::floor::MESH,
+                shading: floor.shading,
+                pose: floor.pose,
+            },
+        ],
+        options,
+        &mut display,
+    );
+    let stats = stats.map_err(|e| {
+        fail(e);
+    })?;
     let end = clock.now();
     let crc = display.display.frame_crc().ok_or_else(|| {
         fail("frame incomplete");
@@ -244,6 +311,25 @@ fn render(
         output: clock::instructions(display.ticks),
     };
     Ok((crc, stats, cost))
+}
+
+/// The floor's triangles and vertices, for the header line: nothing without
+/// a floor.
+struct FloorCounts;
+
+impl core::fmt::Display for FloorCounts {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        #[cfg(feature = "floor")]
+        write!(
+            f,
+            ", on a floor of {} triangles, {} vertices",
+            baked::floor::MESH.triangle_count(),
+            baked::floor::MESH.vertex_count()
+        )?;
+        #[cfg(not(feature = "floor"))]
+        let _ = f;
+        Ok(())
+    }
 }
 
 /// The frames rendered, for the header line: nothing for a single frame.
@@ -268,7 +354,8 @@ impl core::fmt::Display for Frames {
 /// Where one frame's instructions went (or several frames', summed).
 #[derive(Debug, Default)]
 struct Cost {
-    /// The vertex pass and the per-frame light setup (`Frame::new`).
+    /// The vertex pass and the per-frame light setup (`Frame::new`); 0 when
+    /// not [`SPLIT`] (then all in `bands`).
     vertex: u64,
     /// The bands: clearing, walking the triangles, classifying,
     /// rasterizing and shading.
@@ -308,8 +395,8 @@ fn report(mode: ShadingMode, crc: u32, matches: bool, s: &Stats, cost: &Cost, fr
         mean(render),
         per_pixel_x10 / 10,
         per_pixel_x10 % 10,
-        mean(cost.vertex),
-        mean(cost.bands),
+        OptionalCount(SPLIT.then(|| mean(cost.vertex))),
+        OptionalCount(SPLIT.then(|| mean(cost.bands))),
         mean(cost.output),
         count(s.triangles),
         count(s.triangles_culled),
