@@ -9,14 +9,15 @@
 #                              peer scene (../shared/meshes/teapot.obj beside
 #                              the repository; skipped with a line saying so
 #                              when absent) on the M4F, the M3 (thumbv7m) and
-#                              the v6-M build (what CI runs)
+#                              the v6-M build, and the floor scene on the M4F
+#                              and the v6-M build (what CI runs)
 #   firmware/run.sh --bands    also the band-height tables: the demo scene
 #                              at 1, 8, 16 and 240 rows, the peer scene at
 #                              12, 24, 48, 120 and 240, on mps2-an386 and
 #                              mps2-an385 (v6-M)
 #
-# Each scene is its own image (the peer scene with the `peer` feature), so
-# each build's RAM is that scene's alone.
+# Each scene is its own image (the peer scene with the `peer` feature, the
+# floor scene with `floor`), so each build's RAM is that scene's alone.
 #
 # Installs what it needs when it is missing: the three rustup targets, rustup's
 # llvm-tools (for llvm-size), and Debian's qemu-system-arm, unpacked with
@@ -97,7 +98,7 @@ ensure_qemu() {
 }
 
 # build TARGET FEATURES OUT [BAND_ROWS]: the firmware ELF for one machine
-# (FEATURES: its machine feature, and `peer` for the peer scene).
+# (FEATURES: its machine feature, and `peer` or `floor` for those scenes).
 build() {
     local target=$1 feature=$2 out=$3 rows=${4:-}
     (
@@ -170,7 +171,9 @@ mkdir -p "$out"
 builds=("mps2-an386 thumbv7em-none-eabihf an386 an386"
     "mps2-an385 thumbv6m-none-eabi an385 an385"
     "mps2-an385 thumbv7m-none-eabi an385 an385-v7m"
-    "microbit thumbv6m-none-eabi microbit microbit")
+    "microbit thumbv6m-none-eabi microbit microbit"
+    "mps2-an386 thumbv7em-none-eabihf an386,floor an386-floor"
+    "mps2-an385 thumbv6m-none-eabi an385,floor an385-floor")
 peer_mesh="$root/../shared/meshes/teapot.obj"
 if [ -f "$peer_mesh" ]; then
     builds+=("mps2-an386 thumbv7em-none-eabihf an386,peer an386-peer"
@@ -226,7 +229,7 @@ for i in "${!builds[@]}"; do
     summary+=("$(figures "$name" "$log")")
 done
 
-echo "== instructions per frame (vertex pass + bands, without output; peer-teapot: mean of frames 8..39)"
+echo "== instructions per frame (vertex pass + bands, without output; peer-teapot: mean of frames 8..39; floor: mean of frames 0..7)"
 printf '%s\n' "${summary[@]}"
 
 if $bands; then
