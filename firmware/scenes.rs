@@ -171,14 +171,16 @@ pub const MAIN: FirmwareScene = FirmwareScene {
     frame_count: 1,
     frames: 1,
     background: [0, 0, 0],
-    // 15.4 KB of band: with the vertex state (11.8 KB), the bins and the
-    // stack (4.5 KB since the clipping path went out of line), 32,144 B,
-    // under 32 KB; 12 rows cost 1.8% more instructions (M4F adaptive
-    // 5,473,080 against 5,372,680 at 9a789e0). 512 bytes of bins (chunks
-    // of nine triangles) are the fastest measured on both cores (at commit
-    // ff0e801: v6-M adaptive 10.05M instructions per frame, against 10.07M
-    // with 256, 10.09M with 1,024 and 10.30M with 2,256).
-    band_rows: 16,
+    // 14.4 KB of band: with the vertex state (11.8 KB), the bins and the
+    // stack (5.5 KB since the core keeps room for point and spot lights),
+    // 32,176 B, under 32 KB. 15 rows (16 bands) cost the same as 16 rows
+    // (M4F adaptive 5,250,960 against 5,251,080 instructions), which no
+    // longer fit; 12 rows cost 1.8% more (5,473,080 against 5,372,680 at
+    // 9a789e0). 512 bytes of bins (chunks of nine triangles) are the
+    // fastest measured on both cores (at commit ff0e801: v6-M adaptive
+    // 10.05M instructions per frame, against 10.07M with 256, 10.09M with
+    // 1,024 and 10.30M with 2,256).
+    band_rows: 15,
     binned: true,
     bin_bytes: 512,
     floor: None,
