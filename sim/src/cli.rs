@@ -168,8 +168,8 @@ pub fn command() -> clap::Command {
             valued(
                 "mesh",
                 "NAME|FILE",
-                "Built-in mesh (teapot, sphere, icosphere, torus), optionally with a resolution \
-                 (teapot:6, sphere:12x6, icosphere:8, torus:48x24), or a path to an OBJ file",
+                "Built-in mesh (teapot, sphere, icosphere, torus, grid), optionally with a resolution \
+                 (teapot:6, sphere:12x6, icosphere:8, torus:48x24, grid:8), or a path to an OBJ file",
             )
             .allow_hyphen_values(false)
             .default_value("teapot"),

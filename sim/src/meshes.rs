@@ -71,7 +71,8 @@ pub fn load_with_warnings(name_or_path: &str) -> Result<Loaded, Error> {
 /// A built-in mesh by name, with an optional resolution after a colon
 /// (`glisten_mesh::shapes::built_in`): `teapot[:CELLS]` (cells per patch
 /// side, 2..=45), `sphere[:SLICESxSTACKS]`, `icosphere[:FREQUENCY]`,
-/// `torus[:MAJORxMINOR]` (segments); defaults in [`DEFAULT_RESOLUTIONS`].
+/// `torus[:MAJORxMINOR]` (segments), `grid[:CELLS]` (a flat floor, cells
+/// per side); defaults in [`DEFAULT_RESOLUTIONS`].
 pub fn built_in(spec: &str) -> Result<OwnedMesh, Error> {
     glisten_mesh::shapes::built_in(spec).map_err(Error::input)
 }
