@@ -365,7 +365,6 @@ where
     inputs.extend(spec.mesh_files());
     let outputs = output::Outputs::prepare(&destinations, &inputs)?;
 
-    spec.check_viewer()?;
     let (loaded, warnings) = spec.load_meshes()?;
     if let Some(code) = interrupts.received() {
         return Err(Error::Interrupted(code));

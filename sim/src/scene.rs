@@ -6,10 +6,9 @@
 //! the format below, so every bad value, unknown key and missing file is
 //! one line that names the key (`scene.toml: objects[1].material.ks: ...`).
 //! What the file says is kept as the simulator's own description,
-//! [`SceneSpec`], whatever the core can draw today; [`SceneSpec::lighting`]
-//! and [`SceneSpec::check_viewer`] are where it is mapped to the core, and
-//! where point lights, spot lights and a local viewer are refused until the
-//! core has them.
+//! [`SceneSpec`]; [`SceneSpec::lighting`] (the lights and the viewer, in
+//! view space for each frame's camera) and [`SceneRenderer::render`] (the
+//! objects' poses) are where it is mapped to the core.
 //!
 //! ```toml
 //! background = [0, 0, 0]            # 0..=255 per channel (default black)
@@ -21,20 +20,21 @@
 //! fov_y = 45.0                      # degrees, vertical, 1..=170 (default 40)
 //! near = 0.1                        # at least 1/256 (default 0.1)
 //! far = 20.0                        # above near, at most 32767 and 4096 near (default 20)
-//! viewer = "infinite"               # or "local": H per pixel (not drawn yet)
+//! viewer = "infinite"               # or "local": V and H per pixel
 //!
 //! [[lights]]                        # at most 4; none: the demo light
 //! type = "directional"
 //! direction = [-1.0, 1.0, 1.0]      # towards the light, in world space
 //! intensity = [1.0, 1.0, 1.0]       # 0..=16 per channel (default white)
 //!
-//! [[lights]]                        # parsed and checked, not drawn yet
+//! [[lights]]
 //! type = "point"
-//! position = [1.0, 2.0, 1.0]
+//! position = [1.0, 2.0, 1.0]        # world space, within 4096 of the camera
 //! intensity = [1.0, 1.0, 1.0]
-//! attenuation = [1.0, 0.0, 0.1]     # 1 / (a + b d + c d^2), default [1, 0, 0]
+//! attenuation = [1.0, 0.0, 0.1]     # 1 / (a + b d + c d^2), default [1, 0, 0];
+//!                                   # a > 0, b, c >= 0, intensity / a <= 16
 //!
-//! [[lights]]                        # parsed and checked, not drawn yet
+//! [[lights]]
 //! type = "spot"
 //! position = [0.0, 2.0, 0.0]
 //! direction = [0.0, -1.0, 0.0]      # where the spot points
@@ -64,8 +64,12 @@ use std::path::{Path, PathBuf};
 use embedded_graphics::pixelcolor::Rgb888;
 use embedded_graphics::prelude::Size;
 use embedded_graphics_simulator::SimulatorDisplay;
+use glisten::SetupError;
 use glisten::math::{I16F16, Rotation, Vec3};
-use glisten::setup::{Budget, DirectionalLight, Lighting, Material, demo};
+use glisten::setup::Viewer as CoreViewer;
+use glisten::setup::{
+    Budget, DirectionalLight, Light, Lighting, Material, PointLight, SpotLight, demo,
+};
 use glisten::transform::MAX_DEPTH_RATIO;
 use glisten::{
     Camera, Mesh, Object, OutputColor, Pose, ProjectedVertex, RenderBuffers, RenderOptions,
@@ -139,7 +143,7 @@ pub struct CameraSpec {
 pub enum Viewer {
     /// At infinity along the view axis: one H per light and object.
     Infinite,
-    /// At the camera: H per pixel (waits for the core).
+    /// At the camera: V and H per pixel.
     Local,
 }
 
@@ -431,6 +435,10 @@ pub const MAX_COORDINATE: f64 = 30000.0;
 /// An intensity channel's range (the core's).
 const MAX_INTENSITY: f64 = 16.0;
 
+/// How far a point or spot light may be from the camera on each axis of
+/// its view (the core's limit).
+pub const MAX_LIGHT_DISTANCE: f64 = 4096.0;
+
 fn to_f32(v: [f64; 3]) -> [f32; 3] {
     v.map(|c| c as f32)
 }
@@ -581,14 +589,26 @@ fn parse_light(t: &Table, path: &str) -> Result<LightSpec, String> {
         None => Ok([1.0; 3]),
         Some(k) => k.triple_in(0.0, MAX_INTENSITY).map(to_f32),
     };
-    let attenuation = || match get(t, path, "attenuation") {
+    // The core's limits: a > 0, b / a and c / a below 32768, and the
+    // brightest the light gets (at d = 0), intensity / a, within 16.
+    let attenuation = |intensity: [f32; 3]| match get(t, path, "attenuation") {
         None => Ok([1.0, 0.0, 0.0]),
         Some(k) => {
             let v = k.triple()?;
+            let [a, b, c] = v;
+            let brightest = intensity.iter().fold(0.0f64, |m, &i| m.max(f64::from(i))) / a;
             if v.iter().any(|&c| c < 0.0) {
                 k.fail("a, b and c of 1 / (a + b d + c d^2) must not be negative")
             } else if v.iter().all(|&c| c == 0.0) {
                 k.fail("a, b and c of 1 / (a + b d + c d^2) must not all be zero")
+            } else if a == 0.0 {
+                k.fail("a of 1 / (a + b d + c d^2) must be above 0 (the light is intensity / a at d = 0)")
+            } else if b / a >= 32768.0 || c / a >= 32768.0 {
+                k.fail("b / a and c / a of 1 / (a + b d + c d^2) must be below 32768")
+            } else if brightest > MAX_INTENSITY {
+                k.fail(format!(
+                    "the light at d = 0, intensity / a, is {brightest}; at most {MAX_INTENSITY} is supported (raise a or lower {path}.intensity)"
+                ))
             } else {
                 Ok(v)
             }
@@ -605,10 +625,11 @@ fn parse_light(t: &Table, path: &str) -> Result<LightSpec, String> {
         }
         "point" => {
             check_keys(t, path, &["type", "position", "intensity", "attenuation"])?;
+            let intensity = intensity()?;
             Ok(LightSpec::Point {
                 position: position()?,
-                intensity: intensity()?,
-                attenuation: attenuation()?,
+                intensity,
+                attenuation: attenuation(intensity)?,
             })
         }
         "spot" => {
@@ -639,13 +660,14 @@ fn parse_light(t: &Table, path: &str) -> Result<LightSpec, String> {
                     "{inner} is beyond {path}.outer ({outer}): the inner cone must be within the outer one"
                 ));
             }
+            let intensity = intensity()?;
             Ok(LightSpec::Spot {
                 position,
                 direction,
                 inner,
                 outer,
-                intensity: intensity()?,
-                attenuation: attenuation()?,
+                intensity,
+                attenuation: attenuation(intensity)?,
             })
         }
         other => kind.fail(format!(
@@ -799,56 +821,110 @@ impl SceneSpec {
             .map_err(|e| Error::input(format!("{}: camera: {e}", self.name)))
     }
 
-    /// Where the viewer is, mapped to the core: only at infinity today.
-    ///
-    /// When the core has a local viewer (branch `lights`), `Viewer::Local`
-    /// maps here to its option (in the [`RenderOptions`] or the `Shading`,
-    /// wherever the core puts it) instead of this error.
-    pub fn check_viewer(&self) -> Result<(), Error> {
+    /// Where the viewer is, mapped to the core: `"local"` puts it at the
+    /// camera (the view-space origin), so V and H vary per pixel.
+    pub fn viewer(&self) -> CoreViewer {
         match self.camera.viewer {
-            Viewer::Infinite => Ok(()),
-            Viewer::Local => Err(Error::input(format!(
-                "{}: camera.viewer: \"local\" is not supported yet (the core has only a viewer at infinity): use \"infinite\"",
-                self.name
-            ))),
+            Viewer::Infinite => CoreViewer::Infinite,
+            Viewer::Local => CoreViewer::Local,
         }
     }
 
-    /// The lights mapped to the core, in view space for the world-to-view
-    /// rotation `view` ([`look_at`]): the demo light (fixed to the camera)
-    /// without `[[lights]]`.
+    /// The lights and the viewer mapped to the core, in view space for the
+    /// camera at `eye` with the world-to-view rotation `view` ([`look_at`]):
+    /// a directional light's direction is `view direction`, a point or spot
+    /// light's position `view (position - eye)` and a spot's direction
+    /// `view direction`; the attenuation is the file's, in world units (the
+    /// view is a rotation: distances are the same). Without `[[lights]]`,
+    /// the demo light (fixed to the camera).
     ///
-    /// Point and spot lights are refused here until the core has them
-    /// (branch `lights`): then `LightSpec::Point` and `LightSpec::Spot` map
-    /// here to the core's lights, their positions taken to view space as
-    /// `view (position - eye)` and a spot's direction as `view direction`,
-    /// like the directional lights below.
-    pub fn lighting(&self, view: &[[f64; 3]; 3]) -> Result<Lighting, Error> {
-        let mut lighting = Lighting::new(self.ambient);
+    /// A light farther than the core takes (4096 units on an axis) from the
+    /// camera of this frame is refused, naming its `position`.
+    pub fn lighting(&self, eye: [f64; 3], view: &[[f64; 3]; 3]) -> Result<Lighting, Error> {
+        let mut lighting = Lighting::new(self.ambient).with_viewer(self.viewer());
         if self.lights.is_empty() {
             lighting = lighting
                 .with_light(demo::LIGHT)
                 .map_err(|e| Error::Internal(format!("the demo light: {e}")))?;
         }
+        let position_of = |k: usize, position: [f64; 3]| {
+            let p = apply(view, sub(position, eye));
+            if p.iter().any(|c| c.abs() > MAX_LIGHT_DISTANCE) {
+                return Err(Error::input(format!(
+                    "{}: lights[{k}].position: more than {MAX_LIGHT_DISTANCE} units from the camera (at [{}, {}, {}]) on an axis of its view",
+                    self.name, eye[0], eye[1], eye[2]
+                )));
+            }
+            Ok(to_f32(p))
+        };
         for (k, light) in self.lights.iter().enumerate() {
-            let core = match *light {
+            let core: Light = match *light {
                 LightSpec::Directional {
                     direction,
                     intensity,
-                } => DirectionalLight::new(to_f32(apply(view, direction)), intensity),
-                LightSpec::Point { .. } | LightSpec::Spot { .. } => {
-                    return Err(Error::input(format!(
-                        "{}: lights[{k}].type: \"{}\" lights are not supported yet (the core draws directional lights only)",
-                        self.name,
-                        light.type_name()
-                    )));
-                }
+                } => DirectionalLight::new(to_f32(apply(view, direction)), intensity).into(),
+                LightSpec::Point {
+                    position,
+                    intensity,
+                    attenuation,
+                } => PointLight::new(position_of(k, position)?, intensity, to_f32(attenuation))
+                    .into(),
+                LightSpec::Spot {
+                    position,
+                    direction,
+                    inner,
+                    outer,
+                    intensity,
+                    attenuation,
+                } => SpotLight::new(
+                    PointLight::new(position_of(k, position)?, intensity, to_f32(attenuation)),
+                    to_f32(apply(view, direction)),
+                    inner as f32,
+                    outer as f32,
+                )
+                .into(),
             };
             lighting = lighting
                 .with_light(core)
                 .map_err(|e| Error::input(format!("{}: lights[{k}]: {e}", self.name)))?;
         }
         Ok(lighting)
+    }
+
+    /// The `[[lights]]` index of the core's light `index`: the core numbers
+    /// the directional lights first, then the point and spot lights, each
+    /// in the order they were added.
+    pub fn light_key(&self, index: usize) -> usize {
+        let directional = self
+            .lights
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| matches!(l, LightSpec::Directional { .. }));
+        let local = self
+            .lights
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| !matches!(l, LightSpec::Directional { .. }));
+        directional
+            .chain(local)
+            .nth(index)
+            .map_or(index, |(k, _)| k)
+    }
+
+    /// A one-line error for the core's refusal `e` of object `object`'s
+    /// shading: a light's names its `[[lights]]` entry (and the object,
+    /// whose material the limit depends on), anything else the material.
+    fn shading_error(&self, object: usize, e: SetupError) -> Error {
+        match e {
+            SetupError::Light { index, reason } if !self.lights.is_empty() => {
+                Error::input(format!(
+                    "{}: lights[{}]: {reason} (with objects[{object}].material)",
+                    self.name,
+                    self.light_key(index)
+                ))
+            }
+            e => Error::input(format!("{}: objects[{object}].material: {e}", self.name)),
+        }
     }
 
     /// The files the scene reads: its OBJ meshes.
@@ -954,9 +1030,10 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
         viewport: Viewport,
         band: Option<u16>,
     ) -> Result<Self, Error> {
-        spec.check_viewer()?;
-        // The lights are checked before anything is drawn.
-        spec.lighting(&look_at(spec.camera.position, spec.camera.target))?;
+        // The lights are checked before anything is drawn (and again each
+        // frame, as the camera moves).
+        let eye = spec.camera.position;
+        spec.lighting(eye, &look_at(eye, spec.camera.target))?;
         let camera = spec.core_camera(viewport)?;
         let mut parts = Vec::new();
         for (k, (object, l)) in spec.objects.iter().zip(loaded).enumerate() {
@@ -1044,17 +1121,12 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
         let spec = self.spec;
         let eye = spec.eye(frame, frames);
         let view = look_at(eye, spec.camera.target);
-        let lighting = spec.lighting(&view)?;
+        let lighting = spec.lighting(eye, &view)?;
         let mut shadings: Vec<(Material, Shading<C>)> = Vec::new();
         for part in &self.parts {
             if !shadings.iter().any(|(m, _)| *m == part.material) {
                 let shading = Shading::<C>::new(&part.material, &lighting, Budget::default())
-                    .map_err(|e| {
-                        Error::input(format!(
-                            "{}: objects[{}].material: {e}",
-                            spec.name, part.object
-                        ))
-                    })?;
+                    .map_err(|e| spec.shading_error(part.object, e))?;
                 shadings.push((part.material, shading));
             }
         }
@@ -1197,6 +1269,22 @@ mod tests {
                 "lights[0].attenuation: a, b and c of 1 / (a + b d + c d^2) must not all be zero",
             ),
             (
+                "[[lights]]\ntype = \"point\"\nposition = [1, 0, 0]\nattenuation = [0, 1, 0]\n",
+                "lights[0].attenuation: a of 1 / (a + b d + c d^2) must be above 0",
+            ),
+            (
+                "[[lights]]\ntype = \"point\"\nposition = [1, 0, 0]\nattenuation = [0.001, 100, 0]\n",
+                "lights[0].attenuation: b / a and c / a",
+            ),
+            (
+                "[[lights]]\ntype = \"point\"\nposition = [1, 0, 0]\nintensity = [4, 4, 4]\nattenuation = [0.2, 0, 1]\n",
+                "lights[0].attenuation: the light at d = 0, intensity / a, is 20; at most 16",
+            ),
+            (
+                "[[lights]]\ntype = \"point\"\nposition = [1, 0, 0]\nintensity = [1, -1, 1]\n",
+                "lights[0].intensity: each component must be within 0..=16",
+            ),
+            (
                 "[[lights]]\ntype = \"point\"\nposition = [1, 0, 0]\ndirection = [1, 0, 0]\n",
                 "lights[0].direction: unknown key",
             ),
@@ -1259,33 +1347,62 @@ mod tests {
     }
 
     #[test]
-    fn point_spot_and_local_parse_then_wait_for_the_core() {
+    fn point_spot_and_local_map_to_view_space() {
         let s = parse_ok(
             "[camera]\nviewer = \"local\"\n\
              [[lights]]\ntype = \"point\"\nposition = [1, 2, 1]\nattenuation = [1, 0, 0.1]\n\
-             [[lights]]\ntype = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\ninner = 20\nouter = 30\n\
+             [[lights]]\ntype = \"directional\"\ndirection = [0, 1, 0]\n\
+             [[lights]]\ntype = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\ninner = 20\nouter = 30\nintensity = [2, 1, 1]\n\
              [[objects]]\nmesh = \"teapot\"\n",
         );
         assert_eq!(s.camera.viewer, Viewer::Local);
-        assert!(matches!(
-            s.lights[1],
-            LightSpec::Spot {
-                inner: 20.0,
-                outer: 30.0,
-                ..
-            }
-        ));
-        let e = s.check_viewer().unwrap_err().to_string();
-        assert!(
-            e.contains("camera.viewer: \"local\" is not supported yet"),
-            "{e}"
+        assert_eq!(s.viewer(), CoreViewer::Local);
+        // The default camera at [0, 0, 3.3] has no rotation: positions move
+        // by -eye, directions stay.
+        let eye = [0.0, 0.0, 3.0];
+        let l = s.lighting(eye, &look_at(eye, [0.0; 3])).unwrap();
+        assert_eq!(l.viewer(), CoreViewer::Local);
+        assert_eq!(l.lights().len(), 1);
+        assert_eq!(l.lights()[0].direction, [0.0, 1.0, 0.0]);
+        let close = |a: [f32; 3], b: [f32; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-6);
+        let Light::Point(p) = l.local_lights()[0] else {
+            panic!("{l:?}")
+        };
+        assert!(close(p.position, [1.0, 2.0, -2.0]), "{p:?}");
+        assert_eq!(p.attenuation, [1.0, 0.0, 0.1]);
+        let Light::Spot(spot) = l.local_lights()[1] else {
+            panic!("{l:?}")
+        };
+        assert!(close(spot.position, [0.0, 2.0, -3.0]), "{spot:?}");
+        assert!(close(spot.direction, [0.0, -1.0, 0.0]), "{spot:?}");
+        assert_eq!(
+            (spot.inner, spot.outer, spot.intensity),
+            (20.0, 30.0, [2.0, 1.0, 1.0])
         );
+        // The core numbers the directional light first.
+        assert_eq!((s.light_key(0), s.light_key(1), s.light_key(2)), (1, 0, 2));
+        // From +x looking at the origin, the view turns with the camera:
+        // the spot above the origin is 3 ahead and 2 up, still pointing down.
+        let eye = [3.0, 0.0, 0.0];
+        let l = s.lighting(eye, &look_at(eye, [0.0; 3])).unwrap();
+        let Light::Spot(spot) = l.local_lights()[1] else {
+            panic!("{l:?}")
+        };
+        assert!(close(spot.position, [0.0, 2.0, -3.0]), "{spot:?}");
+        assert!(close(spot.direction, [0.0, -1.0, 0.0]), "{spot:?}");
+        let Light::Point(p) = l.local_lights()[0] else {
+            panic!("{l:?}")
+        };
+        // [1, 2, 1] - eye = [-2, 2, 1]: 2 ahead, 2 up, 1 to the left
+        // (+z is on the camera's left).
+        assert!(close(p.position, [-1.0, 2.0, -2.0]), "{p:?}");
+        // Too far from the camera for the core.
         let e = s
-            .lighting(&look_at([0.0, 0.0, 3.0], [0.0; 3]))
+            .lighting([5000.0, 0.0, 0.0], &look_at([5000.0, 0.0, 0.0], [0.0; 3]))
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains("lights[0].type: \"point\" lights are not supported yet"),
+            e.contains("t.toml: lights[0].position: more than 4096"),
             "{e}"
         );
     }

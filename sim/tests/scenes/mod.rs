@@ -218,27 +218,166 @@ fn missing_files_and_meshes() {
 }
 
 #[test]
-fn what_the_core_cannot_draw_yet_is_refused() {
-    rejects_scene(
-        "point",
-        &format!(
-            "[[lights]]\ntype = \"point\"\nposition = [1, 2, 1]\nattenuation = [1, 0, 0.1]\n{TEAPOT}"
+fn bad_point_and_spot_lights_name_the_key() {
+    let point = "[[lights]]\ntype = \"point\"\nposition = [1, 2, 1]\n";
+    let cases: &[(&str, String, &[&str])] = &[
+        (
+            "point-intensity",
+            format!("{point}intensity = [1, -0.5, 1]\n"),
+            &["s.toml: lights[0].intensity: each component must be within 0..=16"],
         ),
-        &["s.toml: lights[0].type: \"point\" lights are not supported yet"],
-    );
-    rejects_scene(
-        "spot",
-        &format!(
+        (
+            "point-a",
+            format!("{point}attenuation = [0, 0, 1]\n"),
+            &["s.toml: lights[0].attenuation: a of 1 / (a + b d + c d^2) must be above 0"],
+        ),
+        (
+            "point-negative",
+            format!("{point}attenuation = [1, -1, 0]\n"),
+            &["s.toml: lights[0].attenuation", "must not be negative"],
+        ),
+        (
+            "point-brightest",
+            format!("{point}intensity = [2, 2, 2]\nattenuation = [0.1, 0, 1]\n"),
+            &["s.toml: lights[0].attenuation: the light at d = 0, intensity / a, is 20"],
+        ),
+        (
+            "spot-missing-direction",
+            "[[lights]]\ntype = \"spot\"\nposition = [0, 2, 0]\ninner = 10\nouter = 20\n".into(),
+            &["s.toml: lights[0].direction: missing"],
+        ),
+        (
+            "spot-zero-direction",
+            "[[lights]]\ntype = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, 0, 0]\ninner = 10\nouter = 20\n".into(),
+            &["s.toml: lights[0].direction: a direction must not be zero"],
+        ),
+        (
+            "spot-outer-zero",
+            "[[lights]]\ntype = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\ninner = 0\nouter = 0\n".into(),
+            &["s.toml: lights[0].outer: the outer cone angle must be above 0 degrees"],
+        ),
+        (
+            "spot-intensity",
             "[[lights]]\ntype = \"directional\"\ndirection = [0, 1, 0]\n\
-             [[lights]]\ntype = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\ninner = 20\nouter = 30\n{TEAPOT}"
+             [[lights]]\ntype = \"spot\"\nposition = [0, 2, 0]\ndirection = [0, -1, 0]\ninner = 10\nouter = 20\nintensity = [-1, 1, 1]\n".into(),
+            &["s.toml: lights[1].intensity: each component must be within 0..=16"],
         ),
-        &["s.toml: lights[1].type: \"spot\" lights are not supported yet"],
+        // Beyond what the core takes from the camera, 4096 units on an axis.
+        (
+            "point-far",
+            "[[lights]]\ntype = \"point\"\nposition = [5000, 0, 0]\n".into(),
+            &["s.toml: lights[0].position: more than 4096 units from the camera"],
+        ),
+        // Within 16 alone, but not times the material's kd: the core's
+        // limit, named by the light's entry (the core numbers the
+        // directional light first) and the object.
+        (
+            "point-times-kd",
+            "[[lights]]\ntype = \"point\"\nposition = [1, 2, 1]\nintensity = [12, 12, 12]\n\
+             [[lights]]\ntype = \"directional\"\ndirection = [0, 1, 0]\n\
+             [[objects]]\nmesh = \"teapot:4\"\nmaterial = { color = [1, 1, 1], kd = 2 }\n".into(),
+            &[
+                "s.toml: lights[0]: intensity times coefficient must stay below 16",
+                "objects[0].material",
+            ],
+        ),
+    ];
+    for (test, text, messages) in cases {
+        let text = if text.contains("[[objects]]") {
+            text.clone()
+        } else {
+            format!("{text}{TEAPOT}")
+        };
+        rejects_scene(test, &text, messages);
+    }
+}
+
+/// Renders scene `text` (with `extra` options) at 64x48 in `dir` with
+/// `--compare`: its stats, and the pixels of `out.png`.
+fn render_scene(
+    dir: &TempDir,
+    text: &str,
+    extra: &[&str],
+) -> (serde_json::Map<String, serde_json::Value>, Vec<u8>) {
+    std::fs::write(dir.join("s.toml"), text).unwrap();
+    let mut args = vec!["--scene", "s.toml", "--size", "64x48", "--compare"];
+    args.extend_from_slice(extra);
+    let s = stats(dir.path(), &args);
+    (s, std::fs::read(dir.join("out.png")).unwrap())
+}
+
+/// Checks the counters of a scene of `lights` lights: adaptive within 1
+/// LSB of blinn, every (pixel, light) pair counted once, some specular
+/// terms evaluated.
+fn plausible(test: &str, s: &serde_json::Map<String, serde_json::Value>, lights: u64) {
+    let shaded = int(s, "pixels_shaded");
+    assert!(shaded > 300, "{test}: {s:?}");
+    assert!(int(s, "max_diff") <= 1, "{test}: {s:?}");
+    assert_eq!(
+        int(s, "specular_evaluated") + int(s, "specular_skipped"),
+        lights * shaded,
+        "{test}: {s:?}"
     );
-    rejects_scene(
-        "local",
-        &format!("[camera]\nviewer = \"local\"\n{TEAPOT}"),
-        &["s.toml: camera.viewer: \"local\" is not supported yet"],
+    assert!(int(s, "specular_evaluated") > 0, "{test}: {s:?}");
+}
+
+#[test]
+fn point_and_spot_lights_and_a_local_viewer_render() {
+    let dir = TempDir::new("scene-lights");
+    let point = |attenuation: &str| {
+        format!(
+            "[[lights]]\ntype = \"point\"\nposition = [1.0, 1.5, 2.0]\nintensity = [1.2, 1.2, 1.2]\nattenuation = {attenuation}\n{TEAPOT}"
+        )
+    };
+    let (s, near) = render_scene(&dir, &point("[1.0, 0.0, 0.1]"), &[]);
+    plausible("point", &s, 1);
+    // The attenuation dims it.
+    let (s, dim) = render_scene(&dir, &point("[1.0, 0.0, 2.0]"), &[]);
+    assert!(int(&s, "max_diff") <= 1, "{s:?}");
+    assert!(near != dim, "the attenuation changes nothing");
+    // The light stays where it is as the camera orbits: each frame is
+    // within 1 LSB of blinn.
+    let (s, _) = render_scene(&dir, &point("[1.0, 0.0, 0.1]"), &["--frames", "4"]);
+    assert_eq!(int(&s, "frames"), 4);
+    assert!(int(&s, "max_diff") <= 1, "{s:?}");
+    assert!(int(&s, "specular_evaluated") > 0, "{s:?}");
+
+    // A spot straight above the teapot, pointing down; then pointing away,
+    // up: only ambient light, no specular term.
+    let spot = |direction: &str| {
+        format!(
+            "[[lights]]\ntype = \"spot\"\nposition = [0.0, 2.5, 0.5]\ndirection = {direction}\ninner = 25.0\nouter = 35.0\nintensity = [1.5, 1.5, 1.5]\n{TEAPOT}"
+        )
+    };
+    let (s, down) = render_scene(&dir, &spot("[0.0, -1.0, -0.2]"), &[]);
+    plausible("spot", &s, 1);
+    let (s, up) = render_scene(&dir, &spot("[0.0, 1.0, 0.0]"), &[]);
+    assert!(int(&s, "pixels_shaded") > 300, "{s:?}");
+    assert_eq!(int(&s, "specular_evaluated"), 0, "{s:?}");
+    assert!(down != up, "the spot's direction changes nothing");
+
+    // A near viewer: H per pixel, so the highlights move.
+    let directional = format!(
+        "[[lights]]\ntype = \"directional\"\ndirection = [-1.0, 1.0, 1.0]\n\
+         [[lights]]\ntype = \"point\"\nposition = [1.0, 1.5, 2.0]\n{TEAPOT}"
     );
+    let (s, infinite) = render_scene(&dir, &directional, &[]);
+    plausible("infinite", &s, 2);
+    let (s, local) = render_scene(
+        &dir,
+        &format!("[camera]\nviewer = \"local\"\n{directional}"),
+        &[],
+    );
+    plausible("local", &s, 2);
+    assert!(local != infinite, "the local viewer changes nothing");
+    // In blinn mode too, in bands.
+    let (s, banded) = render_scene(
+        &dir,
+        &format!("[camera]\nviewer = \"local\"\n{directional}"),
+        &["--band", "7"],
+    );
+    assert!(int(&s, "max_diff") <= 1, "{s:?}");
+    assert!(banded == local, "bands change the pixels");
 }
 
 #[test]
