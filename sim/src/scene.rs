@@ -81,7 +81,10 @@ use crate::Error;
 use crate::meshes::{self, Loaded};
 
 /// The built-in scenes, `--scene NAME`: each a scene file of `sim/scenes/`.
-pub const BUILT_IN_SCENES: [(&str, &str); 1] = [("gems", include_str!("../scenes/gems.toml"))];
+pub const BUILT_IN_SCENES: [(&str, &str); 2] = [
+    ("floor", include_str!("../scenes/floor.toml")),
+    ("gems", include_str!("../scenes/gems.toml")),
+];
 
 /// The largest scene file read, in bytes.
 pub const MAX_SCENE_BYTES: u64 = 1 << 20;

@@ -83,6 +83,9 @@ const SCENES: &[(&str, &[&str])] = &[
     ),
     // The built-in scene: five objects of their own materials, two lights.
     ("gems", &["--scene", "gems", "--size", "96x64"]),
+    // The other: the teapot on a floor clipped at the near plane, under a
+    // point light.
+    ("floor", &["--scene", "floor", "--size", "96x64"]),
 ];
 
 /// The OBJ fixtures, rendered from `tests/data/`.

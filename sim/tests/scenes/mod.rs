@@ -545,3 +545,66 @@ fn the_built_in_scenes_render() {
     assert!(out.starts_with("gems: 5 objects, "), "{out}");
     assert!(out.contains("2 lights, 5 materials"), "{out}");
 }
+
+/// The teapot on a floor under a point light, the camera 0.85 above the
+/// floor: the floor's cell under the camera reaches from behind it into
+/// view, so it is clipped at the near plane (0.1), and must still cover the
+/// whole lower part of the image (no wedge, no cracks).
+#[test]
+fn the_floor_scene_is_clipped_and_covers_the_lower_image() {
+    use embedded_graphics::pixelcolor::Rgb888;
+    use embedded_graphics::prelude::{Point, RgbColor};
+    use embedded_graphics_simulator::SimulatorDisplay;
+
+    let dir = TempDir::new("scene-floor");
+    let s = stats(
+        dir.path(),
+        &[
+            "--scene",
+            "floor",
+            "--size",
+            "96x64",
+            "--compare",
+            "--format",
+            "rgb888",
+        ],
+    );
+    assert!(int(&s, "triangles_clipped") > 0, "{s:?}");
+    assert!(int(&s, "max_diff") <= 1, "{s:?}");
+    assert!(int(&s, "pixels_shaded") > 96 * 64 / 3, "{s:?}");
+    assert!(int(&s, "specular_evaluated") > 0, "{s:?}");
+    let image: SimulatorDisplay<Rgb888> = SimulatorDisplay::load_png(dir.join("out.png")).unwrap();
+    let background = Rgb888::new(10, 12, 20);
+    // The horizon is near the middle; below 5/8 of the height every pixel
+    // is floor (or teapot).
+    for y in 40..64 {
+        for x in 0..96 {
+            let p = image.get_pixel(Point::new(x, y));
+            assert!(p != background, "({x}, {y}) is background");
+            assert!(p.r() > 0 || p.g() > 0, "({x}, {y}) is black");
+        }
+    }
+    // The orbit: clipped every frame, within 1 LSB, in bands too.
+    let orbit = stats(
+        dir.path(),
+        &[
+            "--scene",
+            "floor",
+            "--size",
+            "64x48",
+            "--frames",
+            "4",
+            "--compare",
+            "--band",
+            "9",
+        ],
+    );
+    assert!(int(&orbit, "triangles_clipped") >= 4, "{orbit:?}");
+    assert!(int(&orbit, "max_diff") <= 1, "{orbit:?}");
+    let out = run_ok(
+        dir.path(),
+        &["--scene", "floor", "--size", "48x32", "--out", "f.png"],
+    );
+    assert!(out.starts_with("floor: 2 objects, "), "{out}");
+    assert!(out.contains("1 light, 2 materials"), "{out}");
+}
