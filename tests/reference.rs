@@ -13,39 +13,14 @@ use glisten_tests::scene::{Stage, render};
 
 /// Largest per-channel error against the reference, a histogram of errors
 /// 0, 1, 2, 3+ over covered pixels, and the number of pixels left out
-/// because their visible surface is a depth tie.
+/// because their visible surface is a tie (see [`errors_of`]), for the demo
+/// stage with shininess `n`.
 fn errors<C: OutputColor + RgbColor>(mesh: &OwnedMesh, n: u16, poses: u32) -> (i32, [u64; 4], u64) {
-    let mut worst = 0;
-    let mut hist = [0u64; 4];
-    let mut ties = 0;
-    for i in 0..poses {
-        let stage = Stage::demo(160, Material::PLASTIC.with_shininess(n));
-        let shading = stage.shading::<C>();
-        let camera = stage.camera();
-        let m = mesh.mesh().expect("valid mesh");
-        let pose = demo::pose(&m, Angle::from_degrees(13), i, poses, stage.distance);
-        let fixed = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 0);
-        let reference = render_reference::<C>(
-            m,
-            &pose,
-            &camera,
-            &stage.material,
-            &stage.lighting,
-            &fixed.vertices,
-        );
-        for (k, r) in reference.codes.iter().enumerate() {
-            let Some(r) = r else { continue };
-            if reference.ambiguous[k] {
-                ties += 1;
-                continue;
-            }
-            let f = channels(fixed.image.pixels[k]);
-            let e = (0..3).map(|c| (f[c] - r[c]).abs()).max().unwrap();
-            worst = worst.max(e);
-            hist[e.min(3) as usize] += 1;
-        }
-    }
-    (worst, hist, ties)
+    errors_of::<C>(
+        mesh,
+        &Stage::demo(160, Material::PLASTIC.with_shininess(n)),
+        poses,
+    )
 }
 
 /// Stated bound: at most 1 LSB per channel from the exact result, for
@@ -159,7 +134,8 @@ fn local_lights_within_one_lsb_of_the_f64_reference() {
     }
 }
 
-/// [`errors`] for a given stage.
+/// The errors of blinn mode against the reference over `poses` poses of
+/// `mesh` in `stage` (a turn divided evenly, from 13 degrees).
 fn errors_of<C: OutputColor + RgbColor>(
     mesh: &OwnedMesh,
     stage: &Stage,
