@@ -11,9 +11,7 @@ use crate::classify::{Test, TriangleNormals};
 use crate::clip::{MAX_CLIPPED, clip_triangle};
 use crate::math::{Normal, Vec3};
 use crate::mesh::Triangle;
-use crate::raster::{
-    EXACT_WEIGHTS_AREA2, PositionPlane, RasterTriangle, ScreenVertex, direction_error_holds,
-};
+use crate::raster::{EXACT_WEIGHTS_AREA2, PositionPlane, RasterTriangle, direction_error_holds};
 use crate::shade::local::{LocalFrame, LocalTerms, TriangleLocal};
 use crate::shade::{PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
 use crate::stats::Stats;
@@ -23,7 +21,7 @@ use crate::transform::Outcode;
 use super::bands::BandRange;
 use super::counting::count_pixels;
 use super::tiers::{CLASSIFY_MIN_AREA2, Classes};
-use super::triangle::Visited;
+use super::triangle::{Visited, screen_vertices};
 use super::{Frame, RenderOptions};
 
 impl<C: OutputColor> Frame<'_, '_, C> {
@@ -100,13 +98,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             };
         }
         let pv = idx.map(|i| &self.vertices[i]);
-        let sv: [ScreenVertex; 3] = core::array::from_fn(|k| ScreenVertex {
-            x: i32::from(pv[k].x),
-            y: i32::from(pv[k].y),
-            depth: i32::from(pv[k].depth),
-            inv_w: i32::from(pv[k].inv_w),
-            normal: normals[k].to_i32(),
-        });
+        let sv = screen_vertices(pv, normals);
         let Some(mut raster) = RasterTriangle::new(&sv, self.viewport) else {
             return Visited {
                 rasterized: false,

@@ -124,13 +124,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             return self.visit_clipped(idx, normals, clip_bits, band, piece);
         }
         let pv = idx.map(|i| &self.vertices[i]);
-        let sv: [ScreenVertex; 3] = core::array::from_fn(|k| ScreenVertex {
-            x: i32::from(pv[k].x),
-            y: i32::from(pv[k].y),
-            depth: i32::from(pv[k].depth),
-            inv_w: i32::from(pv[k].inv_w),
-            normal: normals[k].to_i32(),
-        });
+        let sv = screen_vertices(pv, normals);
         let Some(mut raster) = RasterTriangle::new(&sv, self.viewport) else {
             return Visited {
                 rasterized: false,
@@ -208,4 +202,20 @@ fn clipped_polygon(
         clip_bits,
         None,
     )
+}
+
+/// The rasterizer's vertices of an unclipped triangle: its projected
+/// vertices widened, with the mesh's normals.
+#[inline(always)]
+pub(super) fn screen_vertices(
+    pv: [&ProjectedVertex; 3],
+    normals: [Normal; 3],
+) -> [ScreenVertex; 3] {
+    core::array::from_fn(|k| ScreenVertex {
+        x: i32::from(pv[k].x),
+        y: i32::from(pv[k].y),
+        depth: i32::from(pv[k].depth),
+        inv_w: i32::from(pv[k].inv_w),
+        normal: normals[k].to_i32(),
+    })
 }
