@@ -73,7 +73,7 @@ use glisten::setup::{
 use glisten::transform::MAX_DEPTH_RATIO;
 use glisten::{
     Camera, Mesh, Object, OutputColor, Pose, ProjectedVertex, RenderBuffers, RenderOptions,
-    Shading, ShadingMode, Stats, Viewport,
+    Shading, ShadingMode, Stats, TierTint, Viewport,
 };
 use toml::{Table, Value};
 
@@ -1002,6 +1002,111 @@ fn parts_of(object: &ObjectSpec, loaded: &Loaded) -> Vec<(std::ops::Range<usize>
     }
 }
 
+/// The shading of each of `materials` (with the first object that has it,
+/// for messages) under `lighting`.
+fn shadings<C: OutputColor>(
+    spec: &SceneSpec,
+    materials: &[(usize, Material)],
+    lighting: &Lighting,
+) -> Result<Vec<(Material, Shading<C>)>, Error> {
+    materials
+        .iter()
+        .map(|(object, material)| {
+            Shading::<C>::new(material, lighting, Budget::default())
+                .map(|s| (*material, s))
+                .map_err(|e| spec.shading_error(*object, e))
+        })
+        .collect()
+}
+
+/// The checks a scene file's light `light` (named `path`) passes, on its
+/// values: finite coordinates within [`MAX_COORDINATE`], a direction that
+/// is not zero, intensities and attenuation as [`parse`] takes them, cones
+/// within 0..=90 degrees. For a light made in code, such as the live
+/// window's moved light.
+pub fn check_light(light: &LightSpec, path: &str) -> Result<(), String> {
+    let finite = |v: &[f64]| v.iter().all(|c| c.is_finite());
+    let position = |p: [f64; 3]| {
+        if finite(&p) && p.iter().all(|c| c.abs() <= MAX_COORDINATE) {
+            Ok(())
+        } else {
+            Err(format!(
+                "{path}.position: each component must be within {}..={MAX_COORDINATE}",
+                -MAX_COORDINATE
+            ))
+        }
+    };
+    let direction = |d: [f64; 3]| {
+        if finite(&d) && d.iter().any(|&c| c != 0.0) {
+            Ok(())
+        } else {
+            Err(format!(
+                "{path}.direction: a direction must be finite and not zero"
+            ))
+        }
+    };
+    let intensity = |i: [f32; 3]| {
+        if i.iter().all(|&c| (0.0..=MAX_INTENSITY as f32).contains(&c)) {
+            Ok(())
+        } else {
+            Err(format!(
+                "{path}.intensity: each component must be within 0..={MAX_INTENSITY}"
+            ))
+        }
+    };
+    let attenuation = |[a, b, c]: [f64; 3], i: [f32; 3]| {
+        let brightest = i.iter().fold(0.0f64, |m, &i| m.max(f64::from(i))) / a;
+        if finite(&[a, b, c])
+            && a > 0.0
+            && b >= 0.0
+            && c >= 0.0
+            && b / a < 32768.0
+            && c / a < 32768.0
+            && brightest <= MAX_INTENSITY
+        {
+            Ok(())
+        } else {
+            Err(format!("{path}.attenuation: out of range"))
+        }
+    };
+    match *light {
+        LightSpec::Directional {
+            direction: d,
+            intensity: i,
+        } => {
+            direction(d)?;
+            intensity(i)
+        }
+        LightSpec::Point {
+            position: p,
+            intensity: i,
+            attenuation: a,
+        } => {
+            position(p)?;
+            intensity(i)?;
+            attenuation(a, i)
+        }
+        LightSpec::Spot {
+            position: p,
+            direction: d,
+            inner,
+            outer,
+            intensity: i,
+            attenuation: a,
+        } => {
+            position(p)?;
+            direction(d)?;
+            if !(0.0 < outer && outer <= 90.0 && 0.0 <= inner && inner <= outer) {
+                return Err(format!(
+                    "{path}.inner, {path}.outer: expected 0 <= inner <= outer <= 90, outer above 0"
+                ));
+            }
+            intensity(i)?;
+            attenuation(a, i)
+        }
+    }
+}
+
 /// One part of an object: a mesh over the triangles of one material.
 #[derive(Debug)]
 struct Part<'m> {
@@ -1014,7 +1119,9 @@ struct Part<'m> {
 /// frame after frame.
 #[derive(Debug)]
 pub struct SceneRenderer<'m, C: OutputColor> {
-    spec: &'m SceneSpec,
+    /// The scene, its own copy: the live window moves its lights
+    /// ([`SceneRenderer::set_light`]).
+    spec: SceneSpec,
     parts: Vec<Part<'m>>,
     camera: Camera,
     background: C,
@@ -1028,7 +1135,7 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
     /// A renderer of `spec` with its meshes `loaded` ([`SceneSpec::load_meshes`])
     /// for `viewport`, in bands of `band` rows (`None`: the whole frame).
     pub fn new(
-        spec: &'m SceneSpec,
+        spec: &SceneSpec,
         loaded: &'m [Loaded],
         viewport: Viewport,
         band: Option<u16>,
@@ -1060,7 +1167,7 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
         let [r, g, b] = spec.background;
         let background = C::from(Rgb888::new(r, g, b));
         Ok(Self {
-            spec,
+            spec: spec.clone(),
             parts,
             camera,
             background,
@@ -1112,6 +1219,57 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
         self.spec.lights.len().max(1)
     }
 
+    /// The scene it renders (with the lights as [`SceneRenderer::set_light`]
+    /// left them).
+    pub fn spec(&self) -> &SceneSpec {
+        &self.spec
+    }
+
+    /// Replaces `[[lights]]` entry `index` with `light` (the live window
+    /// moves the first light), after checking it as a scene file's light is
+    /// checked, coordinates, direction and attenuation, and then for every
+    /// camera of an orbit of `frames` frames as [`SceneRenderer::render`]
+    /// checks it each frame: within 4096 units of the camera, and within
+    /// what every object's material takes. A light refused leaves the scene
+    /// as it was; the error is one line naming the light.
+    pub fn set_light(&mut self, index: usize, light: LightSpec, frames: u32) -> Result<(), Error> {
+        if index >= self.spec.lights.len() {
+            return Err(Error::input(format!(
+                "{}: lights[{index}]: the scene has {} light{}",
+                self.spec.name,
+                self.spec.lights.len(),
+                if self.spec.lights.len() == 1 { "" } else { "s" }
+            )));
+        }
+        check_light(&light, &format!("lights[{index}]"))
+            .map_err(|e| Error::input(format!("{}: {e}", self.spec.name)))?;
+        let mut spec = self.spec.clone();
+        spec.lights[index] = light;
+        let materials = self.materials();
+        for frame in 0..frames.max(1) {
+            let eye = spec.eye(frame, frames);
+            let lighting = spec.lighting(eye, &look_at(eye, spec.camera.target))?;
+            // The cut-offs do not depend on where the light is; the core's
+            // limits (its brightness against the material) are checked once.
+            if frame == 0 {
+                shadings::<C>(&spec, &materials, &lighting)?;
+            }
+        }
+        self.spec = spec;
+        Ok(())
+    }
+
+    /// Each distinct material once, with the first object that has it.
+    fn materials(&self) -> Vec<(usize, Material)> {
+        let mut out: Vec<(usize, Material)> = Vec::new();
+        for part in &self.parts {
+            if !out.iter().any(|(_, m)| *m == part.material) {
+                out.push((part.object, part.material));
+            }
+        }
+        out
+    }
+
     /// Renders frame `frame` of `frames` (the camera orbits the target) in
     /// `mode` into `display`.
     pub fn render(
@@ -1121,18 +1279,26 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
         mode: ShadingMode,
         display: &mut SimulatorDisplay<C>,
     ) -> Result<Stats, Error> {
-        let spec = self.spec;
+        self.render_tinted(frame, frames, mode, None, display)
+    }
+
+    /// [`SceneRenderer::render`], with `tint` the tier overlay (each
+    /// triangle's pixels blended 50/50 with its tier's colour, as the live
+    /// window's `o` shows it).
+    pub fn render_tinted(
+        &mut self,
+        frame: u32,
+        frames: u32,
+        mode: ShadingMode,
+        tint: Option<TierTint<C>>,
+        display: &mut SimulatorDisplay<C>,
+    ) -> Result<Stats, Error> {
+        let materials = self.materials();
+        let spec = &self.spec;
         let eye = spec.eye(frame, frames);
         let view = look_at(eye, spec.camera.target);
         let lighting = spec.lighting(eye, &view)?;
-        let mut shadings: Vec<(Material, Shading<C>)> = Vec::new();
-        for part in &self.parts {
-            if !shadings.iter().any(|(m, _)| *m == part.material) {
-                let shading = Shading::<C>::new(&part.material, &lighting, Budget::default())
-                    .map_err(|e| spec.shading_error(part.object, e))?;
-                shadings.push((part.material, shading));
-            }
-        }
+        let shadings = shadings::<C>(spec, &materials, &lighting)?;
         let mut objects = Vec::with_capacity(self.parts.len());
         for part in &self.parts {
             let object = &spec.objects[part.object];
@@ -1169,7 +1335,8 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
                 pose,
             });
         }
-        let options = RenderOptions::new(self.background).with_mode(mode);
+        let mut options = RenderOptions::new(self.background).with_mode(mode);
+        options.tier_tint = tint;
         let mut buffers = RenderBuffers::new(
             &mut self.vertices,
             &mut self.colors,
