@@ -179,7 +179,7 @@ pub fn command() -> clap::Command {
                 "scene",
                 "FILE.toml|NAME",
                 "Render a scene instead: a scene file (TOML: objects with their own pose and \
-                 material, a camera, lights; see the README) or a built-in scene (gems)",
+                 material, a camera, lights; see the README) or a built-in scene (floor, gems); with --window, shown live",
             )
             .allow_hyphen_values(false)
             .conflicts_with_all([
@@ -194,7 +194,6 @@ pub fn command() -> clap::Command {
                 "kd",
                 "ks",
                 "shininess",
-                "window",
             ]),
         )
         .arg(

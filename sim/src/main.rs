@@ -180,15 +180,9 @@ where
         warn_overrides(args, &loaded);
         let owned = loaded.mesh;
         let mesh = meshes::core_mesh(&owned)?;
-        #[cfg(feature = "window")]
-        return glisten_sim::window::run::<C>(mesh, &loaded.materials, &stage, args);
-        #[cfg(not(feature = "window"))]
-        {
-            let _ = (mesh, &loaded.materials);
-            return Err(Error::input(
-                "--window needs the `window` feature: cargo run --release -p glisten-sim --features window -- --window (needs libsdl2-dev)",
-            ));
-        }
+        let subject =
+            glisten_sim::live::Subject::<C>::mesh(mesh, &loaded.materials, &stage, args.band)?;
+        return show(subject, args);
     }
     let interrupts = output::Interrupts::install()?;
 
@@ -353,6 +347,13 @@ where
     let (w, h) = args.size;
     let viewport = Viewport::new(w, h)
         .ok_or_else(|| Error::input(format!("--size {w}x{h} is out of range")))?;
+    if args.window {
+        let spec = scene::load(name)?;
+        let (loaded, warnings) = spec.load_meshes()?;
+        warn(&warnings);
+        let renderer = scene::SceneRenderer::<C>::new(&spec, &loaded, viewport, args.band)?;
+        return show(glisten_sim::live::Subject::Scene(renderer), args);
+    }
     let interrupts = output::Interrupts::install()?;
     let spec = scene::load(name)?;
 
@@ -425,6 +426,23 @@ where
     text.push_str(&timing_and_files(elapsed, frames, args.compare, &written));
     let _ = std::io::stdout().write_all(text.as_bytes());
     Ok(())
+}
+
+/// Shows `subject` in the live window (`--window`), or says that the
+/// `window` feature is needed.
+fn show<C>(subject: glisten_sim::live::Subject<'_, C>, args: &RenderArgs) -> Result<(), Error>
+where
+    C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
+{
+    #[cfg(feature = "window")]
+    return glisten_sim::window::run::<C>(subject, args);
+    #[cfg(not(feature = "window"))]
+    {
+        let _ = (subject, args);
+        Err(Error::input(
+            "--window needs the `window` feature: cargo run --release -p glisten-sim --features window -- --window (needs libsdl2-dev)",
+        ))
+    }
 }
 
 /// A one-line progress bar on standard error.

@@ -1,20 +1,21 @@
-//! The live window (cargo feature `window`, SDL2): a turntable of the model
-//! with the counters, the frame time and a key legend on screen (the frame
-//! and the lines come from [`crate::live`]).
+//! The live window (cargo feature `window`, SDL2): a turntable of the model,
+//! or a scene whose camera orbits its target ([`crate::live::Subject`]),
+//! with the counters, the frame time, the first light and a key legend on
+//! screen (the frame and the lines come from [`crate::live`]).
 //!
 //! Keys (the table [`crate::live::KEYS`]):
 //!
 //! | key | does |
 //! |---|---|
 //! | `1`..`5` or `b` `l` `c` `a` `p` | mode: blinn, lambert, cutoff, adaptive, paper |
-//! | `+` / `-` (also `]` / `[`) | shininess times 2 / divided by 2 (1..=2048) |
-//! | arrows | move the (first) light: left/right about the vertical axis, up/down towards or away from it, 15 degrees a press |
+//! | `+` / `-` (also `]` / `[`) | shininess times 2 / divided by 2 (1..=2048; a mesh: a scene keeps its objects' materials) |
+//! | arrows | move the first light, 15 degrees a press: left/right about the vertical axis, up/down towards or away from it (a mesh's: its direction, in view space; a scene's directional light: its direction, world space; a scene's point or spot light: its position orbits the camera's target at its distance, a spot's direction turning with it) |
 //! | `o` | overlay: tint each triangle in its tier's colour, Phong-Blinn cyan, Phong-Lambert magenta, Gouraud yellow ([`glisten::TierTint::CMY`]) |
 //! | `d` | diff view: the differences of the shaded image (never the overlay) against blinn mode, amplified (`run::diff_image`) |
-//! | space | pause or resume the turntable |
+//! | space | pause or resume the turntable (or a scene's orbit) |
 //! | `q`, Escape | quit |
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use embedded_graphics::mono_font::MonoTextStyle;
 use embedded_graphics::mono_font::ascii::{FONT_4X6, FONT_6X10};
@@ -25,45 +26,36 @@ use embedded_graphics_simulator::sdl2::Keycode;
 use embedded_graphics_simulator::{
     OutputSettingsBuilder, SimulatorDisplay, SimulatorEvent, Window,
 };
-use glisten::math::pow::MAX_SHININESS;
-use glisten::setup::{DirectionalLight, Lighting, Material};
-use glisten::{Mesh, OutputColor, ShadingMode, TierTint};
+use glisten::{OutputColor, ShadingMode, TierTint};
 
 use crate::Error;
 use crate::cli::RenderArgs;
-use crate::live::{LEGEND, LEGEND_PIXELS, STATUS_LINES, View, render_frame, status_lines};
-use crate::meshes::MaterialRange;
-use crate::run::{Renderer, new_display};
-use crate::stage::Stage;
+use crate::live::{
+    LEGEND, LEGEND_PIXELS, STATUS_LINES, Subject, TURN_FRAMES, Turn, View, render_frame,
+    status_lines,
+};
 
-/// Frames per turn of the turntable.
-const TURN_FRAMES: u32 = 180;
 /// Status lines under the image (the 6x10 font), then the key legend (4x6).
 const LINES: usize = STATUS_LINES;
 /// Height of the status panel, pixels.
 const PANEL: u32 = 11 * LINES as u32 + 8 + 4;
+/// How long the status line shows why a light was not moved.
+const NOTE_TIME: Duration = Duration::from_secs(3);
 
-/// What the keys change.
+/// What the keys change in the view (the subject keeps the material and
+/// the lights).
 #[derive(Clone, Debug)]
 struct State {
     mode: ShadingMode,
-    shininess: u16,
-    lights: Vec<DirectionalLight>,
     overlay: bool,
     diff: bool,
     paused: bool,
     frame: u32,
 }
 
-/// Opens the window and runs until it is closed, rendering `mesh` with its
-/// material ranges `materials` (the shininess keys change the scene's
-/// material, which the faces without a material of their own take).
-pub fn run<C>(
-    mesh: Mesh<'_>,
-    materials: &[MaterialRange],
-    scene: &Stage,
-    args: &RenderArgs,
-) -> Result<(), Error>
+/// Opens the window and runs until it is closed, showing `subject` (a mesh
+/// or a scene) in `args`'s mode.
+pub fn run<C>(mut subject: Subject<'_, C>, args: &RenderArgs) -> Result<(), Error>
 where
     C: OutputColor + RgbColor + Into<Rgb888> + From<Rgb888>,
 {
@@ -77,80 +69,76 @@ where
             "--window needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set)",
         ));
     }
-    let mut scene = scene.clone();
-    scene.frames = TURN_FRAMES;
     let mut state = State {
         mode: args.mode,
-        shininess: scene.material.shininess,
-        lights: scene.lighting.lights().to_vec(),
         overlay: false,
         diff: false,
         paused: false,
         frame: 0,
     };
-    let mut renderer = Renderer::<C>::with_materials(mesh, materials, &scene, args.band)?;
-    let mut image = new_display::<C>(&scene);
-    let mut reference = new_display::<C>(&scene);
-    let (w, h) = (
-        u32::from(scene.viewport.width()),
-        u32::from(scene.viewport.height()),
-    );
+    let mut image = subject.new_display();
+    let mut reference = subject.new_display();
+    let size = image.size();
+    let (w, h) = (size.width, size.height);
     // Wide enough for the status lines under a small image.
     let width = w.max(LEGEND_PIXELS as u32);
     let mut screen = SimulatorDisplay::<Rgb888>::new(Size::new(width, h + PANEL));
     let scale = if w <= 400 && h <= 300 { 2 } else { 1 };
     let settings = OutputSettingsBuilder::new().scale(scale).build();
     let mut window = Window::new("glisten", &settings);
+    // Why the last light move was refused, until when it is shown.
+    let mut note: Option<(String, Instant)> = None;
     loop {
-        let pose = scene.pose(&mesh, state.frame);
         let start = Instant::now();
         let view = View {
             mode: state.mode,
-            shininess: state.shininess,
+            shininess: subject.shininess(),
             overlay: state.overlay,
             diff: state.diff,
         };
         let frame = render_frame(
-            &mut renderer,
-            &pose,
+            &mut subject,
+            state.frame,
             view,
             TierTint::CMY,
             &mut image,
             &mut reference,
         )?;
         let elapsed = start.elapsed();
+        if note
+            .as_ref()
+            .is_some_and(|(_, until)| Instant::now() > *until)
+        {
+            note = None;
+        }
+        let light = match &note {
+            Some((why, _)) => why.clone(),
+            None => subject.light_line(),
+        };
         compose(
             &mut screen,
             &frame.view,
-            &status_lines(view, &frame, elapsed.as_secs_f64()),
+            &status_lines(view, &frame, elapsed.as_secs_f64(), &light),
         );
         window.update(&screen);
-        let mut changed_shading = false;
         for event in window.events() {
             match event {
                 SimulatorEvent::Quit => return Ok(()),
                 SimulatorEvent::KeyDown { keycode, .. } => match handle_key(&mut state, keycode) {
                     Key::Quit => return Ok(()),
-                    Key::Shading => changed_shading = true,
+                    Key::Shininess(up) => subject.change_shininess(up)?,
+                    Key::Light(turn) => match subject.move_light(turn) {
+                        Ok(()) => note = None,
+                        // Refused (out of the core's range): the light stays.
+                        Err(Error::Input(why)) => {
+                            note = Some((format!("not moved: {why}"), Instant::now() + NOTE_TIME));
+                        }
+                        Err(e) => return Err(e),
+                    },
                     Key::View | Key::None => {}
                 },
                 _ => {}
             }
-        }
-        if changed_shading {
-            let material = Material {
-                shininess: state.shininess,
-                ..scene.material
-            };
-            let mut lighting = Lighting::new(scene.lighting.ambient);
-            for light in &state.lights {
-                lighting = lighting
-                    .with_light(*light)
-                    .map_err(|e| Error::Internal(e.to_string()))?;
-            }
-            scene.material = material;
-            scene.lighting = lighting;
-            renderer.reshade(&scene)?;
         }
         if !state.paused {
             state.frame = (state.frame + 1) % TURN_FRAMES;
@@ -164,8 +152,10 @@ enum Key {
     Quit,
     /// The mode, overlay, diff view or pause.
     View,
-    /// The material or the lights.
-    Shading,
+    /// The shininess, doubled (`true`) or halved.
+    Shininess(bool),
+    /// The first light moved.
+    Light(Turn),
 }
 
 fn handle_key(state: &mut State, key: Keycode) -> Key {
@@ -196,48 +186,15 @@ fn handle_key(state: &mut State, key: Keycode) -> Key {
             Key::View
         }
         Keycode::Equals | Keycode::Plus | Keycode::KpPlus | Keycode::RightBracket => {
-            state.shininess = state.shininess.saturating_mul(2).min(MAX_SHININESS);
-            Key::Shading
+            Key::Shininess(true)
         }
-        Keycode::Minus | Keycode::KpMinus | Keycode::LeftBracket => {
-            state.shininess = (state.shininess / 2).max(1);
-            Key::Shading
-        }
-        Keycode::Left | Keycode::Right | Keycode::Up | Keycode::Down => {
-            let step = 15f32.to_radians();
-            if let Some(light) = state.lights.first_mut() {
-                light.direction = match key {
-                    Keycode::Left => rotate_about_y(light.direction, -step),
-                    Keycode::Right => rotate_about_y(light.direction, step),
-                    Keycode::Up => tilt(light.direction, step),
-                    _ => tilt(light.direction, -step),
-                };
-            }
-            Key::Shading
-        }
+        Keycode::Minus | Keycode::KpMinus | Keycode::LeftBracket => Key::Shininess(false),
+        Keycode::Left => Key::Light(Turn::Left),
+        Keycode::Right => Key::Light(Turn::Right),
+        Keycode::Up => Key::Light(Turn::Up),
+        Keycode::Down => Key::Light(Turn::Down),
         _ => Key::None,
     }
-}
-
-/// `d` turned by `angle` about the vertical axis (positive: to the right,
-/// seen from the viewer).
-fn rotate_about_y(d: [f32; 3], angle: f32) -> [f32; 3] {
-    let (s, c) = angle.sin_cos();
-    [d[0] * c + d[2] * s, d[1], -d[0] * s + d[2] * c]
-}
-
-/// `d` tilted by `angle` towards +y (negative: away), stopping short of
-/// straight up or down.
-fn tilt(d: [f32; 3], angle: f32) -> [f32; 3] {
-    let horizontal = (d[0] * d[0] + d[2] * d[2]).sqrt();
-    let elevation = (d[1].atan2(horizontal) + angle).clamp(-1.5, 1.5);
-    let (az_s, az_c) = if horizontal > 0.0 {
-        (d[0] / horizontal, d[2] / horizontal)
-    } else {
-        (0.0, 1.0)
-    };
-    let (s, c) = elevation.sin_cos();
-    [c * az_s, s, c * az_c]
 }
 
 /// The image above the status panel.

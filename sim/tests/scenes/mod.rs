@@ -389,7 +389,6 @@ fn flags_that_a_scene_replaces_are_refused_beside_it() {
         &["--pitch", "10"],
         &["--distance", "4"],
         &["--ks", "0.5"],
-        &["--window"],
     ] {
         let mut args = vec!["--scene", "gems"];
         args.extend_from_slice(flag);
@@ -400,6 +399,43 @@ fn flags_that_a_scene_replaces_are_refused_beside_it() {
             &["cannot be used with", flag[0]],
         );
     }
+}
+
+#[test]
+fn the_window_shows_scenes() {
+    // The command line takes --window beside --scene now.
+    for scene in ["gems", "floor", "s.toml"] {
+        let cli =
+            glisten_sim::cli::Cli::try_parse_from(["glisten-sim", "--window", "--scene", scene])
+                .unwrap();
+        assert!(cli.render.window);
+        assert_eq!(cli.render.scene.as_deref(), Some(scene));
+    }
+    // What a headless run can see: the scene is read, then the window is
+    // what is missing (the feature, or a display), never a conflict.
+    let display =
+        std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some();
+    let expected = if !cfg!(feature = "window") {
+        "--window needs the `window` feature"
+    } else if !display {
+        "--window needs a display"
+    } else {
+        println!("skipped: a display is there, a window would open");
+        return;
+    };
+    let dir = TempDir::new("scene-window");
+    let out = run_in(dir.path(), &["--window", "--scene", "gems"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains(expected), "{err}");
+    assert!(!err.contains("cannot be used with"), "{err}");
+    assert!(dir.files().is_empty());
+    // A bad scene is still named first.
+    std::fs::write(dir.join("s.toml"), "colour = 1\n").unwrap();
+    let out = run_in(dir.path(), &["--window", "--scene", "s.toml"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("s.toml: colour: unknown key"), "{err}");
 }
 
 /// The scene of `tests/data/scene.toml`: a teapot, an OBJ with its own
