@@ -13,14 +13,14 @@ use crate::math::{Normal, Vec3};
 use crate::mesh::Triangle;
 use crate::raster::{EXACT_WEIGHTS_AREA2, PositionPlane, RasterTriangle, direction_error_holds};
 use crate::shade::local::{LocalFrame, LocalTerms, TriangleLocal};
-use crate::shade::{PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
+use crate::shade::{PixelCounts, PixelShader, ShadingMode};
 use crate::stats::Stats;
 use crate::target::{BandBuffer, OutputColor};
 use crate::transform::Outcode;
 
 use super::bands::BandRange;
 use super::counting::count_pixels;
-use super::tiers::{CLASSIFY_MIN_AREA2, Classes};
+use super::tiers::{CLASSIFY_MIN_AREA2, Classes, draw_gouraud, halfway, specular_policy};
 use super::triangle::{Visited, screen_vertices};
 use super::{Frame, RenderOptions};
 
@@ -235,22 +235,11 @@ fn rasterize_local<C: OutputColor>(
     y0: i32,
     rows: i32,
 ) {
-    let policy = if options.mode == ShadingMode::Blinn {
-        SpecularPolicy::Always
-    } else {
-        SpecularPolicy::EarlyOut
-    };
+    let policy = specular_policy(options.mode);
     let mut counts = PixelCounts::default();
     let tint = options.tier_tint;
-    let shaded = if let Some((mut codes, shift)) = classes.gouraud {
-        if let Some(t) = tint {
-            let t = t.gouraud.to_codes().map(|c| (c << shift) as i32);
-            codes = codes.map(|v| core::array::from_fn(|ch| (v[ch] + t[ch]) / 2));
-        }
-        let blend = raster.gouraud_blend(codes, shift);
-        let shaded = raster.rasterize_gouraud(band, y0, rows, &blend, shift);
-        stats.pixels_gouraud += shaded;
-        shaded
+    let shaded = if let Some((codes, shift)) = classes.gouraud {
+        draw_gouraud(raster, codes, shift, tint, band, y0, rows, stats)
     } else {
         let tint = tint.map(|t| {
             if classes.mask == 0 && classes.audit.is_none() {
@@ -273,7 +262,7 @@ fn rasterize_local<C: OutputColor>(
             );
             C::from_codes(match tint {
                 None => codes,
-                Some(t) => core::array::from_fn(|ch| (codes[ch] + t[ch]) / 2),
+                Some(t) => halfway(codes, t),
             })
         })
     };

@@ -10,7 +10,7 @@ use crate::stats::Stats;
 use crate::target::{BandBuffer, OutputColor};
 
 use super::counting::count_pixels;
-use super::{Frame, RenderOptions};
+use super::{Frame, RenderOptions, TierTint};
 
 /// In adaptive mode, the least doubled area (sub-pixels^2) of a triangle
 /// that is classified: 2 x 8 pixels^2, measured on the firmware's scenes
@@ -120,24 +120,12 @@ pub(super) fn rasterize<C: OutputColor>(
     y0: i32,
     rows: i32,
 ) {
-    let policy = if options.mode == ShadingMode::Blinn {
-        SpecularPolicy::Always
-    } else {
-        SpecularPolicy::EarlyOut
-    };
+    let policy = specular_policy(options.mode);
     let mut counts = PixelCounts::default();
     // The overlay (`RenderOptions::tier_tint`): off, no tier's loop changes.
     let tint = options.tier_tint;
-    let shaded = if let Some((mut codes, shift)) = classes.gouraud {
-        if let Some(t) = tint {
-            // Blending is linear: tint the vertex codes, not each pixel.
-            let t = t.gouraud.to_codes().map(|c| (c << shift) as i32);
-            codes = codes.map(|v| core::array::from_fn(|ch| (v[ch] + t[ch]) / 2));
-        }
-        let blend = raster.gouraud_blend(codes, shift);
-        let shaded = raster.rasterize_gouraud(band, y0, rows, &blend, shift);
-        stats.pixels_gouraud += shaded;
-        shaded
+    let shaded = if let Some((codes, shift)) = classes.gouraud {
+        draw_gouraud(raster, codes, shift, tint, band, y0, rows, stats)
     } else if classes.mask == 0 && classes.audit.is_none() {
         match tint.map(|t| t.lambert.to_codes()) {
             None => raster.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n))),
@@ -164,8 +152,43 @@ pub(super) fn rasterize<C: OutputColor>(
     );
 }
 
+/// How a frame in `mode` treats the specular terms of its Blinn-tier pixels.
+#[inline(always)]
+pub(super) fn specular_policy(mode: ShadingMode) -> SpecularPolicy {
+    if mode == ShadingMode::Blinn {
+        SpecularPolicy::Always
+    } else {
+        SpecularPolicy::EarlyOut
+    }
+}
+
+/// Draws a Gouraud-tier piece from its vertex codes (`shift` fraction
+/// bits), tinted if the overlay is on, and counts its pixels; returns them.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn draw_gouraud<C: OutputColor>(
+    raster: &RasterTriangle,
+    mut codes: [[i32; 3]; 3],
+    shift: u32,
+    tint: Option<TierTint<C>>,
+    band: &mut BandBuffer<'_, C>,
+    y0: i32,
+    rows: i32,
+    stats: &mut Stats,
+) -> u32 {
+    if let Some(t) = tint {
+        // Blending is linear: tint the vertex codes, not each pixel.
+        let t = t.gouraud.to_codes().map(|c| (c << shift) as i32);
+        codes = codes.map(|v| core::array::from_fn(|ch| (v[ch] + t[ch]) / 2));
+    }
+    let blend = raster.gouraud_blend(codes, shift);
+    let shaded = raster.rasterize_gouraud(band, y0, rows, &blend, shift);
+    stats.pixels_gouraud += shaded;
+    shaded
+}
+
 /// The overlay's 50/50 blend of a pixel's codes with a tint's.
 #[inline(always)]
-fn halfway(codes: [u32; 3], tint: [u32; 3]) -> [u32; 3] {
+pub(super) fn halfway(codes: [u32; 3], tint: [u32; 3]) -> [u32; 3] {
     core::array::from_fn(|ch| (codes[ch] + tint[ch]) / 2)
 }
