@@ -230,7 +230,7 @@ where
         0 => format!("n = {}", stage.material.shininess),
         n => format!("{n} materials"),
     };
-    let mut text = format!(
+    let text = format!(
         "{}: {} vertices, {} triangles; {}x{} {}, {}, {} light{}, {}, {} frame{}{}\n",
         owned.name,
         mesh.vertex_count(),
@@ -247,19 +247,15 @@ where
         args.band
             .map_or(String::new(), |b| format!(", bands of {b} rows")),
     );
-    text.push_str(&report::table(
-        &outcome.totals,
-        outcome.comparison.as_ref(),
+    print_report(
+        text,
+        &outcome,
         lights,
-    ));
-    text.push_str(&timing_and_files(
         elapsed,
         stage.frames,
         args.compare,
         &written,
-    ));
-    // The files are written: a closed standard output (`| head`) is no error.
-    let _ = std::io::stdout().write_all(text.as_bytes());
+    );
     Ok(())
 }
 
@@ -297,15 +293,25 @@ where
     outputs.commit()
 }
 
-/// The report's last lines: the time per frame, and the files written.
-fn timing_and_files(
+/// Prints the report: its `heading` line, the counter table, the time per
+/// frame and the files written.
+fn print_report<C: OutputColor>(
+    heading: String,
+    outcome: &Outcome<C>,
+    lights: usize,
     elapsed: std::time::Duration,
     frames: u32,
     compare: bool,
     written: &[PathBuf],
-) -> String {
+) {
+    let mut text = heading;
+    text.push_str(&report::table(
+        &outcome.totals,
+        outcome.comparison.as_ref(),
+        lights,
+    ));
     let frames = if compare { 2 * frames } else { frames };
-    let mut text = format!(
+    text.push_str(&format!(
         "time: {:.2} ms per frame ({} frame{} rendered{})\n",
         elapsed.as_secs_f64() * 1000.0 / f64::from(frames),
         frames,
@@ -315,11 +321,12 @@ fn timing_and_files(
         } else {
             ""
         },
-    );
+    ));
     for path in written {
         text.push_str(&format!("wrote {}\n", path.display()));
     }
-    text
+    // The files are written: a closed standard output (`| head`) is no error.
+    let _ = std::io::stdout().write_all(text.as_bytes());
 }
 
 /// The destinations of a render: `--out` (or the default), the difference
@@ -405,7 +412,7 @@ where
         renderer.material_count(),
     );
     let plural = |n: usize| if n == 1 { "" } else { "s" };
-    let mut text = format!(
+    let text = format!(
         "{}: {objects} object{}, {vertices} vertices, {triangles} triangles; {w}x{h} {}, {}, \
          {lights} light{}, {materials} material{}, {frames} frame{}{}\n",
         spec.name,
@@ -418,13 +425,15 @@ where
         args.band
             .map_or(String::new(), |b| format!(", bands of {b} rows")),
     );
-    text.push_str(&report::table(
-        &outcome.totals,
-        outcome.comparison.as_ref(),
+    print_report(
+        text,
+        &outcome,
         lights,
-    ));
-    text.push_str(&timing_and_files(elapsed, frames, args.compare, &written));
-    let _ = std::io::stdout().write_all(text.as_bytes());
+        elapsed,
+        frames,
+        args.compare,
+        &written,
+    );
     Ok(())
 }
 
