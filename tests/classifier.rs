@@ -5,6 +5,7 @@
 
 use glisten::classify::{HighlightCone, Test, TriangleNormals};
 use glisten::math::{Normal, normalize_q15};
+use glisten_tests::rng::Rng;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 
@@ -139,31 +140,6 @@ proptest! {
             prop_assert!(best < cq + 1e-12, "Lambert but a sample reaches {best} >= {cq}");
             let exact = exact_max(&f, hf);
             prop_assert!(exact < cq + 1e-12, "Lambert but the exact max is {exact} >= {cq}");
-        }
-    }
-}
-
-/// xorshift64*, for the deterministic tightness statistics below.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn vec(&mut self) -> [f64; 3] {
-        loop {
-            let v = [
-                self.next() * 2.0 - 1.0,
-                self.next() * 2.0 - 1.0,
-                self.next() * 2.0 - 1.0,
-            ];
-            if norm(v) > 0.1 && norm(v) <= 1.0 {
-                return v;
-            }
         }
     }
 }

@@ -14,6 +14,7 @@ use glisten::math::trig::Angle;
 use glisten::math::{I16F16, Normal, Vec3};
 use glisten::setup::{Budget, Lighting, Material, PointLight, SpotLight, Viewer};
 use glisten::shade::{COS_NEVER, Shading, classify_local};
+use glisten_tests::rng::Rng;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
 
@@ -287,31 +288,6 @@ proptest! {
         }
         if let Some((_, worst)) = check::<Rgb888>(&case) {
             prop_assert!(worst < 1.0, "Rgb888: a term of {worst} LSB in a Lambert triangle");
-        }
-    }
-}
-
-/// xorshift64*, for the deterministic statistics below.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-
-    fn vec(&mut self) -> [f64; 3] {
-        loop {
-            let v = [0; 3].map(|_| self.range(-1.0, 1.0));
-            if norm(v) > 0.1 && norm(v) <= 1.0 {
-                return v;
-            }
         }
     }
 }

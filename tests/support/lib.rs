@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 pub mod image;
 pub mod meshes;
 pub mod reference;
+pub mod rng;
 pub mod scene;
 
 /// The shared mesh folder beside the repository (`../shared/meshes/`: real
