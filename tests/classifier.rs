@@ -173,7 +173,7 @@ fn tightness_and_the_paper_test() {
         let hf = hq.map(|c| f64::from(c) / 32768.0);
         let exact = exact_max(&f, hf);
         // A cut-off just around the exact maximum, where mistakes would be.
-        let c = (exact + (rng.next() - 0.5) * 0.02).clamp(0.05, 0.999_999);
+        let c = (exact + (rng.uniform() - 0.5) * 0.02).clamp(0.05, 0.999_999);
         let cone = HighlightCone::new(hq, (c * ONE_Q30) as i32, 0);
         let cq = (((c * ONE_Q30) as i64) >> 1) as f64 / (1u64 << 29) as f64;
         cases += 1;

@@ -303,7 +303,7 @@ fn the_bound_decides_and_holds() {
     let mut rng = Rng(0x2545_F491_4F6C_DD1D);
     let (mut cases, mut lambert, mut outside, mut worst) = (0usize, 0usize, 0u32, 0f64);
     while cases < 4000 {
-        let spot = (rng.next() < 0.4).then(|| {
+        let spot = (rng.uniform() < 0.4).then(|| {
             let a = rng.range(5.0, 30.0);
             (
                 [rng.range(-0.3, 0.3), -1.0, rng.range(-0.3, 0.3)],
@@ -326,9 +326,9 @@ fn the_bound_decides_and_holds() {
             ],
             spot,
             attenuation: [1.0, rng.range(0.0, 0.5), rng.range(0.0, 0.5)],
-            local_viewer: rng.next() < 0.5,
+            local_viewer: rng.uniform() < 0.5,
             shininess: [64, 512, 2048][cases % 3],
-            yaw: (rng.next() * 360.0) as i32,
+            yaw: (rng.uniform() * 360.0) as i32,
             distance,
         };
         let Some(b) = build::<Rgb888>(&case) else {
