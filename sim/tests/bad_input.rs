@@ -5,27 +5,9 @@ mod common;
 
 use common::{TempDir, run_in};
 
-/// Runs with `args` plus `--out` and `--stats-json` into a fresh directory
-/// holding only `files`, and checks the failure: status 2, one line on
-/// stderr containing `message`, no new file.
+/// [`common::rejects`] with one expected message.
 fn rejects(test: &str, files: &[(&str, &str)], args: &[&str], message: &str) {
-    let dir = TempDir::new(test);
-    for (name, text) in files {
-        std::fs::write(dir.join(name), text).unwrap();
-    }
-    let before = dir.files();
-    let mut all = args.to_vec();
-    all.extend(["--out", "out.png", "--stats-json", "s.json"]);
-    let out = run_in(dir.path(), &all);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
-    assert_eq!(err.lines().count(), 1, "{args:?}: one line: {err}");
-    assert!(
-        err.contains(message),
-        "{args:?}: expected '{message}' in: {err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
-    assert_eq!(dir.files(), before, "{args:?}: no file written");
+    common::rejects(test, files, args, &[message]);
 }
 
 fn rejects_obj(test: &str, obj: &str, message: &str) {

@@ -183,3 +183,28 @@ pub fn make_special(dir: &Path, command: &str, args: &[&str]) -> bool {
     }
     ok
 }
+
+/// Runs with `args` plus `--out` and `--stats-json` in a fresh directory
+/// `test` holding only `files`, and checks the failure: status 2, one line
+/// on stderr containing each of `messages`, no new file.
+pub fn rejects(test: &str, files: &[(&str, &str)], args: &[&str], messages: &[&str]) {
+    let dir = TempDir::new(test);
+    for (name, text) in files {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    let before = dir.files();
+    let mut all = args.to_vec();
+    all.extend(["--out", "out.png", "--stats-json", "s.json"]);
+    let out = run_in(dir.path(), &all);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{test} {args:?}: {err}");
+    assert_eq!(err.lines().count(), 1, "{test} {args:?}: one line: {err}");
+    for message in messages {
+        assert!(
+            err.contains(message),
+            "{test} {args:?}: expected '{message}' in: {err}"
+        );
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    assert_eq!(dir.files(), before, "{test} {args:?}: no file written");
+}

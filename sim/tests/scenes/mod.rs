@@ -4,31 +4,11 @@
 //! the `cli` test binary (`cargo test -p glisten-sim --test cli scenes`),
 //! so that it links no binary of its own.
 
-use crate::common::{TempDir, data, int, run_in, run_ok, stats};
+use crate::common::{self, TempDir, data, int, run_in, run_ok, stats};
 
-/// Runs with `args` plus `--out` and `--stats-json` in a fresh directory
-/// holding only `files`, and checks the failure: status 2, one line on
-/// stderr containing each of `messages`, no new file.
+/// [`common::rejects`] in a directory named for a scene test.
 fn rejects(test: &str, files: &[(&str, &str)], args: &[&str], messages: &[&str]) {
-    let dir = TempDir::new(&format!("scene-{test}"));
-    for (name, text) in files {
-        std::fs::write(dir.join(name), text).unwrap();
-    }
-    let before = dir.files();
-    let mut all = args.to_vec();
-    all.extend(["--out", "out.png", "--stats-json", "s.json"]);
-    let out = run_in(dir.path(), &all);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{test}: {err}");
-    assert_eq!(err.lines().count(), 1, "{test}: one line: {err}");
-    for message in messages {
-        assert!(
-            err.contains(message),
-            "{test}: expected '{message}' in: {err}"
-        );
-    }
-    assert!(!err.contains("panicked"), "{err}");
-    assert_eq!(dir.files(), before, "{test}: no file written");
+    common::rejects(&format!("scene-{test}"), files, args, messages);
 }
 
 /// A scene file `s.toml` of `text` is refused with `messages`.
