@@ -14,7 +14,7 @@ use glisten::setup::{
 use glisten::{OutputColor, ShadingMode};
 use glisten_tests::image::max_difference;
 use glisten_tests::meshes::{self, OwnedMesh};
-use glisten_tests::scene::{Stage, check_stats, render};
+use glisten_tests::scene::{Rendered, Stage, check_stats, render};
 
 const SHININESS: [u16; 5] = [1, 8, 64, 512, 2048];
 
@@ -40,44 +40,70 @@ fn lights(i: usize) -> Vec<DirectionalLight> {
     }
 }
 
+/// A mode's render and its largest difference from blinn's, LSB.
+type ModeRender<C> = (ShadingMode, Rendered<C>, i32);
+
+/// One pose of `mesh` in `stage` (shininess `n`, pose `pose_index` of
+/// `poses`) in blinn mode and in adaptive and cutoff: blinn's audit finds
+/// no significant term in a triangle classed Lambert, and each other mode
+/// is within 1 LSB of blinn and evaluates exactly the terms blinn finds
+/// significant. Returns blinn's render and each other mode's with its
+/// largest difference.
+fn compare_modes<C: OutputColor + RgbColor>(
+    mesh: &OwnedMesh,
+    stage: &Stage,
+    n: u16,
+    pose_index: u32,
+    poses: u32,
+    lights: u32,
+) -> (Rendered<C>, [ModeRender<C>; 2]) {
+    let shading = stage.shading::<C>();
+    let camera = stage.camera();
+    let m = mesh.mesh().expect("valid mesh");
+    let pose = demo::pose(
+        &m,
+        Angle::from_degrees(7 * n as i32),
+        pose_index,
+        poses,
+        stage.distance,
+    );
+    let blinn = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 16);
+    check_stats(&blinn.stats, lights);
+    assert_eq!(
+        blinn.stats.specular_missed,
+        Some(0),
+        "{} n={n} pose {pose_index}: a significant term in a Lambert triangle",
+        mesh.name
+    );
+    let others = [ShadingMode::Adaptive, ShadingMode::Cutoff].map(|mode| {
+        let r = render(m, &shading, &camera, &pose, mode, 16);
+        check_stats(&r.stats, lights);
+        let (d, _) = max_difference(&blinn.image, &r.image);
+        assert!(
+            d <= 1,
+            "{} n={n} pose {pose_index} {mode:?}: {d} LSB",
+            mesh.name
+        );
+        assert_eq!(
+            Some(r.stats.specular_evaluated),
+            blinn.stats.specular_significant,
+            "{} n={n} pose {pose_index} {mode:?}",
+            mesh.name
+        );
+        (mode, r, d)
+    });
+    (blinn, others)
+}
+
 fn check<C: OutputColor + RgbColor>(mesh: &OwnedMesh, size: u16, poses: u32) -> (i32, u64, u64) {
     let (mut worst, mut evaluated, mut blinn_evaluated) = (0, 0u64, 0u64);
     for &n in &SHININESS {
         for pose_index in 0..poses {
             let ls = lights(pose_index as usize + usize::from(n));
             let stage = Stage::demo(size, Material::PLASTIC.with_shininess(n)).with_lights(&ls);
-            let shading = stage.shading::<C>();
-            let camera = stage.camera();
-            let m = mesh.mesh().expect("valid mesh");
-            let pose = demo::pose(
-                &m,
-                Angle::from_degrees(7 * n as i32),
-                pose_index,
-                poses,
-                stage.distance,
-            );
-            let blinn = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 16);
             let lights = ls.len() as u32;
-            check_stats(&blinn.stats, lights);
-            assert_eq!(
-                blinn.stats.specular_missed,
-                Some(0),
-                "{} n={n} pose {pose_index}: a significant term in a Lambert triangle",
-                mesh.name
-            );
-            for mode in [ShadingMode::Adaptive, ShadingMode::Cutoff] {
-                let r = render(m, &shading, &camera, &pose, mode, 16);
-                check_stats(&r.stats, lights);
-                let (d, _) = max_difference(&blinn.image, &r.image);
-                assert!(
-                    d <= 1,
-                    "{} n={n} pose {pose_index} {mode:?}: {d} LSB",
-                    mesh.name
-                );
-                assert_eq!(
-                    Some(r.stats.specular_evaluated),
-                    blinn.stats.specular_significant
-                );
+            let (blinn, others) = compare_modes::<C>(mesh, &stage, n, pose_index, poses, lights);
+            for (mode, r, d) in others {
                 worst = worst.max(d);
                 if mode == ShadingMode::Adaptive {
                     evaluated += u64::from(r.stats.specular_tested);
@@ -155,39 +181,8 @@ fn check_local<C: OutputColor + RgbColor>(
             let mut stage = Stage::demo(size, Material::PLASTIC.with_shininess(n));
             stage.lighting = local_lighting(pose_index as usize + usize::from(n));
             let lights = stage.lighting.count() as u32;
-            let shading = stage.shading::<C>();
-            let camera = stage.camera();
-            let m = mesh.mesh().expect("valid mesh");
-            let pose = demo::pose(
-                &m,
-                Angle::from_degrees(7 * n as i32),
-                pose_index,
-                poses,
-                stage.distance,
-            );
-            let blinn = render(m, &shading, &camera, &pose, ShadingMode::Blinn, 16);
-            check_stats(&blinn.stats, lights);
-            assert_eq!(
-                blinn.stats.specular_missed,
-                Some(0),
-                "{} n={n} pose {pose_index}: a significant term in a Lambert triangle",
-                mesh.name
-            );
-            for mode in [ShadingMode::Adaptive, ShadingMode::Cutoff] {
-                let r = render(m, &shading, &camera, &pose, mode, 16);
-                check_stats(&r.stats, lights);
-                let (d, _) = max_difference(&blinn.image, &r.image);
-                assert!(
-                    d <= 1,
-                    "{} n={n} pose {pose_index} {mode:?}: {d} LSB",
-                    mesh.name
-                );
-                assert_eq!(
-                    Some(r.stats.specular_evaluated),
-                    blinn.stats.specular_significant,
-                    "{} n={n} pose {pose_index} {mode:?}",
-                    mesh.name
-                );
+            let (_, others) = compare_modes::<C>(mesh, &stage, n, pose_index, poses, lights);
+            for (mode, r, d) in others {
                 worst = worst.max(d);
                 if mode == ShadingMode::Adaptive {
                     gouraud += u64::from(r.stats.triangles_gouraud);
