@@ -34,6 +34,9 @@ ELF, TRACE = sys.argv[1], sys.argv[2]
 MODES = ["blinn", "lambert", "cutoff", "adaptive"]
 # PROFILE_LINES=N also lists the N hottest source lines of each frame.
 SHOW_LINES = int(os.environ.get("PROFILE_LINES", "0"))
+# PROFILE_ADDRS=FILE writes `mode address count` for every executed
+# instruction, to annotate a disassembly (`llvm-objdump -d`) with.
+ADDRS_FILE = os.environ.get("PROFILE_ADDRS")
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__))) + "/"
 
 # Stage of an inline chain (innermost frame first): the first rule, in this
@@ -182,6 +185,16 @@ def main():
             addrs.update(stacks[sid])
     chains = symbolize(sorted(addrs))
     unknown = [("?", "?")]
+    if ADDRS_FILE:
+        with open(ADDRS_FILE, "w") as out:
+            for i, counts in enumerate(phases):
+                mode = MODES[i] if i < len(MODES) else f"frame{i}"
+                per_addr = Counter()
+                for (_, ptr), n in counts.items():
+                    for addr, _, _ in tbs[ptr]:
+                        per_addr[addr] += n
+                for addr, n in sorted(per_addr.items()):
+                    out.write(f"{mode} {addr:#x} {n}\n")
     for i, counts in enumerate(phases):
         mode = MODES[i] if i < len(MODES) else f"frame {i}"
         stages = Counter()
