@@ -48,6 +48,7 @@
 //! plane extrapolates freely, and at covered pixels the result is exact
 //! modulo 2^32 of an in-range value.
 
+use crate::math::clz::leading_zeros;
 use crate::math::recip::Reciprocal;
 use crate::math::wide::{mul_i32, mul_i64_i32_wrapping, shr_i64};
 use crate::target::{BandBuffer, OutputColor};
@@ -393,7 +394,7 @@ impl AreaScale {
 /// renormalisation turns into the perspective-correct direction.
 pub(crate) fn perspective_factors(inv_w: [i32; 3]) -> [i32; 3] {
     let max = inv_w.iter().copied().max().unwrap_or(1).max(1) as u32;
-    let shift = max.leading_zeros().saturating_sub(16);
+    let shift = leading_zeros(max).saturating_sub(16);
     inv_w.map(|w| w << shift)
 }
 
@@ -452,7 +453,7 @@ impl RasterTriangle {
             .wrapping_add(mul_i64_i32_wrapping(gy, cy - v0.y));
 
         // Barycentric weights: 2 area scaled into [2^15, 2^16).
-        let bits = 32 - (area2 as u32).leading_zeros();
+        let bits = 32 - leading_zeros(area2 as u32);
         let (weight_shl, weight_shr) = if bits > 16 {
             (0, bits - 16)
         } else {

@@ -40,7 +40,7 @@ use micromath::F32Ext;
 use crate::SetupError;
 use crate::math::float::round;
 use crate::math::recip::Reciprocal;
-use crate::math::wide::mul_i32;
+use crate::math::wide::{mul_i32, shr_i64, shr_round_i64};
 use crate::math::{I16F16, Q15_ONE, Rotation, Vec3, normalize_q15, trig::Angle};
 use crate::mesh::{MAX_COORDINATE, Mesh};
 
@@ -621,12 +621,15 @@ impl Transform {
     /// coordinate is one 32 x 32 multiply: `x = v.x kr / 2^(e + 8 - k_shift)`.
     fn screen(&self, c: &ClipVertex, rc: Reciprocal) -> (i32, i32, Outcode) {
         let vp = self.camera.viewport;
-        let kr = (mul_i32(self.camera.focal_q8 as i32, rc.mantissa()) >> self.k_shift) as i32;
+        let kr = shr_i64(
+            mul_i32(self.camera.focal_q8 as i32, rc.mantissa()),
+            self.k_shift,
+        ) as i32;
         let shift = rc.exponent() + 8 - self.k_shift;
         let mut code = Outcode::NONE;
         let mut axis = |v: i32, half: i32, low: Outcode, high: Outcode, out: Outcode| -> i32 {
             // Saturated: beyond the guard band either way, same outcode.
-            let s = saturate_i32((mul_i32(v, kr) + (1 << (shift - 1))) >> shift);
+            let s = saturate_i32(shr_round_i64(mul_i32(v, kr), shift));
             if s < -half {
                 code |= low;
             } else if s > half {
@@ -672,6 +675,7 @@ impl Transform {
 
     /// [`Self::project`] with the screen position and the reciprocal of `w`
     /// already at hand.
+    #[inline(always)]
     fn project_with(&self, x: i32, y: i32, rc: Reciprocal, outcode: Outcode) -> ProjectedVertex {
         let cam = &self.camera;
         // near / w <= 1 (w >= near) to within 2^-28: the ratio fits an i32.
@@ -682,8 +686,7 @@ impl Transform {
         // stays free for empty pixels.
         let shift = cam.depth_shift;
         // Below 65535 * 4096 / 4095 < 2^17 (far / near <= 4096): an i32.
-        let depth = (((mul_i32(cam.depth_scale, (1 << 30) - near_w) + (1 << (shift - 1))) >> shift)
-            as i32)
+        let depth = (shr_round_i64(mul_i32(cam.depth_scale, (1 << 30) - near_w), shift) as i32)
             .clamp(1, 65534) as u16;
         ProjectedVertex {
             x: x.clamp(-GUARD, GUARD) as i16,

@@ -16,6 +16,7 @@
 //! `i64` where they are needed.
 
 // Set-up only: the constructors' float helpers.
+pub mod clz;
 #[allow(clippy::float_arithmetic)]
 pub(crate) mod float;
 pub mod pow;

@@ -4,6 +4,7 @@
 //! and a one-step correction give the same 16-bit quotient a 32-bit
 //! division would, then one Newton step the full precision.
 
+use super::clz::leading_zeros;
 use super::wide::{mul_i32, mul_u32, shr_i64};
 
 /// `ceil(2^31 / (2^15 + 128 i))` for `i` in `0..=256`: the quotient at the
@@ -74,7 +75,7 @@ impl Reciprocal {
     #[inline]
     pub fn new(d: u32) -> Self {
         let d = d.clamp(1, (1 << 31) - 1);
-        let s = d.leading_zeros(); // 1..=31
+        let s = leading_zeros(d); // 1..=31
         let m = d << (s - 1);
         let q = quotient_2_pow_31(m >> 15); // in (2^15, 2^16]
         // e = 2^61 - m r0 with r0 = q 2^15: |e| < 2^47.

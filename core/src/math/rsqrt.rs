@@ -19,7 +19,7 @@
 //! Both bounds are asserted by the tests below against f64 over every
 //! table bucket.
 
-use super::wide::{mul_i32, mul_u32, shr_i64};
+use super::wide::{mul_i32, mul_u32, shr_round_i64};
 
 /// `Y_k = 1 / sqrt(k / 256)` in Q30 for `k` in `64..=256`:
 /// `floor(sqrt(2^68 / k))`, within 1 LSB of exact, and exact at both ends.
@@ -110,7 +110,7 @@ impl InvLength {
         // within 2^-31, far below the refined error).
         let shift = 30 - self.j;
         let p = mul_i32(dot, (self.y >> 1) as i32);
-        shr_i64(p + (1 << (shift - 1)), shift) as i32
+        shr_round_i64(p, shift) as i32
     }
 
     /// The same cosine in Q16 from the top 15 bits of both factors, in one

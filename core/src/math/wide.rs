@@ -49,6 +49,16 @@ pub fn shr_i64(v: i64, shift: u32) -> i64 {
     }
 }
 
+/// `(v + 2^(shift - 1)) >> shift`, `v / 2^shift` rounded to nearest (ties
+/// up), for `1 <= shift < 64`, with no 64-bit constant built by a variable
+/// shift (a library call on ARMv6-M): with `v = a 2^(shift-1) + r`,
+/// `0 <= r < 2^(shift-1)`, both sides are `floor((a + 1) / 2)`, and
+/// `a = v >> (shift - 1)` is one [`shr_i64`].
+#[inline(always)]
+pub fn shr_round_i64(v: i64, shift: u32) -> i64 {
+    (shr_i64(v, shift - 1) + 1) >> 1
+}
+
 /// [`shr_i64`] from 32-bit words.
 #[inline(always)]
 pub fn shr_i64_split(v: i64, shift: u32) -> i64 {
@@ -134,6 +144,8 @@ mod tests {
             let v = next() as i64;
             let shift = (next() % 64) as u32;
             assert_eq!(shr_i64_split(v, shift), v >> shift, "{v} >> {shift}");
+            let (v, shift) = (v >> 1, shift.max(1));
+            assert_eq!(shr_round_i64(v, shift), (v + (1 << (shift - 1))) >> shift);
         }
         for _ in 0..1_000_000 {
             let (a, b) = (next() as i64, next() as i32);
