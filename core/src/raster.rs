@@ -180,8 +180,7 @@ pub(crate) struct RasterTriangle {
     /// Shifts that bring `2 area` into `[2^15, 2^16)` (one of them is 0).
     weight_shl: u32,
     weight_shr: u32,
-    /// Vertex normals times their perspective weight, below 2^14 (zero until
-    /// [`Self::set_normals`]).
+    /// Vertex normals times their perspective weight, below 2^14.
     normals: [[i32; 3]; 3],
     /// 14 or 15: brings `sum_k w_k N_k` to Q15 with `|n| <= 2^15`.
     normal_shift: u32,
@@ -459,6 +458,21 @@ impl RasterTriangle {
         } else {
             (16 - bits, 0)
         };
+        // The vertex normals the Phong tiers interpolate, each premultiplied
+        // by its perspective weight (the Gouraud tier does not read them, but
+        // setting them here costs less than the zeroing a later fill would
+        // need), and the shift that brings their blend to Q15.
+        let f = perspective_factors(v.map(|v| v.inv_w));
+        let f_max = f[0].max(f[1]).max(f[2]) as u32;
+        let normals = core::array::from_fn(|k| v[k].normal.map(|c| (c * f[k]) >> 16));
+        // sum_k w_k |N_k| <= (2 area)' 2^14 f_max / 2^16: shift by 14 when
+        // that is below 2^29, else by 15, so |n| <= 2^15 and >= 2^14 |m|.
+        let scaled_area = (area2 as u32) << weight_shl >> weight_shr;
+        let normal_shift = if scaled_area * f_max < 1 << 31 {
+            14
+        } else {
+            15
+        };
         Some(Self {
             x_min,
             x_max,
@@ -471,31 +485,13 @@ impl RasterTriangle {
             area2,
             weight_shl,
             weight_shr,
-            normals: [[0; 3]; 3],
-            normal_shift: 14,
+            normals,
+            normal_shift,
             z,
             z_dx: gx.wrapping_mul(i64::from(SUBPIXELS)),
             z_dy: gy.wrapping_mul(i64::from(SUBPIXELS)),
             area_scale: scale,
         })
-    }
-
-    /// Sets the vertex normals the Phong tiers interpolate (the Gouraud
-    /// tier does not need them): each premultiplied by its perspective
-    /// weight, and the shift that brings their blend to Q15.
-    #[inline(always)]
-    pub fn set_normals(&mut self, v: &[ScreenVertex; 3]) {
-        let f = perspective_factors(v.map(|v| v.inv_w));
-        let f_max = f[0].max(f[1]).max(f[2]) as u32;
-        self.normals = core::array::from_fn(|k| v[k].normal.map(|c| (c * f[k]) >> 16));
-        // sum_k w_k |N_k| <= (2 area)' 2^14 f_max / 2^16: shift by 14 when
-        // that is below 2^29, else by 15, so |n| <= 2^15 and >= 2^14 |m|.
-        let scaled_area = (self.area2 as u32) << self.weight_shl >> self.weight_shr;
-        self.normal_shift = if scaled_area * f_max < 1 << 31 {
-            14
-        } else {
-            15
-        };
     }
 
     /// Twice the triangle's area, sub-pixels^2.

@@ -80,8 +80,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             let mut rasterized = false;
             for i in 1..poly.len().saturating_sub(1) {
                 let piece = [poly[0], poly[i], poly[i + 1]];
-                if let Some(mut raster) = RasterTriangle::new(&piece, self.viewport) {
-                    raster.set_normals(&piece);
+                if let Some(raster) = RasterTriangle::new(&piece, self.viewport) {
                     let p = [0, i, i + 1].map(|k| {
                         lit.units_of(Vec3::from_bits(model[k][0], model[k][1], model[k][2]))
                     });
@@ -99,7 +98,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         }
         let pv = idx.map(|i| &self.vertices[i]);
         let sv = screen_vertices(pv, normals);
-        let Some(mut raster) = RasterTriangle::new(&sv, self.viewport) else {
+        let Some(raster) = RasterTriangle::new(&sv, self.viewport) else {
             return Visited {
                 rasterized: false,
                 clipped: false,
@@ -109,9 +108,6 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         };
         let inv_w = pv.map(|v| v.inv_w);
         let classes = self.classify_local(normals, Some(inv_w), raster.area2(), &lit, local);
-        if classes.gouraud.is_none() {
-            raster.set_normals(&sv);
-        }
         let plane = PositionPlane::new(positions.map(|p| lit.units_of(p)), sv.map(|v| v.inv_w));
         draw(&raster, classes, &plane, stats, buffer);
         Visited {

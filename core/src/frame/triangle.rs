@@ -125,7 +125,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         }
         let pv = idx.map(|i| &self.vertices[i]);
         let sv = screen_vertices(pv, normals);
-        let Some(mut raster) = RasterTriangle::new(&sv, self.viewport) else {
+        let Some(raster) = RasterTriangle::new(&sv, self.viewport) else {
             return Visited {
                 rasterized: false,
                 clipped: false,
@@ -135,9 +135,6 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         };
         let inv_w = pv.map(|v| v.inv_w);
         let classes = self.classify(normals, Some(inv_w), raster.area2());
-        if classes.gouraud.is_none() {
-            raster.set_normals(&sv);
-        }
         piece(&raster, classes);
         Visited {
             rasterized: true,
@@ -170,8 +167,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let mut rasterized = false;
         for i in 1..poly.len().saturating_sub(1) {
             let piece_vertices = [poly[0], poly[i], poly[i + 1]];
-            if let Some(mut raster) = RasterTriangle::new(&piece_vertices, self.viewport) {
-                raster.set_normals(&piece_vertices);
+            if let Some(raster) = RasterTriangle::new(&piece_vertices, self.viewport) {
                 rasterized = true;
                 piece(&raster, classes);
             }

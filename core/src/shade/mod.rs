@@ -875,10 +875,9 @@ mod tests {
                 sv.swap(1, 2);
                 normals.swap(1, 2);
             }
-            let Some(mut raster) = RasterTriangle::new(&sv, viewport) else {
+            let Some(raster) = RasterTriangle::new(&sv, viewport) else {
                 continue;
             };
-            raster.set_normals(&sv);
             if raster.area2() >= crate::raster::EXACT_WEIGHTS_AREA2 {
                 continue;
             }
