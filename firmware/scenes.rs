@@ -199,9 +199,11 @@ pub const PEER: FirmwareScene = FirmwareScene {
     frame: 8,
     frame_count: 32,
     frames: 40,
-    // The demo scene's 16-row bands and 512 bytes of bins (256 chunks: 25
+    // The demo scene's 15-row bands and 512 bytes of bins (256 chunks: 25
     // triangles a chunk here), so that the figures compare with it; the
     // mps2 machines' 4 MB of RAM would allow more (`run.sh --bands`).
+    // Smaller chunks barely help: 1,024 bytes give M4F adaptive 7,930,866
+    // instructions against 7,941,644 at 2ab3371.
     ..MAIN
 };
 
