@@ -50,13 +50,28 @@ pub fn shr_i64(v: i64, shift: u32) -> i64 {
 }
 
 /// `(v + 2^(shift - 1)) >> shift`, `v / 2^shift` rounded to nearest (ties
-/// up), for `1 <= shift < 64`, with no 64-bit constant built by a variable
-/// shift (a library call on ARMv6-M): with `v = a 2^(shift-1) + r`,
-/// `0 <= r < 2^(shift-1)`, both sides are `floor((a + 1) / 2)`, and
-/// `a = v >> (shift - 1)` is one [`shr_i64`].
+/// up), for `1 <= shift < 64`. On ARMv6-M [`shr_round_i64_split`], which
+/// builds no 64-bit constant by a variable shift (a library call there);
+/// elsewhere the plain sum and shift, which is shorter there. The same
+/// result everywhere.
 #[inline(always)]
 pub fn shr_round_i64(v: i64, shift: u32) -> i64 {
-    (shr_i64(v, shift - 1) + 1) >> 1
+    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+    {
+        shr_round_i64_split(v, shift)
+    }
+    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+    {
+        (v + (1 << (shift - 1))) >> shift
+    }
+}
+
+/// [`shr_round_i64`] as `((v >> (shift - 1)) + 1) >> 1`: with
+/// `v = a 2^(shift-1) + r`, `0 <= r < 2^(shift-1)`, both are
+/// `floor((a + 1) / 2)`, and `a` is one [`shr_i64_split`].
+#[inline(always)]
+pub fn shr_round_i64_split(v: i64, shift: u32) -> i64 {
+    (shr_i64_split(v, shift - 1) + 1) >> 1
 }
 
 /// [`shr_i64`] from 32-bit words.
@@ -145,7 +160,10 @@ mod tests {
             let shift = (next() % 64) as u32;
             assert_eq!(shr_i64_split(v, shift), v >> shift, "{v} >> {shift}");
             let (v, shift) = (v >> 1, shift.max(1));
-            assert_eq!(shr_round_i64(v, shift), (v + (1 << (shift - 1))) >> shift);
+            assert_eq!(
+                shr_round_i64_split(v, shift),
+                (v + (1 << (shift - 1))) >> shift
+            );
         }
         for _ in 0..1_000_000 {
             let (a, b) = (next() as i64, next() as i32);
