@@ -40,7 +40,7 @@ use micromath::F32Ext;
 use crate::SetupError;
 use crate::math::float::round;
 use crate::math::recip::Reciprocal;
-use crate::math::wide::{mul_i32, shr_i64, shr_round_i64};
+use crate::math::wide::{mul_i32, mul_u32, shr_round_i64};
 use crate::math::{I16F16, Q15_ONE, Rotation, Vec3, normalize_q15, trig::Angle};
 use crate::mesh::{MAX_COORDINATE, Mesh};
 
@@ -99,7 +99,8 @@ impl Viewport {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Camera {
     pub(crate) viewport: Viewport,
-    /// `K = 8 f H` in Q8 (sub-pixels per view unit at depth 1, times 256).
+    /// `K = 8 f H` in Q8 (sub-pixels per view unit at depth 1, times 256),
+    /// in `[2^7, 2^28)`.
     pub(crate) focal_q8: i64,
     /// Near and far distances, 16.16 bits.
     pub(crate) near: i64,
@@ -141,7 +142,9 @@ impl Camera {
         let half = fov_y_degrees * (core::f32::consts::PI / 360.0);
         let f = F32Ext::cos(half) / F32Ext::sin(half);
         let k = 8.0 * f * f32::from(viewport.height());
-        if !(k > 0.0 && k < (1 << 20) as f32) {
+        // K >= 8 cot(85 degrees) > 0.7 for every field of view accepted
+        // above, so the lower bound only makes the invariant explicit.
+        if !(k >= 0.5 && k < (1 << 20) as f32) {
             return Err(SetupError::FieldOfView);
         }
         let to_bits = |v: f32| round(v * 65536.0);
@@ -417,6 +420,9 @@ pub(crate) struct Transform {
     /// Bits of `K` in Q8: `(K r) >> k_shift` is in `[2^29, 2^31)` for a
     /// reciprocal mantissa `r` in `[2^30, 2^31)`.
     k_shift: u32,
+    /// `K` in Q8 shifted up into `[2^30, 2^31)`: `K 2^(31 - k_shift)`
+    /// (`8 <= k_shift <= 28`).
+    focal_top: u32,
 }
 
 /// View coordinates in 32-bit products of 16-bit factors (one `MULS` each on
@@ -521,6 +527,8 @@ fn shr_round(v: i32, shift: u32) -> i32 {
 impl Transform {
     pub(crate) fn new(camera: &Camera, pose: &Pose) -> Self {
         let s = i64::from(pose.scale.to_bits());
+        let focal = camera.focal_q8.max(1);
+        let k_shift = 64 - focal.leading_zeros();
         Self {
             m: pose
                 .rotation
@@ -530,7 +538,8 @@ impl Transform {
             position: pose.position.to_bits().map(i64::from),
             narrow: None,
             camera: *camera,
-            k_shift: 64 - camera.focal_q8.max(1).leading_zeros(),
+            k_shift,
+            focal_top: (focal << (31 - k_shift)) as u32,
         }
     }
 
@@ -619,17 +628,33 @@ impl Transform {
     /// and the outcode bits of the viewport sides and the guard band. With
     /// `kr = (K r) >> k_shift` (in `[2^29, 2^31)`, once per vertex) each
     /// coordinate is one 32 x 32 multiply: `x = v.x kr / 2^(e + 8 - k_shift)`.
+    ///
+    /// Both shifts are found without a 64-bit shift by a variable amount in
+    /// the usual case. `kr` is `(K 2^(31 - k_shift) r) >> 31`, the same
+    /// integer. For the product `p = v.x kr` (`|p| < 2^62`) and `shift >= 33`
+    /// (every `w` above `2^(30 - k_shift)`, which the viewing distances
+    /// of a mesh in 16.16 units are), rounding to nearest is `((p >>
+    /// (shift - 1)) + 1) >> 1`, and `p >> (shift - 1)` is the product's high
+    /// word shifted by `shift - 33`: 32-bit work, below 2^30, which needs no
+    /// saturation.
     fn screen(&self, c: &ClipVertex, rc: Reciprocal) -> (i32, i32, Outcode) {
         let vp = self.camera.viewport;
-        let kr = shr_i64(
-            mul_i32(self.camera.focal_q8 as i32, rc.mantissa()),
-            self.k_shift,
-        ) as i32;
+        let kr = (mul_u32(self.focal_top, rc.mantissa() as u32) >> 31) as i32;
         let shift = rc.exponent() + 8 - self.k_shift;
+        // At most 61 + 8 - 8 - 33 = 28: K >= 2^7 in Q8 makes k_shift >= 8.
+        let high_shift = shift.wrapping_sub(33); // read only when shift >= 33
+        let project = |v: i32| -> i32 {
+            let p = mul_i32(v, kr);
+            if shift >= 33 {
+                ((((p >> 32) as i32) >> high_shift) + 1) >> 1
+            } else {
+                // Saturated: beyond the guard band either way, same outcode.
+                saturate_i32(shr_round_i64(p, shift))
+            }
+        };
         let mut code = Outcode::NONE;
         let mut axis = |v: i32, half: i32, low: Outcode, high: Outcode, out: Outcode| -> i32 {
-            // Saturated: beyond the guard band either way, same outcode.
-            let s = saturate_i32(shr_round_i64(mul_i32(v, kr), shift));
+            let s = project(v);
             if s < -half {
                 code |= low;
             } else if s > half {
@@ -778,6 +803,46 @@ mod tests {
             Angle::ZERO,
             I16F16::from_num(distance),
         )
+    }
+
+    /// The screen coordinates' 32-bit shortcuts (see `Transform::screen`)
+    /// against the rounding they stand for, worked in `i128`, over cameras
+    /// from the widest to the narrowest focal constant and `w` from the
+    /// nearest plane to the coordinate limit, both sides of `shift = 33`.
+    #[test]
+    fn screen_coordinates_round_as_the_wide_formula() {
+        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = move || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        for focal_q8 in [1i64 << 7, 179, 3840 << 8, 1 << 27, (1 << 28) - 1] {
+            let camera = Camera {
+                focal_q8,
+                near: 1 << 8,
+                ..camera_240()
+            };
+            let t = Transform::new(&camera, &pose(3));
+            for _ in 0..20_000 {
+                let w = ((next() >> 33) as i32 >> (next() % 24)).max(256);
+                let c = ClipVertex {
+                    x: (next() as i32) >> (next() % 31),
+                    y: (next() as i32) >> (next() % 31),
+                    w,
+                };
+                let rc = Reciprocal::new(w as u32);
+                let kr = (i128::from(focal_q8) * i128::from(rc.mantissa())) >> t.k_shift;
+                let shift = rc.exponent() + 8 - t.k_shift;
+                let want = |v: i32| {
+                    let s = (i128::from(v) * kr + (1i128 << (shift - 1))) >> shift;
+                    s.clamp(-i128::from(i32::MAX), i128::from(i32::MAX)) as i32
+                };
+                let (sx, sy, _) = t.screen(&c, rc);
+                assert_eq!((sx, sy), (want(c.x), want(c.y)), "K {focal_q8} {c:?}");
+            }
+        }
     }
 
     #[test]
