@@ -109,8 +109,12 @@ impl<C: OutputColor> Frame<'_, '_, C> {
 
     /// Sets up a triangle located in `band` (clipping it first if
     /// `clip_bits` says so), classifies it, and hands each front-facing
-    /// piece to `piece`.
-    #[inline(never)]
+    /// piece to `piece`. Inlined into its callers, so that `piece` is
+    /// called directly rather than through the `dyn` pointer; the clipped
+    /// path keeps its polygon buffers out of line ([`Self::visit_clipped`]).
+    /// Measured at 5373b3c: 0.2-0.7% fewer instructions a frame on every
+    /// scene and core, and 340 B less stack on the M4F demo.
+    #[inline(always)]
     pub(super) fn visit(
         &self,
         tri: &Triangle,
