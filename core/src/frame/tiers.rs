@@ -43,6 +43,14 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     /// its pixels run the per-pixel early-out, which on a few pixels costs
     /// less than the per-triangle test and the Gouraud set-up would save.
     /// Larger ones below [`EXACT_WEIGHTS_AREA2`] can be shaded Gouraud.
+    ///
+    /// Inlined into the visit: most calls (every one outside adaptive mode,
+    /// and the small triangles in it) decide in a few compares, and the
+    /// exact test ([`TriangleNormals::needs_specular`]) and the Gouraud
+    /// codes stay out of line. Measured at 9b83081: 0.5-1.2% fewer
+    /// instructions a frame in adaptive mode, 3% in the micro:bit's cutoff
+    /// mode, for 80-140 B more stack.
+    #[inline(always)]
     pub(super) fn classify(
         &self,
         normals: [Normal; 3],
