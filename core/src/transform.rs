@@ -606,6 +606,13 @@ impl Transform {
     /// `scale R` in Q24 below 2^31), each product is a 32 x 32 multiply and the
     /// sums fit an `i64`; view coordinates saturate at +-(32768 - 2^-16)
     /// units, so they and their negations fit an `i32`.
+    ///
+    /// This and [`Self::screen`] are inlined into the vertex pass (and the
+    /// clipper): as calls, their arguments and results went through the
+    /// stack. Measured at 088d866: 0.2-0.9% fewer instructions a frame on
+    /// the demo, 0.7% (M4F) and 1.7% (v6-M) on the peer scene, and 130 B
+    /// less stack.
+    #[inline(always)]
     pub(crate) fn clip_coords(&self, p: Vec3) -> ClipVertex {
         // Both below 2^28 in magnitude: the difference fits an i32.
         let p = p.to_bits();
@@ -637,6 +644,7 @@ impl Transform {
     /// (shift - 1)) + 1) >> 1`, and `p >> (shift - 1)` is the product's high
     /// word shifted by `shift - 33`: 32-bit work, below 2^30, which needs no
     /// saturation.
+    #[inline(always)]
     fn screen(&self, c: &ClipVertex, rc: Reciprocal) -> (i32, i32, Outcode) {
         let vp = self.camera.viewport;
         let kr = (mul_u32(self.focal_top, rc.mantissa() as u32) >> 31) as i32;
