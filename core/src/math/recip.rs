@@ -72,7 +72,10 @@ pub struct Reciprocal {
 
 impl Reciprocal {
     /// The reciprocal of `d` (`1 <= d < 2^31`; 0 is treated as 1).
-    #[inline]
+    /// Inlined everywhere: once a vertex and once a triangle, and on ARMv6-M
+    /// (where the compiler left it a call) inlining it saves 0.2-0.3% of a
+    /// frame.
+    #[inline(always)]
     pub fn new(d: u32) -> Self {
         let d = d.clamp(1, (1 << 31) - 1);
         let s = leading_zeros(d); // 1..=31
