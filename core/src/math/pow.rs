@@ -60,13 +60,30 @@ fn combine(a: u32, b: u32) -> u32 {
     a + b - mul_q30(a, b)
 }
 
-/// `floor(a b / 2^30)` for `a, b <= 2^30`, exactly, in 32-bit multiplies
-/// (a Cortex-M0 has no 32x32 -> 64 multiply). With `a = ah 2^15 + al` and
-/// likewise `b`, `ab / 2^30 = ah bh + (ah bl + al bh + al bl / 2^15) / 2^15`,
-/// and flooring the inner quotient first does not change the outer floor.
-/// Every product and the sum stay below 2^32.
+/// `floor(a b / 2^30)` for `a, b <= 2^30`, exactly: on ARMv6-M (recognised
+/// as in [`super::wide`]) by [`mul_q30_split`], elsewhere by the widening
+/// multiply (one `UMULL` on a Cortex-M3 and up), which is shorter there.
+/// Both give the same integer.
 #[inline(always)]
 fn mul_q30(a: u32, b: u32) -> u32 {
+    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+    {
+        mul_q30_split(a, b)
+    }
+    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+    {
+        ((u64::from(a) * u64::from(b)) >> 30) as u32
+    }
+}
+
+/// [`mul_q30`] in 32-bit multiplies (a Cortex-M0 has no 32x32 -> 64
+/// multiply). With `a = ah 2^15 + al` and likewise `b`, `ab / 2^30 = ah bh +
+/// (ah bl + al bh + al bl / 2^15) / 2^15`, and flooring the inner quotient
+/// first does not change the outer floor. Every product and the sum stay
+/// below 2^32.
+#[inline(always)]
+#[cfg(any(test, all(target_arch = "arm", not(target_has_atomic = "32"))))]
+fn mul_q30_split(a: u32, b: u32) -> u32 {
     let (ah, al) = (a >> 15, a & 0x7FFF);
     let (bh, bl) = (b >> 15, b & 0x7FFF);
     ah * bh + ((ah * bl + al * bh + ((al * bl) >> 15)) >> 15)
@@ -113,7 +130,7 @@ mod tests {
     }
 
     #[test]
-    fn mul_q30_is_the_exact_floor() {
+    fn the_split_product_is_the_exact_floor() {
         let mut x = 0x1234_5678u32;
         let mut next = || {
             x ^= x << 13;
@@ -124,7 +141,7 @@ mod tests {
         for _ in 0..200_000 {
             let (a, b) = (next(), next());
             let exact = ((u64::from(a) * u64::from(b)) >> 30) as u32;
-            assert_eq!(mul_q30(a, b), exact, "{a} {b}");
+            assert_eq!(mul_q30_split(a, b), exact, "{a} {b}");
         }
         for (a, b) in [
             (Q30_ONE, Q30_ONE),
@@ -133,7 +150,10 @@ mod tests {
             (0x7FFF, 0x7FFF),
             (Q30_ONE - 1, Q30_ONE - 1),
         ] {
-            assert_eq!(mul_q30(a, b), ((u64::from(a) * u64::from(b)) >> 30) as u32);
+            assert_eq!(
+                mul_q30_split(a, b),
+                ((u64::from(a) * u64::from(b)) >> 30) as u32
+            );
         }
     }
 
