@@ -559,7 +559,10 @@ impl RasterTriangle {
         // The plane advances exactly (integers) from row to row, so the depth
         // at a pixel does not depend on the band the walk starts in.
         let mut z_row = self.z.wrapping_add(mul_i64_i32_wrapping(self.z_dy, first));
-        for y in y_from..=y_to {
+        // A `while` rather than a `RangeInclusive`, whose end flag costs a
+        // test a row.
+        let mut y = y_from;
+        while y <= y_to {
             let mut e = e_row;
             let mut x = self.x_min;
             while x <= self.x_max && (e[0] | e[1] | e[2]) < 0 {
@@ -584,6 +587,7 @@ impl RasterTriangle {
                 *ek += dy;
             }
             z_row = z_row.wrapping_add(self.z_dy);
+            y += 1;
         }
     }
 
