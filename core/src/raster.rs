@@ -668,7 +668,9 @@ impl RasterTriangle {
     ) -> u32 {
         let width = band.width;
         let mut shaded = 0;
-        let (colors, depths) = (&mut *band.color, &mut *band.depth);
+        // Of one length, so that one bounds check a pixel covers both.
+        let n = band.color.len().min(band.depth.len());
+        let (colors, depths) = (&mut band.color[..n], &mut band.depth[..n]);
         self.walk_varying(band_y0, band_y0 + band_rows - 1, varying, |x, y, z, v| {
             let i = (y - band_y0) as usize * width + x as usize;
             if z < depths[i] {
