@@ -19,7 +19,6 @@ use std::hint::black_box;
 
 use embedded_graphics::pixelcolor::Rgb565;
 use glisten::classify::{HighlightCone, Test, TriangleNormals};
-use glisten::math::normalize_q15;
 use glisten::{ShadingMode, Stats};
 use gungraun::Callgrind;
 use gungraun::prelude::*;
@@ -90,8 +89,7 @@ fn classifier_input(n: u16) -> ClassifierInput {
             let pose = r.pose(f);
             let l = pose.to_model(light.direction()).expect("a light direction");
             let v = pose.viewer_in_model().expect("a viewer direction");
-            let h = normalize_q15(core::array::from_fn(|k| i64::from(l[k]) + i64::from(v[k])))
-                .expect("L != -V");
+            let h = l.halfway(v).expect("L != -V");
             let cut = light.cutoff();
             HighlightCone::new(h, cut.cos_q30(), cut.margin_q30())
         })

@@ -4,7 +4,7 @@
 //! cut-off, and it is tight: it rarely calls Blinn when nothing does.
 
 use glisten::classify::{HighlightCone, Test, TriangleNormals};
-use glisten::math::{Normal, normalize_q15};
+use glisten::math::{Direction, Normal};
 use glisten_tests::rng::Rng;
 use proptest::prelude::*;
 use proptest::test_runner::FileFailurePersistence;
@@ -15,8 +15,8 @@ fn to_normal(v: [f64; 3]) -> Option<Normal> {
     Normal::from_direction(v.map(|c| (c * (1u64 << 40) as f64) as i64))
 }
 
-fn to_h(v: [f64; 3]) -> Option<[i32; 3]> {
-    normalize_q15(v.map(|c| (c * (1u64 << 40) as f64) as i64))
+fn to_h(v: [f64; 3]) -> Option<Direction> {
+    Direction::normalize(v.map(|c| (c * (1u64 << 40) as f64) as i64))
 }
 
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
@@ -131,7 +131,7 @@ proptest! {
         // H near the triangle often, so that the interesting cases happen.
         let h: [f64; 3] = core::array::from_fn(|d| centre[d] + near * towards[d]);
         let Some(hq) = to_h(h) else { return Ok(()) };
-        let hf = hq.map(|c| f64::from(c) / 32768.0);
+        let hf = hq.to_bits().map(|c| f64::from(c) / 32768.0);
         let cone = HighlightCone::new(hq, (c * ONE_Q30) as i32, 0);
         let cq = (((c * ONE_Q30) as i64) >> 1) as f64 / (1u64 << 29) as f64;
         let tri = TriangleNormals::new(q);
@@ -170,7 +170,7 @@ fn tightness_and_the_paper_test() {
         let towards = rng.vec();
         let h: [f64; 3] = core::array::from_fn(|d| centre[d] + spread * 1.5 * towards[d]);
         let Some(hq) = to_h(h) else { continue };
-        let hf = hq.map(|c| f64::from(c) / 32768.0);
+        let hf = hq.to_bits().map(|c| f64::from(c) / 32768.0);
         let exact = exact_max(&f, hf);
         // A cut-off just around the exact maximum, where mistakes would be.
         let c = (exact + (rng.uniform() - 0.5) * 0.02).clamp(0.05, 0.999_999);

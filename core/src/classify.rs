@@ -55,8 +55,8 @@
 //!   assumes `|m| >= 1/sqrt(3)` (see `raster::DIRECTION_ERROR`), so
 //!   the triangle is classed Blinn.
 
-use crate::math::Normal;
 use crate::math::wide::mul_i32;
+use crate::math::{Direction, Normal};
 
 /// Which test to run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -72,8 +72,8 @@ pub enum Test {
 /// The per-light, per-frame half of the test: `H` and the cut-off.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct HighlightCone {
-    /// `H` in Q15.
-    h: [i32; 3],
+    /// `H`.
+    h: Direction,
     /// The cut-off `c`, Q29, at least 1.
     c: i64,
     /// `c^2`, Q58.
@@ -85,12 +85,12 @@ pub struct HighlightCone {
 }
 
 impl HighlightCone {
-    /// The test for half vector `h` (Q15, unit to within rounding) and a
+    /// The test for half vector `h` (unit to within rounding) and a
     /// cut-off `cos_q30` (Q30) lowered by `margin_q30` (Q30, see
     /// [`crate::shade::Cutoff`]), rounded down: both only ever make the test
     /// say Blinn more often.
-    pub fn new(h: [i32; 3], cos_q30: i32, margin_q30: i32) -> Self {
-        let hh: i64 = h.iter().map(|&x| i64::from(x) * i64::from(x)).sum(); // Q30
+    pub fn new(h: Direction, cos_q30: i32, margin_q30: i32) -> Self {
+        let hh = h.length_squared(); // Q30
         let c = (i64::from(cos_q30) - i64::from(margin_q30)) >> 1; // Q29, floor
         let always = c <= 0;
         let c = c.clamp(1, 1 << 29);
@@ -104,8 +104,8 @@ impl HighlightCone {
         }
     }
 
-    /// The half vector, Q15.
-    pub fn half_vector(&self) -> [i32; 3] {
+    /// The half vector.
+    pub fn half_vector(&self) -> Direction {
         self.h
     }
 }
@@ -160,7 +160,7 @@ impl TriangleNormals {
         if cone.always || self.wide {
             return true;
         }
-        let a = self.n.map(|v| dot_h(v, cone.h)); // Q29
+        let a = self.n.map(|v| cone.h.dot_q14(v)); // Q29
         // Vertices: a_i >= c |Ni|, with |Ni| within 2^-12 of 1.
         let mut upper = i64::MIN;
         for (i, &ai) in a.iter().enumerate() {
@@ -193,9 +193,9 @@ impl TriangleNormals {
         let inside_floor = 2 * p_min - (p_min >> 9) - 1;
         if test == Test::Exact && a.iter().all(|&ak| ak >= inside_floor) {
             let g = EDGES.map(|(i, j)| cross(self.n[i], self.n[j])); // Q28
-            let t = g.map(|gi| dot_h_wide(gi, cone.h)); // Q43
+            let t = g.map(|gi| cone.h.dot_wide(gi)); // Q43
             // D = NA . (NB x NC), Q42.
-            let d = dot_h_wide(g[1], self.n[0]);
+            let d = dot_wide(g[1], self.n[0]);
             let inside =
                 (d > 0 && t.iter().all(|&x| x >= 0)) || (d < 0 && t.iter().all(|&x| x <= 0));
             if inside {
@@ -211,8 +211,8 @@ impl TriangleNormals {
             }
             // Its cosine >= c:  t^2 <= (|H|^2 - c^2) g2.
             let g = cross(self.n[i], self.n[j]); // Q28
-            let t = dot_h_wide(g, cone.h); // Q43
-            let g2 = dot_h_wide(g, g); // Q56
+            let t = cone.h.dot_wide(g); // Q43
+            let g2 = dot_wide(g, g); // Q56
             let lhs = (i128::from(t) * i128::from(t)) << 28; // Q114
             let rhs = i128::from(cone.s2) * i128::from(g2); // Q114
             if lhs <= rhs {
@@ -252,15 +252,10 @@ fn dot(a: [i32; 3], b: [i32; 3]) -> i32 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// Dot product of a Q14 normal and a Q15 half vector: Q29, exact (|.| <= 2^29
-/// plus rounding).
-fn dot_h(n: [i32; 3], h: [i32; 3]) -> i32 {
-    n[0] * h[0] + n[1] * h[1] + n[2] * h[2]
-}
-
-/// Dot product of a Q28 vector and a Q15 half vector: Q43, exact.
-fn dot_h_wide(g: [i32; 3], h: [i32; 3]) -> i64 {
-    mul_i32(g[0], h[0]) + mul_i32(g[1], h[1]) + mul_i32(g[2], h[2])
+/// Dot product of a Q`a` and a Q`b` vector: Q`a + b`, exact (the Q28 edge
+/// normals with a Q14 normal or with themselves).
+fn dot_wide(a: [i32; 3], b: [i32; 3]) -> i64 {
+    mul_i32(a[0], b[0]) + mul_i32(a[1], b[1]) + mul_i32(a[2], b[2])
 }
 
 /// Cross product of two Q14 vectors: Q28, exact.
@@ -276,7 +271,6 @@ fn cross(a: [i32; 3], b: [i32; 3]) -> [i32; 3] {
 #[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
     use super::*;
-    use crate::math::normalize_q15;
 
     fn normal(x: f64, y: f64, z: f64) -> Normal {
         let s = (1u64 << 40) as f64;
@@ -285,7 +279,7 @@ mod tests {
 
     fn cone(h: [f64; 3], c: f64) -> HighlightCone {
         let s = (1u64 << 40) as f64;
-        let h = normalize_q15(h.map(|x| (x * s) as i64)).unwrap();
+        let h = Direction::normalize(h.map(|x| (x * s) as i64)).unwrap();
         HighlightCone::new(h, (c * f64::from(1u32 << 30)) as i32, 0)
     }
 
@@ -320,7 +314,7 @@ mod tests {
         let wide = TriangleNormals::new([z, normal(0.0, 0.0, -1.0), normal(1.0, 0.0, 0.0)]);
         assert!(wide.needs_specular(&cone([0.0, 1.0, 0.0], 0.99), Test::Exact));
         // A cut-off at or below zero after the margin: always Blinn.
-        let c = HighlightCone::new([0, 0, 32768], 1000, 2000);
+        let c = HighlightCone::new(Direction::PLUS_Z, 1000, 2000);
         assert!(flat.needs_specular(&c, Test::Exact));
     }
 }

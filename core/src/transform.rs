@@ -41,7 +41,7 @@ use crate::SetupError;
 use crate::math::float::round;
 use crate::math::recip::Reciprocal;
 use crate::math::wide::mul_i32;
-use crate::math::{I16F16, Q15_ONE, Rotation, Vec3, normalize_q15, trig::Angle};
+use crate::math::{Direction, I16F16, Rotation, Vec3, trig::Angle};
 use crate::mesh::{MAX_COORDINATE, Mesh};
 
 /// Sub-pixel bits of screen coordinates.
@@ -279,17 +279,17 @@ impl Pose {
         Ok(())
     }
 
-    /// A view-space direction (Q15, any length) rotated into model space and
-    /// normalised to a Q15 unit vector; `None` for zero.
-    pub fn to_model(&self, view_direction: [i32; 3]) -> Option<[i32; 3]> {
-        let d = self.rotation.transpose_apply(view_direction);
-        normalize_q15(d.map(i64::from))
+    /// A view-space direction rotated into model space and normalised
+    /// again (the rotation rounds); `None` for zero.
+    pub fn to_model(&self, view_direction: Direction) -> Option<Direction> {
+        let d = self.rotation.transpose_apply(view_direction.to_bits());
+        Direction::normalize(d.map(i64::from))
     }
 
     /// The direction towards the viewer (at infinity, +z in view space), in
-    /// model space, Q15.
-    pub fn viewer_in_model(&self) -> Option<[i32; 3]> {
-        self.to_model([0, 0, Q15_ONE])
+    /// model space.
+    pub fn viewer_in_model(&self) -> Option<Direction> {
+        self.to_model(Direction::PLUS_Z)
     }
 }
 
@@ -826,7 +826,8 @@ mod tests {
         );
         // R_y(90) turns model +x to view -z (away from the camera), so the
         // side facing the camera is model -x.
-        assert_eq!(p.viewer_in_model(), Some([-Q15_ONE, 0, 0]));
+        let minus_x = Direction::normalize([-1, 0, 0]);
+        assert_eq!(p.viewer_in_model(), minus_x);
     }
 
     #[test]

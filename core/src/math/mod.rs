@@ -4,7 +4,8 @@
 //! |---|---|---|
 //! | positions, pose | [`Vec3`] of [`I16F16`] | 16.16 |
 //! | vertex normals (in the mesh) | [`Normal`] | Q1.14 in `i16`: 1.0 = 16384 |
-//! | light and half vectors, per frame | `[i32; 3]` | Q15 in `i32`: 1.0 = 32768 |
+//! | light, half and viewer vectors, spot axes, per frame | [`Direction`] | Q15 in `i32`: 1.0 = 32768 |
+//! | interpolated normals, per pixel | `[i32; 3]` | Q15 in `i32`, any length |
 //! | cosines, `pow` | `u32` / `i32` | Q30: 1.0 = 2^30 |
 //! | rotations | [`Rotation`] | Q30 in `i32` |
 //! | intensities | `u32` | Q16: 1.0 = full scale = 65536 |
@@ -15,6 +16,7 @@
 //! stay in 32-bit arithmetic on a Cortex-M0. Wider products are written out as
 //! `i64` where they are needed.
 
+mod direction;
 // Set-up only: the constructors' float helpers.
 #[allow(clippy::float_arithmetic)]
 pub(crate) mod float;
@@ -24,6 +26,7 @@ pub mod rsqrt;
 pub mod trig;
 pub mod wide;
 
+pub use direction::Direction;
 pub use fixed::types::I16F16;
 
 /// 1.0 in Q1.14 (vertex normals).
@@ -62,6 +65,7 @@ impl Q12 {
     }
 
     /// Its bits: the factor times 4096.
+    #[inline(always)]
     pub const fn to_bits(self) -> u32 {
         self.0
     }
@@ -261,13 +265,6 @@ impl Rotation {
     }
 }
 
-/// The unit vector along `v` (any integer scale) in Q15 (`i32` components,
-/// 1.0 = 32768), each component within 0.5 LSB of exact: the per-frame form
-/// of light and half vectors. `None` for the zero vector.
-pub fn normalize_q15(v: [i64; 3]) -> Option<[i32; 3]> {
-    normalize_rounded(v, 15).map(|q| q.map(|c| c as i32))
-}
-
 #[cfg(test)]
 #[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
@@ -307,18 +304,6 @@ mod tests {
             }
         }
         assert_eq!(Normal::from_direction([0, 0, 0]), None);
-    }
-
-    #[test]
-    fn normalize_q15_rounds_to_half_an_lsb() {
-        let d = [3i64, -4, 12];
-        let q = normalize_q15(d).unwrap();
-        for (q, c) in q.iter().zip(d) {
-            let exact = c as f64 / 13.0 * 32768.0;
-            assert!((*q as f64 - exact).abs() <= 0.5 + 1e-9);
-        }
-        assert_eq!(normalize_q15([0, 0, 0]), None);
-        assert_eq!(normalize_q15([0, 0, 1 << 40]), Some([0, 0, 32768]));
     }
 
     #[test]

@@ -59,12 +59,11 @@ use super::lighting::{Light, Viewer};
 use super::{LightTerms, MAX_LIGHTS, PixelShader, Shading};
 use crate::SetupError;
 use crate::classify::HighlightCone;
-use crate::math::Vec3;
 use crate::math::float::round;
 use crate::math::pow::pow_q30;
 use crate::math::recip::Reciprocal;
 use crate::math::rsqrt::InvLength;
-use crate::math::{Q30_ONE, normalize_q15};
+use crate::math::{Direction, Q30_ONE, Vec3};
 use crate::shade::cutoff::first_significant;
 use crate::shade::{Budget, COS_NEVER};
 use crate::target::OutputColor;
@@ -80,8 +79,8 @@ const MAX_POSITION: f32 = 4096.0;
 /// The spot's cone, set-up form.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct SpotTerms {
-    /// Where the spot points, view space, Q15 unit.
-    pub direction: [i32; 3],
+    /// Where the spot points, view space.
+    pub direction: Direction,
     /// `cos outer`, `cos inner`, Q30.
     pub cos_outer: i32,
     pub cos_inner: i32,
@@ -191,8 +190,9 @@ impl LocalTerms {
                 if !d.iter().all(|x| x.is_finite()) || scale == 0.0 {
                     return Err(err("spot direction must be finite and non-zero"));
                 }
-                let direction = normalize_q15(d.map(|x| round(x / scale * (1 << 24) as f32)))
-                    .ok_or(err("spot direction must be finite and non-zero"))?;
+                let direction =
+                    Direction::normalize(d.map(|x| round(x / scale * (1 << 24) as f32)))
+                        .ok_or(err("spot direction must be finite and non-zero"))?;
                 let (inner, outer) = (s.inner, s.outer);
                 if !(inner.is_finite() && outer.is_finite()) {
                     return Err(err("spot angles must be finite"));
@@ -228,7 +228,7 @@ impl LocalTerms {
             specular[ch] = q12(il * m.ks, index)?;
         }
         let mut terms = LightTerms {
-            direction: [0; 3],
+            direction: Direction::ZERO,
             diffuse,
             specular,
             cutoff: super::Cutoff {
@@ -267,8 +267,8 @@ impl LocalTerms {
 /// A spot's cone for one frame: its axis in model space.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FrameSpot {
-    /// Model space, Q15 unit.
-    pub axis: [i32; 3],
+    /// Model space.
+    pub axis: Direction,
     pub cos_outer: i32,
     pub cos_inner: i32,
     pub slope: u32,
@@ -284,14 +284,14 @@ pub(crate) struct FrameLocal {
     /// `b / a` and `c / a` per model-space unit (the pose's scale taken in),
     /// Q16.
     pub attenuation: [u64; 2],
-    /// A spot's axis, model space, Q15 unit (zero for a point light); its
-    /// cone and the cut-off levels are read from the [`LocalTerms`].
-    pub axis: [i32; 3],
+    /// A spot's axis, model space (zero for a point light); its cone and
+    /// the cut-off levels are read from the [`LocalTerms`].
+    pub axis: Direction,
 }
 
 /// The cone of light `t` for a frame, with its axis `axis` in model space.
 #[inline(always)]
-fn spot_of(t: &LocalTerms, axis: [i32; 3]) -> Option<FrameSpot> {
+fn spot_of(t: &LocalTerms, axis: Direction) -> Option<FrameSpot> {
     t.spot.map(|s| FrameSpot {
         axis,
         cos_outer: s.cos_outer,
@@ -340,7 +340,7 @@ impl LocalFrame {
             let axis = t
                 .spot
                 .and_then(|s| pose.to_model(s.direction))
-                .unwrap_or([0, 0, 0]);
+                .unwrap_or(Direction::ZERO);
             let [b, c] = t.attenuation.map(u64::from);
             let light = FrameLocal {
                 index: t.index,
@@ -360,11 +360,10 @@ impl LocalFrame {
         }
         if eye.is_none() {
             // At infinity, a light opposite the viewer has no highlight.
-            let viewer = pose.viewer_in_model().unwrap_or([0, 0, 0]);
+            let viewer = pose.viewer_in_model().unwrap_or(Direction::ZERO);
             for (cut, terms) in cuts.iter_mut().zip(shading.lights()) {
-                let l = pose.to_model(terms.direction()).unwrap_or([0, 0, 0]);
-                let sum = core::array::from_fn(|k| i64::from(l[k]) + i64::from(viewer[k]));
-                if normalize_q15(sum).is_none() {
+                let l = pose.to_model(terms.direction()).unwrap_or(Direction::ZERO);
+                if l.halfway(viewer).is_none() {
                     *cut = COS_NEVER;
                 }
             }
@@ -383,8 +382,8 @@ impl LocalFrame {
 /// 2^30)` (30 significant bits), its squared length (below `2^62`) taken to
 /// its top 32 bits for [`InvLength`]. Each component is within `2^-26`
 /// relative of exact (the reciprocal's error; the truncations are below
-/// `2^-28`), and so is the length. `None` for zero. [`q15`] rounds it to
-/// Q15.
+/// `2^-28`), and so is the length. `None` for zero. [`unit`] rounds it to
+/// a Q15 [`Direction`].
 #[inline]
 pub(crate) fn unit30(v: [i64; 3]) -> Option<([i32; 3], u64)> {
     let max = v[0]
@@ -413,16 +412,10 @@ pub(crate) fn unit30(v: [i64; 3]) -> Option<([i32; 3], u64)> {
     Some((u, len))
 }
 
-/// A Q30 vector rounded to Q15.
-#[inline(always)]
-pub(crate) fn q15(u: [i32; 3]) -> [i32; 3] {
-    u.map(|c| (c + (1 << 14)) >> 15)
-}
-
 /// [`unit30`] rounded to Q15: each component within 1 unit of exact.
 #[inline]
-pub(crate) fn unit(v: [i64; 3]) -> Option<([i32; 3], u64)> {
-    unit30(v).map(|(u, len)| (q15(u), len))
+pub(crate) fn unit(v: [i64; 3]) -> Option<(Direction, u64)> {
+    unit30(v).map(|(u, len)| (Direction::from_q30(u), len))
 }
 
 /// `A(d) = 1 / (1 + b d + c d^2)` in Q16 for a distance `d` (16.16 bits)
@@ -629,8 +622,9 @@ impl TriangleLocal {
                 unit(v)?.0
             }
         };
+        let (l0, v0) = (l0.to_bits(), v0.to_bits());
         let sum: [i64; 3] = core::array::from_fn(|k| i64::from(l0[k]) + i64::from(v0[k]));
-        let h0 = normalize_q15(sum)?;
+        let h0 = Direction::normalize(sum)?;
         // |L0 + V0| in Q15, less the rounding of L0 and V0 (2 units each).
         let m = sqrt_up(len2(sum)) - 1 - 4;
         if m <= 0 {
@@ -664,9 +658,10 @@ fn outside_cone(spot: &FrameSpot, w: [i64; 3], d: i64, r: i64) -> bool {
         return false;
     };
     // cos of the angle from the axis, Q30 (less the rounding of u).
-    let cw = i64::from(u[0]) * i64::from(spot.axis[0])
-        + i64::from(u[1]) * i64::from(spot.axis[1])
-        + i64::from(u[2]) * i64::from(spot.axis[2]);
+    let (u, axis) = (u.to_bits(), spot.axis.to_bits());
+    let cw = i64::from(u[0]) * i64::from(axis[0])
+        + i64::from(u[1]) * i64::from(axis[1])
+        + i64::from(u[2]) * i64::from(axis[2]);
     let cw = cw + (1 << 17);
     let sin_b = ((i128::from(r) << 30) / i128::from(d)) as i64 + 1;
     let cos_b = complement(sin_b);
@@ -709,7 +704,7 @@ impl PixelShader {
         // V and each L in Q30, so that H = normalize(L + V) is rounded to
         // Q15 once.
         let v30 = match local.eye {
-            None => self.viewer.map(|c| c << 15),
+            None => self.viewer.to_q30(),
             Some(_) => unit30(sub(tri.eye, p)).map_or([0, 0, 0], |(u, _)| u),
         };
         let mut k = 0;
@@ -718,21 +713,25 @@ impl PixelShader {
                 Some(fl) if usize::from(fl.index) == i => {
                     k += 1;
                     let (l30, len) = unit30(sub(tri.light[k - 1], p)).unwrap_or(([0; 3], 0));
-                    let l = q15(l30);
+                    let l = Direction::from_q30(l30);
                     let att = attenuation(tri.length_q16(len), fl.attenuation);
                     let s = match &spot_of(&terms[k - 1], fl.axis) {
                         None => att,
                         Some(spot) => {
-                            let cos = -super::dot(l, spot.axis);
+                            let cos = -spot.axis.dot(l);
                             ((u64::from(att) * u64::from(spot_factor(cos, spot))) >> 16) as u32
                         }
                     };
                     (l30, s, false)
                 }
-                _ => (light.l.map(|c| c << 15), 1 << 16, true),
+                _ => (light.l.to_q30(), 1 << 16, true),
             };
-            let l = if directional { light.l } else { q15(l30) };
-            let dl = super::dot(n, l);
+            let l = if directional {
+                light.l
+            } else {
+                Direction::from_q30(l30)
+            };
+            let dl = l.dot_q15(n);
             let cos_l = inv.cosine_q16(dl);
             if cos_l > 0 {
                 let d = (((cos_l as u32).min(1 << 16) as u64 * u64::from(s)) >> 16) as u32;
@@ -747,10 +746,10 @@ impl PixelShader {
                 light.h
             } else {
                 let sum = core::array::from_fn(|c| i64::from(l30[c]) + i64::from(v30[c]));
-                unit(sum).map_or([0, 0, 0], |(u, _)| u)
+                unit(sum).map_or(Direction::ZERO, |(u, _)| u)
             };
             let cut = tri.cut[i];
-            let nh = super::dot(n, h);
+            let nh = h.dot_q15(n);
             let cos_h = match policy {
                 super::SpecularPolicy::Always => {
                     let cos_h = inv.refined().cosine(nh);
@@ -890,7 +889,7 @@ mod tests {
         let far = attenuation(u64::MAX, [1 << 16, 1 << 16]);
         assert!(far <= 2, "{far}");
         let s = FrameSpot {
-            axis: [0, 0, 1 << 15],
+            axis: Direction::PLUS_Z,
             cos_outer: 1 << 29,
             cos_inner: 3 << 28,
             slope: ((1u64 << 46) / (1 << 28)) as u32,

@@ -17,7 +17,9 @@
 //! each channel is then rounded to its code, `code = (I (2^bits - 1) + 2^15) >> 16`.
 //! The diffuse and specular factors are Q12 ([`Q12`], up to 16x full scale),
 //! so each light's terms are `(max(0, cos)_q16 * factor_q12) >> 12`
-//! ([`Q12::scale_q16`]).
+//! ([`Q12::scale_q16`]). The light, half and viewer vectors are Q15
+//! [`Direction`]s; their dot products with the interpolated normal (Q15)
+//! are Q30 cosines ([`Direction::dot_q15`]).
 //!
 //! # The error budget and the cut-off
 //!
@@ -52,7 +54,7 @@ use crate::math::float::round;
 use crate::math::pow::{MAX_SHININESS, pow_q30};
 use crate::math::rsqrt::InvLength;
 use crate::math::wide::mul_u32;
-use crate::math::{I16F16, Normal, Q12, normalize_q15};
+use crate::math::{Direction, I16F16, Normal, Q12};
 use crate::target::OutputColor;
 use crate::transform::Pose;
 
@@ -125,8 +127,8 @@ impl ShadingMode {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 pub struct LightTerms {
-    /// Direction towards the light, view space, Q15 unit.
-    pub(crate) direction: [i32; 3],
+    /// Direction towards the light, view space.
+    pub(crate) direction: Direction,
     /// `Il kd C` per channel.
     pub(crate) diffuse: [Q12; 3],
     /// `Il ks` per channel.
@@ -141,8 +143,8 @@ impl LightTerms {
         &self.cutoff
     }
 
-    /// Direction towards the light (view space, Q15).
-    pub const fn direction(&self) -> [i32; 3] {
+    /// Direction towards the light (view space).
+    pub const fn direction(&self) -> Direction {
         self.direction
     }
 }
@@ -258,12 +260,11 @@ impl<C: OutputColor> Shading<C> {
                     reason: "direction must be finite and non-zero",
                 });
             }
-            let direction = normalize_q15(d.map(|c| round(c / scale * (1 << 24) as f32))).ok_or(
-                SetupError::Light {
+            let direction = Direction::normalize(d.map(|c| round(c / scale * (1 << 24) as f32)))
+                .ok_or(SetupError::Light {
                     index,
                     reason: "direction must be finite and non-zero",
-                },
-            )?;
+                })?;
             let mut diffuse = [Q12::ZERO; 3];
             let mut specular = [Q12::ZERO; 3];
             for ch in 0..3 {
@@ -495,10 +496,10 @@ impl GouraudBound {
 /// One light for one frame: directions rotated into model space.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct FrameLight {
-    /// Towards the light, model space, Q15.
-    pub l: [i32; 3],
-    /// Half vector, model space, Q15 (zero when `L = -V`: no highlight).
-    pub h: [i32; 3],
+    /// Towards the light, model space.
+    pub l: Direction,
+    /// Half vector, model space (zero when `L = -V`: no highlight).
+    pub h: Direction,
     /// `2^30 / |h| - 2^30`, for [`FrameLight::cos_numerator`]: the rounded
     /// Q15 `h` is within `sqrt(3) 2^-16` of unit length, so this is below
     /// 2^15 in magnitude.
@@ -522,7 +523,7 @@ impl FrameLight {
     /// units, and the shift one more.
     #[inline(always)]
     pub fn cos_numerator(&self, n: [i32; 3]) -> i32 {
-        let nh = dot(n, self.h);
+        let nh = self.h.dot_q15(n);
         nh + (((nh >> 16) * self.h_fix) >> 14)
     }
 }
@@ -559,8 +560,8 @@ pub(crate) struct PixelShader {
     pub shininess: u16,
     pub max_code: [u32; 3],
     pub gouraud: Option<GouraudBound>,
-    /// Towards the viewer at infinity, model space, Q15.
-    pub viewer: [i32; 3],
+    /// Towards the viewer at infinity, model space.
+    pub viewer: Direction,
     /// Point and spot lights and a local viewer; `None`: the frame takes
     /// the directional path, untouched.
     pub local: Option<LocalFrame>,
@@ -572,21 +573,17 @@ impl PixelShader {
     /// viewer `V` (a light exactly opposite the viewer, `L = -V`, has no half
     /// vector and never a highlight).
     pub(crate) fn for_frame<C: OutputColor>(shading: &Shading<C>, pose: &Pose) -> Self {
-        let viewer = pose.viewer_in_model().unwrap_or([0, 0, 0]);
+        let viewer = pose.viewer_in_model().unwrap_or(Direction::ZERO);
         let mut lights = Vec::<FrameLight, MAX_LIGHTS>::new();
         for terms in shading.lights() {
-            let l = pose.to_model(terms.direction()).unwrap_or([0, 0, 0]);
-            let sum = core::array::from_fn(|k| i64::from(l[k]) + i64::from(viewer[k]));
+            let l = pose.to_model(terms.direction()).unwrap_or(Direction::ZERO);
             // L = -V: no half vector, no highlight from this light.
-            let (h, cut) = match normalize_q15(sum) {
+            let (h, cut) = match l.halfway(viewer) {
                 Some(h) => (h, terms.cutoff().cos_q30()),
-                None => ([0, 0, 0], COS_NEVER),
+                None => (Direction::ZERO, COS_NEVER),
             };
             // |h| in Q30, within 2^-15 of 1 (zero for no half vector).
-            let hh: u64 = h
-                .iter()
-                .map(|&c| (i64::from(c) * i64::from(c)) as u64)
-                .sum();
+            let hh = h.length_squared() as u64;
             let length = (hh << 30).isqrt();
             let h_fix = match length {
                 0 => 0,
@@ -640,7 +637,7 @@ impl PixelShader {
         let n = normals.map(Normal::to_i32);
         let mut acc = [self.ambient; 3];
         for light in &self.lights {
-            let d = n.map(|v| dot(v, light.l)); // Q29
+            let d = n.map(|v| light.l.dot_q14(v)); // Q29
             let lit = u8::from(d[0] > 0) + u8::from(d[1] > 0) + u8::from(d[2] > 0);
             match lit {
                 0 => continue,
@@ -689,7 +686,7 @@ impl PixelShader {
             return (acc, None);
         };
         for light in &self.lights {
-            let cos_l = inv.cosine_q16(dot(n, light.l));
+            let cos_l = inv.cosine_q16(light.l.dot_q15(n));
             if cos_l > 0 {
                 // Q16, at most 1.0 (the coarse cosine can round above it).
                 let d = (cos_l as u32).min(1 << 16);
@@ -732,7 +729,7 @@ impl PixelShader {
             let cos_h = match policy {
                 SpecularPolicy::Always => {
                     let cos_h = inv.refined().cosine(nh);
-                    let lit = dot(n, light.l) > 0;
+                    let lit = light.l.dot_q15(n) > 0;
                     counts.evaluated += 1;
                     if lit && cos_h >= light.cut {
                         counts.significant += 1;
@@ -747,7 +744,7 @@ impl PixelShader {
                 }
                 SpecularPolicy::EarlyOut => {
                     let coarse = inv.cosine_q16(nh);
-                    if coarse < (light.cut >> 14) - COARSE_GUARD_Q16 || dot(n, light.l) <= 0 {
+                    if coarse < (light.cut >> 14) - COARSE_GUARD_Q16 || light.l.dot_q15(n) <= 0 {
                         continue;
                     }
                     let cos_h = inv.refined().cosine(nh);
@@ -771,12 +768,6 @@ impl PixelShader {
     fn to_codes(&self, acc: [u32; 3]) -> [u32; 3] {
         core::array::from_fn(|ch| (acc[ch].min(1 << 16) * self.max_code[ch] + (1 << 15)) >> 16)
     }
-}
-
-/// `n . v` for a Q15 normal and a Q15 unit vector: Q30.
-#[inline(always)]
-fn dot(n: [i32; 3], v: [i32; 3]) -> i32 {
-    n[0] * v[0] + n[1] * v[1] + n[2] * v[2]
 }
 
 #[cfg(test)]
@@ -919,9 +910,9 @@ mod tests {
                 core::array::from_fn(|ch| {
                     let mut i = f64::from(shader.ambient[ch]) / 65536.0;
                     for light in &shader.lights {
-                        let cos = (0..3).map(|c| m[c] * f64::from(light.l[c])).sum::<f64>()
-                            / len
-                            / 32768.0;
+                        let l = light.l.to_bits();
+                        let cos =
+                            (0..3).map(|c| m[c] * f64::from(l[c])).sum::<f64>() / len / 32768.0;
                         i += cos.max(0.0) * f64::from(light.diffuse[ch].to_bits()) / 4096.0;
                     }
                     i.min(1.0) * f64::from(C::MAX_CODE[ch])
