@@ -8,7 +8,7 @@
 //! | interpolated normals, per pixel | `[i32; 3]` | Q15 in `i32`, any length |
 //! | cosines, `pow` | `u32` / `i32` | Q30: 1.0 = 2^30 |
 //! | rotations | [`Rotation`] | Q30 in `i32` |
-//! | intensities | `u32` | Q16: 1.0 = full scale = 65536 |
+//! | intensities, per channel | [`Intensity`] | Q16 in `u32`: 1.0 = full scale = 65536 |
 //! | diffuse and specular factors | [`Q12`] | Q12 in `u32`: 1.0 = 4096, below 16 |
 //!
 //! Products of two Q15 values are Q30 and fit an `i32` as long as the vectors
@@ -20,6 +20,7 @@ mod direction;
 // Set-up only: the constructors' float helpers.
 #[allow(clippy::float_arithmetic)]
 pub(crate) mod float;
+mod intensity;
 pub mod pow;
 pub mod recip;
 pub mod rsqrt;
@@ -28,6 +29,7 @@ pub mod wide;
 
 pub use direction::Direction;
 pub use fixed::types::I16F16;
+pub use intensity::Intensity;
 
 /// 1.0 in Q1.14 (vertex normals).
 pub const Q14_ONE: i32 = 1 << 14;
@@ -38,8 +40,8 @@ pub const Q30_ONE: u32 = 1 << 30;
 
 /// A light's diffuse or specular factor for one channel (`Il kd C` or
 /// `Il ks`), in Q12: 4096 = 1.0, at most `0xFFFF` (below 16). Its one
-/// operation scales a Q16 intensity, so a factor cannot be added to an
-/// intensity or taken for another format by mistake.
+/// use is to scale a Q16 [`Intensity`] ([`Intensity::scale`]), so a factor
+/// cannot be added to an intensity or taken for another format by mistake.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[repr(transparent)]
@@ -68,13 +70,6 @@ impl Q12 {
     #[inline(always)]
     pub const fn to_bits(self) -> u32 {
         self.0
-    }
-
-    /// `x` (Q16, at most `1 << 16`) times the factor, in Q16, truncated:
-    /// `(x f) >> 12`, below 2^32 because both are at most 2^16.
-    #[inline(always)]
-    pub const fn scale_q16(self, x: u32) -> u32 {
-        (x * self.0) >> 12
     }
 }
 
@@ -273,12 +268,8 @@ mod tests {
     #[test]
     fn q12_factors() {
         assert_eq!(Q12::from_bits(0x1_0000), None);
-        let max = Q12::from_bits(0xFFFF).unwrap();
-        // Full scale times the largest factor: just below 16x, no overflow.
-        assert_eq!(max.scale_q16(1 << 16), 0xFFFF << 4);
-        let half = Q12::from_bits(2048).unwrap();
-        assert_eq!(half.scale_q16(3), 1); // truncated
-        assert_eq!(Q12::ZERO.scale_q16(1 << 16), 0);
+        assert_eq!(Q12::from_bits(0xFFFF).map(Q12::to_bits), Some(0xFFFF));
+        assert_eq!(Q12::ZERO.to_bits(), 0);
     }
 
     #[test]

@@ -63,7 +63,7 @@ use crate::math::float::round;
 use crate::math::pow::pow_q30;
 use crate::math::recip::Reciprocal;
 use crate::math::rsqrt::InvLength;
-use crate::math::{Direction, Q30_ONE, Vec3};
+use crate::math::{Direction, Intensity, Q30_ONE, Vec3};
 use crate::shade::cutoff::first_significant;
 use crate::shade::{Budget, COS_NEVER};
 use crate::target::OutputColor;
@@ -735,8 +735,9 @@ impl PixelShader {
             let cos_l = inv.cosine_q16(dl);
             if cos_l > 0 {
                 let d = (((cos_l as u32).min(1 << 16) as u64 * u64::from(s)) >> 16) as u32;
+                let d = Intensity::from_bits(d);
                 for (a, f) in acc.iter_mut().zip(light.diffuse) {
-                    *a += f.scale_q16(d);
+                    *a += d.scale(f);
                 }
             }
             if mask & (1 << i) == 0 {
@@ -780,9 +781,9 @@ impl PixelShader {
                 }
             };
             let pw = pow_q30(cos_h.max(0) as u32, self.shininess) >> 14;
-            let pw = ((u64::from(pw) * u64::from(s)) >> 16) as u32;
+            let pw = Intensity::from_bits(((u64::from(pw) * u64::from(s)) >> 16) as u32);
             for (a, f) in acc.iter_mut().zip(light.specular) {
-                *a += f.scale_q16(pw);
+                *a += pw.scale(f);
             }
         }
         self.to_codes(acc)

@@ -13,11 +13,12 @@
 //! S(c) = c^n  if c > 0 and N.L > 0,  else 0          (Blinn; Lambert drops it)
 //! ```
 //!
-//! Intensities are Q16 (`65536` = full scale) and saturate at full scale;
-//! each channel is then rounded to its code, `code = (I (2^bits - 1) + 2^15) >> 16`.
-//! The diffuse and specular factors are Q12 ([`Q12`], up to 16x full scale),
-//! so each light's terms are `(max(0, cos)_q16 * factor_q12) >> 12`
-//! ([`Q12::scale_q16`]). The light, half and viewer vectors are Q15
+//! Intensities are Q16 ([`Intensity`], `65536` = full scale) and saturate at
+//! full scale; each channel is then rounded to its code,
+//! `code = (I (2^bits - 1) + 2^15) >> 16` ([`Intensity::to_code`]). The
+//! diffuse and specular factors are Q12 ([`Q12`], up to 16x full scale), so
+//! each light's terms are `(max(0, cos)_q16 * factor_q12) >> 12`
+//! ([`Intensity::scale`]). The light, half and viewer vectors are Q15
 //! [`Direction`]s; their dot products with the interpolated normal (Q15)
 //! are Q30 cosines ([`Direction::dot_q15`]).
 //!
@@ -54,7 +55,7 @@ use crate::math::float::round;
 use crate::math::pow::{MAX_SHININESS, pow_q30};
 use crate::math::rsqrt::InvLength;
 use crate::math::wide::mul_u32;
-use crate::math::{Direction, I16F16, Normal, Q12};
+use crate::math::{Direction, I16F16, Intensity, Normal, Q12};
 use crate::target::OutputColor;
 use crate::transform::Pose;
 
@@ -154,8 +155,8 @@ impl LightTerms {
 /// used every frame.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Shading<C> {
-    /// `Ia ka C` per channel, Q16.
-    pub(crate) ambient: [u32; 3],
+    /// `Ia ka C` per channel.
+    pub(crate) ambient: [Intensity; 3],
     pub(crate) lights: Vec<LightTerms, MAX_LIGHTS>,
     /// Shininess `n`, 1..=2048.
     pub(crate) shininess: u16,
@@ -222,7 +223,7 @@ impl<C: OutputColor> Shading<C> {
             ));
         }
         // Q16 ambient, Q12 per-light factors, each below 16x full scale.
-        let q16 = |x: f32| round(x * 65536.0).clamp(0, 16 << 16) as u32;
+        let q16 = |x: f32| Intensity::from_bits(round(x * 65536.0).clamp(0, 16 << 16) as u32);
         let q12 = |x: f32, index: usize| -> Result<Q12, SetupError> {
             let v = round(x * 4096.0);
             if v > 0xFFFF {
@@ -310,11 +311,11 @@ impl<C: OutputColor> Shading<C> {
         self.shininess
     }
 
-    /// The specular term of `light` at a computed cosine, Q16 per channel,
+    /// The specular term of `light` at a computed cosine, per channel,
     /// exactly as the shader computes it (`N.L > 0` assumed).
-    pub fn specular_term(&self, light: &LightTerms, cos_q30: i32) -> [u32; 3] {
-        let p = pow_q30(cos_q30.max(0) as u32, self.shininess) >> 14;
-        light.specular.map(|k| k.scale_q16(p))
+    pub fn specular_term(&self, light: &LightTerms, cos_q30: i32) -> [Intensity; 3] {
+        let p = Intensity::from_bits(pow_q30(cos_q30.max(0) as u32, self.shininess) >> 14);
+        light.specular.map(|k| p.scale(k))
     }
 
     /// Whether the term of `light` at this cosine, scaled by `s` (Q16, at
@@ -331,10 +332,11 @@ impl<C: OutputColor> Shading<C> {
         s: u32,
     ) -> bool {
         let p = pow_q30(cos_q30.max(0) as u32, self.shininess) >> 14;
-        let p = ((u64::from(p) * u64::from(s.min(1 << 16))) >> 16) as u32;
-        let term = light.specular.map(|f| f.scale_q16(p));
+        let p = Intensity::from_bits(((u64::from(p) * u64::from(s.min(1 << 16))) >> 16) as u32);
+        let term = light.specular.map(|f| p.scale(f));
         (0..3).any(|ch| {
-            u64::from(term[ch]) * u64::from(C::MAX_CODE[ch]) * u64::from(k) >= u64::from(budget_q16)
+            u64::from(term[ch].to_bits()) * u64::from(C::MAX_CODE[ch]) * u64::from(k)
+                >= u64::from(budget_q16)
         })
     }
 
@@ -374,7 +376,8 @@ impl<C: OutputColor> Shading<C> {
     ) -> bool {
         let term = self.specular_term(light, cos_q30);
         (0..3).any(|ch| {
-            u64::from(term[ch]) * u64::from(C::MAX_CODE[ch]) * u64::from(k) >= u64::from(budget_q16)
+            u64::from(term[ch].to_bits()) * u64::from(C::MAX_CODE[ch]) * u64::from(k)
+                >= u64::from(budget_q16)
         })
     }
 }
@@ -555,7 +558,7 @@ pub(crate) struct PixelCounts {
 /// The per-frame shader: lights in model space plus the per-material terms.
 #[derive(Clone, Debug)]
 pub(crate) struct PixelShader {
-    pub ambient: [u32; 3],
+    pub ambient: [Intensity; 3],
     pub lights: Vec<FrameLight, MAX_LIGHTS>,
     pub shininess: u16,
     pub max_code: [u32; 3],
@@ -645,9 +648,9 @@ impl PixelShader {
                 _ => return None, // straddles the terminator
             }
             for (a, dk) in acc.iter_mut().zip(d) {
-                let cos = ((dk >> 13) as u32).min(1 << 16); // Q16
+                let cos = Intensity::from_bits(((dk >> 13) as u32).min(1 << 16));
                 for (ac, k) in a.iter_mut().zip(light.diffuse) {
-                    *ac += k.scale_q16(cos);
+                    *ac += cos.scale(k);
                 }
             }
         }
@@ -656,10 +659,10 @@ impl PixelShader {
         for ch in 0..3 {
             let (mut lo, mut hi) = (u32::MAX, 0);
             for (ck, ak) in codes.iter_mut().zip(&acc) {
-                if ak[ch] > 1 << 16 {
+                if ak[ch] > Intensity::FULL {
                     return None; // saturates: not linear
                 }
-                let c = (ak[ch] * self.max_code[ch]) << (bound.shift - 16);
+                let c = (ak[ch].to_bits() * self.max_code[ch]) << (bound.shift - 16);
                 ck[ch] = c as i32;
                 lo = lo.min(c);
                 hi = hi.max(c);
@@ -676,10 +679,10 @@ impl PixelShader {
 
     /// Ambient plus diffuse for every light: the whole of Lambert shading,
     /// and the first half of every other tier. Returns the intensities
-    /// (Q16) and the reciprocal length, `None` for a zero normal (which gets
+    /// and the reciprocal length, `None` for a zero normal (which gets
     /// the ambient term only: the documented fallback).
     #[inline(always)]
-    fn diffuse(&self, n: [i32; 3]) -> ([u32; 3], Option<InvLength>) {
+    fn diffuse(&self, n: [i32; 3]) -> ([Intensity; 3], Option<InvLength>) {
         let mut acc = self.ambient;
         let nn = (n[0] * n[0]) as u32 + (n[1] * n[1]) as u32 + (n[2] * n[2]) as u32;
         let Some(inv) = InvLength::coarse(nn) else {
@@ -689,9 +692,9 @@ impl PixelShader {
             let cos_l = inv.cosine_q16(light.l.dot_q15(n));
             if cos_l > 0 {
                 // Q16, at most 1.0 (the coarse cosine can round above it).
-                let d = (cos_l as u32).min(1 << 16);
+                let d = Intensity::from_bits((cos_l as u32).min(1 << 16));
                 for (a, k) in acc.iter_mut().zip(light.diffuse) {
-                    *a += k.scale_q16(d);
+                    *a += d.scale(k);
                 }
             }
         }
@@ -755,9 +758,9 @@ impl PixelShader {
                     cos_h
                 }
             };
-            let p = pow_q30(cos_h.max(0) as u32, self.shininess) >> 14;
+            let p = Intensity::from_bits(pow_q30(cos_h.max(0) as u32, self.shininess) >> 14);
             for (a, k) in acc.iter_mut().zip(light.specular) {
-                *a += k.scale_q16(p);
+                *a += p.scale(k);
             }
         }
         self.to_codes(acc)
@@ -765,8 +768,8 @@ impl PixelShader {
 
     /// Saturates at full scale and rounds each channel to its code.
     #[inline(always)]
-    fn to_codes(&self, acc: [u32; 3]) -> [u32; 3] {
-        core::array::from_fn(|ch| (acc[ch].min(1 << 16) * self.max_code[ch] + (1 << 15)) >> 16)
+    fn to_codes(&self, acc: [Intensity; 3]) -> [u32; 3] {
+        core::array::from_fn(|ch| acc[ch].to_code(self.max_code[ch]))
     }
 }
 
@@ -908,7 +911,7 @@ mod tests {
                 });
                 let len = m.iter().map(|c| c * c).sum::<f64>().sqrt();
                 core::array::from_fn(|ch| {
-                    let mut i = f64::from(shader.ambient[ch]) / 65536.0;
+                    let mut i = f64::from(shader.ambient[ch].to_bits()) / 65536.0;
                     for light in &shader.lights {
                         let l = light.l.to_bits();
                         let cos =
@@ -923,7 +926,8 @@ mod tests {
                 let acc = shader.diffuse(n).0;
                 let exact = exact_phong(x, y);
                 for ch in 0..3 {
-                    let phong = f64::from(acc[ch].min(1 << 16) * C::MAX_CODE[ch]) / 65536.0;
+                    let phong = f64::from(acc[ch].min(Intensity::FULL).to_bits() * C::MAX_CODE[ch])
+                        / 65536.0;
                     let g = gouraud[index][ch];
                     let (diff, diff_exact) = ((phong - g).abs(), (exact[ch] - g).abs());
                     assert!(
