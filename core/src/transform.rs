@@ -282,8 +282,7 @@ impl Pose {
     /// A view-space direction rotated into model space and normalised
     /// again (the rotation rounds); `None` for zero.
     pub fn to_model(&self, view_direction: Direction) -> Option<Direction> {
-        let d = self.rotation.transpose_apply(view_direction.to_bits());
-        Direction::normalize(d.map(i64::from))
+        view_direction.rotated_back(&self.rotation)
     }
 
     /// The direction towards the viewer (at infinity, +z in view space), in

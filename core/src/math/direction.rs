@@ -64,6 +64,12 @@ impl Direction {
         self.0.iter().map(|&c| i64::from(c) * i64::from(c)).sum()
     }
 
+    /// `R^T self`, normalised again (the rotation rounds); `None` for zero.
+    pub(crate) fn rotated_back(self, r: &super::Rotation) -> Option<Self> {
+        let d = r.transpose_apply(self.0);
+        Self::normalize(d.map(i64::from))
+    }
+
     /// The half vector `normalize(self + other)` of two directions (the
     /// exact sum, rounded as [`Self::normalize`]); `None` when they are
     /// opposite (`L = -V`: no highlight).
