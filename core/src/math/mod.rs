@@ -4,10 +4,11 @@
 //! |---|---|---|
 //! | positions, pose | [`Vec3`] of [`I16F16`] | 16.16 |
 //! | vertex normals (in the mesh) | [`Normal`] | Q1.14 in `i16`: 1.0 = 16384 |
-//! | light and half vectors, per frame | `[i32; 3]` | Q15 in `i32`: 1.0 = 32768 |
+//! | light, half and viewer vectors, spot axes, per frame | [`Direction`] | Q15 in `i32`: 1.0 = 32768 |
+//! | interpolated normals, per pixel | `[i32; 3]` | Q15 in `i32`, any length |
 //! | cosines, `pow` | `u32` / `i32` | Q30: 1.0 = 2^30 |
 //! | rotations | [`Rotation`] | Q30 in `i32` |
-//! | intensities | `u32` | Q16: 1.0 = full scale = 65536 |
+//! | intensities, per channel | [`Intensity`] | Q16 in `u32`: 1.0 = full scale = 65536 |
 //! | diffuse and specular factors | [`Q12`] | Q12 in `u32`: 1.0 = 4096, below 16 |
 //!
 //! Products of two Q15 values are Q30 and fit an `i32` as long as the vectors
@@ -15,17 +16,21 @@
 //! stay in 32-bit arithmetic on a Cortex-M0. Wider products are written out as
 //! `i64` where they are needed.
 
+mod direction;
 // Set-up only: the constructors' float helpers.
 pub mod clz;
 #[allow(clippy::float_arithmetic)]
 pub(crate) mod float;
+mod intensity;
 pub mod pow;
 pub mod recip;
 pub mod rsqrt;
 pub mod trig;
 pub mod wide;
 
+pub use direction::Direction;
 pub use fixed::types::I16F16;
+pub use intensity::Intensity;
 
 /// 1.0 in Q1.14 (vertex normals).
 pub const Q14_ONE: i32 = 1 << 14;
@@ -36,8 +41,8 @@ pub const Q30_ONE: u32 = 1 << 30;
 
 /// A light's diffuse or specular factor for one channel (`Il kd C` or
 /// `Il ks`), in Q12: 4096 = 1.0, at most `0xFFFF` (below 16). Its one
-/// operation scales a Q16 intensity, so a factor cannot be added to an
-/// intensity or taken for another format by mistake.
+/// use is to scale a Q16 [`Intensity`] ([`Intensity::scale`]), so a factor
+/// cannot be added to an intensity or taken for another format by mistake.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 #[cfg_attr(feature = "defmt", derive(defmt::Format))]
 #[repr(transparent)]
@@ -63,15 +68,9 @@ impl Q12 {
     }
 
     /// Its bits: the factor times 4096.
+    #[inline(always)]
     pub const fn to_bits(self) -> u32 {
         self.0
-    }
-
-    /// `x` (Q16, at most `1 << 16`) times the factor, in Q16, truncated:
-    /// `(x f) >> 12`, below 2^32 because both are at most 2^16.
-    #[inline(always)]
-    pub const fn scale_q16(self, x: u32) -> u32 {
-        (x * self.0) >> 12
     }
 }
 
@@ -262,13 +261,6 @@ impl Rotation {
     }
 }
 
-/// The unit vector along `v` (any integer scale) in Q15 (`i32` components,
-/// 1.0 = 32768), each component within 0.5 LSB of exact: the per-frame form
-/// of light and half vectors. `None` for the zero vector.
-pub fn normalize_q15(v: [i64; 3]) -> Option<[i32; 3]> {
-    normalize_rounded(v, 15).map(|q| q.map(|c| c as i32))
-}
-
 #[cfg(test)]
 #[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
@@ -277,12 +269,8 @@ mod tests {
     #[test]
     fn q12_factors() {
         assert_eq!(Q12::from_bits(0x1_0000), None);
-        let max = Q12::from_bits(0xFFFF).unwrap();
-        // Full scale times the largest factor: just below 16x, no overflow.
-        assert_eq!(max.scale_q16(1 << 16), 0xFFFF << 4);
-        let half = Q12::from_bits(2048).unwrap();
-        assert_eq!(half.scale_q16(3), 1); // truncated
-        assert_eq!(Q12::ZERO.scale_q16(1 << 16), 0);
+        assert_eq!(Q12::from_bits(0xFFFF).map(Q12::to_bits), Some(0xFFFF));
+        assert_eq!(Q12::ZERO.to_bits(), 0);
     }
 
     #[test]
@@ -308,18 +296,6 @@ mod tests {
             }
         }
         assert_eq!(Normal::from_direction([0, 0, 0]), None);
-    }
-
-    #[test]
-    fn normalize_q15_rounds_to_half_an_lsb() {
-        let d = [3i64, -4, 12];
-        let q = normalize_q15(d).unwrap();
-        for (q, c) in q.iter().zip(d) {
-            let exact = c as f64 / 13.0 * 32768.0;
-            assert!((*q as f64 - exact).abs() <= 0.5 + 1e-9);
-        }
-        assert_eq!(normalize_q15([0, 0, 0]), None);
-        assert_eq!(normalize_q15([0, 0, 1 << 40]), Some([0, 0, 32768]));
     }
 
     #[test]
