@@ -172,8 +172,8 @@ pub const MAIN: FirmwareScene = FirmwareScene {
     frames: 1,
     background: [0, 0, 0],
     // 14.4 KB of band: with the vertex state (11.8 KB), the bins and the
-    // stack (5.5 KB since the core keeps room for point and spot lights),
-    // 32,176 B, under 32 KB. 15 rows (16 bands) cost the same as 16 rows
+    // stack (5.0 KB at ebbf180; the core keeps room for point and spot
+    // lights), 31,760 B, under 32 KB. 15 rows (16 bands) cost the same as 16 rows
     // (M4F adaptive 5,250,960 against 5,251,080 instructions), which no
     // longer fit; 12 rows cost 1.8% more (5,473,080 against 5,372,680 at
     // 9a789e0). 512 bytes of bins (chunks of nine triangles) are the
