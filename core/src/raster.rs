@@ -48,6 +48,7 @@
 //! plane extrapolates freely, and at covered pixels the result is exact
 //! modulo 2^32 of an in-range value.
 
+use crate::math::PixelNormal;
 use crate::math::clz::leading_zeros;
 use crate::math::recip::Reciprocal;
 use crate::math::wide::{mul_i32, mul_i64_i32_wrapping, shr_i64};
@@ -217,18 +218,14 @@ struct InterpolatedNormal;
 
 impl Varying for InterpolatedNormal {
     type State = ();
-    type Value = [i32; 3];
+    type Value = PixelNormal;
 
     #[inline(always)]
     fn start(&self, _: &RasterTriangle, _: &[i32; 3]) {}
 
     #[inline(always)]
-    fn value(&self, raster: &RasterTriangle, _: &(), e: &[i32; 3]) -> [i32; 3] {
-        let w = raster.weights(e);
-        let [n0, n1, n2] = &raster.normals;
-        core::array::from_fn(|c| {
-            (w[0] * n0[c] + w[1] * n1[c] + w[2] * n2[c]) >> raster.normal_shift
-        })
+    fn value(&self, raster: &RasterTriangle, _: &(), e: &[i32; 3]) -> PixelNormal {
+        raster.normal_at(&raster.weights(e))
     }
 
     #[inline(always)]
@@ -330,18 +327,15 @@ struct NormalAndPoint<'a>(&'a PositionPlane);
 
 impl Varying for NormalAndPoint<'_> {
     type State = ();
-    type Value = ([i32; 3], [i64; 3]);
+    type Value = (PixelNormal, [i64; 3]);
 
     #[inline(always)]
     fn start(&self, _: &RasterTriangle, _: &[i32; 3]) {}
 
     #[inline(always)]
-    fn value(&self, raster: &RasterTriangle, _: &(), e: &[i32; 3]) -> ([i32; 3], [i64; 3]) {
+    fn value(&self, raster: &RasterTriangle, _: &(), e: &[i32; 3]) -> (PixelNormal, [i64; 3]) {
         let w = raster.weights(e);
-        let [n0, n1, n2] = &raster.normals;
-        let n = core::array::from_fn(|c| {
-            (w[0] * n0[c] + w[1] * n1[c] + w[2] * n2[c]) >> raster.normal_shift
-        });
+        let n = raster.normal_at(&w);
         let [g0, g1, g2] = &self.0.g;
         let f = &self.0.f;
         // sum w_k < 2^16 and each factor below 2^15: both sums fit.
@@ -525,6 +519,16 @@ impl RasterTriangle {
         blend
     }
 
+    /// The interpolated normal at a pixel with scaled weights `w` (see the
+    /// module doc): `sum_k w_k N'_k >> normal_shift`, Q15, length at most 1.
+    #[inline(always)]
+    fn normal_at(&self, w: &[i32; 3]) -> PixelNormal {
+        let [n0, n1, n2] = &self.normals;
+        PixelNormal::from_bits(core::array::from_fn(|c| {
+            (w[0] * n0[c] + w[1] * n1[c] + w[2] * n2[c]) >> self.normal_shift
+        }))
+    }
+
     /// The scaled barycentric weights at a covered pixel with (biased) edge
     /// values `e`.
     #[inline(always)]
@@ -594,7 +598,7 @@ impl RasterTriangle {
     /// [`Self::walk_varying`] with the interpolated normal (Q15):
     /// `pixel(x, y, z, n)`.
     #[inline(always)]
-    pub fn walk(&self, y_from: i32, y_to: i32, pixel: impl FnMut(i32, i32, u16, [i32; 3])) {
+    pub fn walk(&self, y_from: i32, y_to: i32, pixel: impl FnMut(i32, i32, u16, PixelNormal)) {
         self.walk_varying(y_from, y_to, &InterpolatedNormal, pixel);
     }
 
@@ -620,7 +624,7 @@ impl RasterTriangle {
         band: &mut BandBuffer<'_, C>,
         band_y0: i32,
         band_rows: i32,
-        shade: impl FnMut([i32; 3]) -> C,
+        shade: impl FnMut(PixelNormal) -> C,
     ) -> u32 {
         self.rasterize_varying(band, band_y0, band_rows, &InterpolatedNormal, shade)
     }
@@ -650,7 +654,7 @@ impl RasterTriangle {
         band_y0: i32,
         band_rows: i32,
         plane: &PositionPlane,
-        shade: impl FnMut(([i32; 3], [i64; 3])) -> C,
+        shade: impl FnMut((PixelNormal, [i64; 3])) -> C,
     ) -> u32 {
         self.rasterize_varying(band, band_y0, band_rows, &NormalAndPoint(plane), shade)
     }

@@ -5,7 +5,7 @@
 //! | positions, pose | [`Vec3`] of [`I16F16`] | 16.16 |
 //! | vertex normals (in the mesh) | [`Normal`] | Q1.14 in `i16`: 1.0 = 16384 |
 //! | light, half and viewer vectors, spot axes, per frame | [`Direction`] | Q15 in `i32`: 1.0 = 32768 |
-//! | interpolated normals, per pixel | `[i32; 3]` | Q15 in `i32`, any length |
+//! | interpolated normals, per pixel | [`PixelNormal`] | Q15 in `i32`, length at most 1 |
 //! | cosines, `pow` | `u32` / `i32` | Q30: 1.0 = 2^30 |
 //! | rotations | [`Rotation`] | Q30 in `i32` |
 //! | intensities, per channel | [`Intensity`] | Q16 in `u32`: 1.0 = full scale = 65536 |
@@ -22,6 +22,7 @@ pub mod clz;
 #[allow(clippy::float_arithmetic)]
 pub(crate) mod float;
 mod intensity;
+mod pixel_normal;
 pub mod pow;
 pub mod recip;
 pub mod rsqrt;
@@ -31,6 +32,7 @@ pub mod wide;
 pub use direction::Direction;
 pub use fixed::types::I16F16;
 pub use intensity::Intensity;
+pub use pixel_normal::PixelNormal;
 
 /// 1.0 in Q1.14 (vertex normals).
 pub const Q14_ONE: i32 = 1 << 14;

@@ -63,7 +63,7 @@ use crate::math::float::round;
 use crate::math::pow::pow_q30;
 use crate::math::recip::Reciprocal;
 use crate::math::rsqrt::InvLength;
-use crate::math::{Direction, Intensity, Q30_ONE, Vec3};
+use crate::math::{Direction, Intensity, PixelNormal, Q30_ONE, Vec3};
 use crate::shade::cutoff::first_significant;
 use crate::shade::{Budget, COS_NEVER};
 use crate::target::OutputColor;
@@ -679,7 +679,7 @@ fn outside_cone(spot: &FrameSpot, w: [i64; 3], d: i64, r: i64) -> bool {
 impl PixelShader {
     /// Shades one pixel of a triangle `tri` under local lighting (`terms`:
     /// the shading's point and spot lights): normal `n`
-    /// (Q15, any length) at point `p` (the triangle's units). As
+    /// (a [`PixelNormal`]) at point `p` (the triangle's units). As
     /// [`Self::shade`] otherwise; `mask` bit `i` means light `i`'s specular
     /// term is evaluated (or tested) under `policy`.
     #[inline]
@@ -689,7 +689,7 @@ impl PixelShader {
         local: &LocalFrame,
         terms: &[LocalTerms],
         tri: &TriangleLocal,
-        n: [i32; 3],
+        n: PixelNormal,
         p: [i64; 3],
         mask: u8,
         policy: super::SpecularPolicy,
@@ -697,7 +697,7 @@ impl PixelShader {
         counts: &mut super::PixelCounts,
     ) -> [u32; 3] {
         let mut acc = self.ambient;
-        let nn = (n[0] * n[0]) as u32 + (n[1] * n[1]) as u32 + (n[2] * n[2]) as u32;
+        let nn = n.length_squared();
         let Some(inv) = InvLength::coarse(nn) else {
             return self.to_codes(acc);
         };
@@ -731,7 +731,7 @@ impl PixelShader {
             } else {
                 Direction::from_q30(l30)
             };
-            let dl = l.dot_q15(n);
+            let dl = n.dot(l);
             let cos_l = inv.cosine_q16(dl);
             if cos_l > 0 {
                 let d = (((cos_l as u32).min(1 << 16) as u64 * u64::from(s)) >> 16) as u32;
@@ -750,7 +750,7 @@ impl PixelShader {
                 unit(sum).map_or(Direction::ZERO, |(u, _)| u)
             };
             let cut = tri.cut[i];
-            let nh = h.dot_q15(n);
+            let nh = n.dot(h);
             let cos_h = match policy {
                 super::SpecularPolicy::Always => {
                     let cos_h = inv.refined().cosine(nh);

@@ -55,7 +55,7 @@ use crate::math::float::round;
 use crate::math::pow::{MAX_SHININESS, pow_q30};
 use crate::math::rsqrt::InvLength;
 use crate::math::wide::mul_u32;
-use crate::math::{Direction, I16F16, Intensity, Normal, Q12};
+use crate::math::{Direction, I16F16, Intensity, Normal, PixelNormal, Q12};
 use crate::target::OutputColor;
 use crate::transform::Pose;
 
@@ -525,8 +525,8 @@ impl FrameLight {
     /// `h_fix` (below 2^15), which costs at most `2^16 2^15 / 2^30 = 2`
     /// units, and the shift one more.
     #[inline(always)]
-    pub fn cos_numerator(&self, n: [i32; 3]) -> i32 {
-        let nh = self.h.dot_q15(n);
+    pub fn cos_numerator(&self, n: PixelNormal) -> i32 {
+        let nh = n.dot(self.h);
         nh + (((nh >> 16) * self.h_fix) >> 14)
     }
 }
@@ -682,14 +682,14 @@ impl PixelShader {
     /// and the reciprocal length, `None` for a zero normal (which gets
     /// the ambient term only: the documented fallback).
     #[inline(always)]
-    fn diffuse(&self, n: [i32; 3]) -> ([Intensity; 3], Option<InvLength>) {
+    fn diffuse(&self, n: PixelNormal) -> ([Intensity; 3], Option<InvLength>) {
         let mut acc = self.ambient;
-        let nn = (n[0] * n[0]) as u32 + (n[1] * n[1]) as u32 + (n[2] * n[2]) as u32;
+        let nn = n.length_squared();
         let Some(inv) = InvLength::coarse(nn) else {
             return (acc, None);
         };
         for light in &self.lights {
-            let cos_l = inv.cosine_q16(light.l.dot_q15(n));
+            let cos_l = inv.cosine_q16(n.dot(light.l));
             if cos_l > 0 {
                 // Q16, at most 1.0 (the coarse cosine can round above it).
                 let d = Intensity::from_bits((cos_l as u32).min(1 << 16));
@@ -703,18 +703,19 @@ impl PixelShader {
 
     /// Shades a pixel of a triangle with no specular work (Lambert).
     #[inline(always)]
-    pub fn shade_lambert(&self, n: [i32; 3]) -> [u32; 3] {
+    pub fn shade_lambert(&self, n: PixelNormal) -> [u32; 3] {
         self.to_codes(self.diffuse(n).0)
     }
 
-    /// Shades one pixel with the interpolated normal `n` (Q15, any length).
+    /// Shades one pixel with the interpolated normal `n` (a [`PixelNormal`]: not
+    /// renormalised, length at most 1).
     /// Lights in `mask` get their specular term under `policy`; in audit mode
     /// (`audit_mask` given) significant terms of lights outside it are
     /// counted.
     #[inline(always)]
     pub fn shade(
         &self,
-        n: [i32; 3],
+        n: PixelNormal,
         mask: u8,
         policy: SpecularPolicy,
         audit_mask: Option<u8>,
@@ -732,7 +733,7 @@ impl PixelShader {
             let cos_h = match policy {
                 SpecularPolicy::Always => {
                     let cos_h = inv.refined().cosine(nh);
-                    let lit = light.l.dot_q15(n) > 0;
+                    let lit = n.dot(light.l) > 0;
                     counts.evaluated += 1;
                     if lit && cos_h >= light.cut {
                         counts.significant += 1;
@@ -747,7 +748,7 @@ impl PixelShader {
                 }
                 SpecularPolicy::EarlyOut => {
                     let coarse = inv.cosine_q16(nh);
-                    if coarse < (light.cut >> 14) - COARSE_GUARD_Q16 || light.l.dot_q15(n) <= 0 {
+                    if coarse < (light.cut >> 14) - COARSE_GUARD_Q16 || n.dot(light.l) <= 0 {
                         continue;
                     }
                     let cos_h = inv.refined().cosine(nh);
