@@ -242,6 +242,9 @@ fn interrupt_while_writing(dir: &Path, signal: &str) -> bool {
         if child.try_wait().unwrap().is_some() {
             break;
         }
+        // Not a busy loop: polling flat out took a core from the render
+        // and the write it waits for (most of this test's CPU time).
+        std::thread::sleep(Duration::from_millis(2));
     }
     let status = child.wait().unwrap();
     if seen {
