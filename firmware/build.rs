@@ -173,8 +173,8 @@ fn main() {
         .map(|mode| {
             scenes::expected_crc(&expected, scene.name, mode).unwrap_or_else(|| {
                 panic!(
-                    "expected-crc.txt has no CRC for {} {mode}: run \
-                     `GLISTEN_BLESS=1 cargo test --test firmware_crc` in the repository root",
+                    "expected-crc.txt has no CRC for {} {mode}: run `GLISTEN_BLESS=1 \
+                     cargo test --test integration firmware_crc::` in the repository root",
                     scene.name
                 )
             })

@@ -10,7 +10,7 @@
 //! the SPI stream.
 //!
 //! After a change to the core's output: `GLISTEN_BLESS=1 cargo test --test
-//! board_crc` rewrites the file.
+//! integration board_crc::` rewrites the file.
 
 use embedded_graphics::pixelcolor::Rgb565;
 use embedded_graphics::prelude::Size;
@@ -47,7 +47,8 @@ const HEADER: &str = "\
 # board example's turntable: scene, turntable, frame, CRC. Written and
 # asserted by the host test tests/board_crc.rs; boards/pico-st7789/run.sh
 # compares the frames the emulated firmware draws with them. After a change
-# to the core's output: `GLISTEN_BLESS=1 cargo test --test board_crc`.
+# to the core's output:
+# `GLISTEN_BLESS=1 cargo test --test integration board_crc::`.
 ";
 
 /// CRC of frame `n` of the board's turntable, rendered as the board does
@@ -101,6 +102,7 @@ fn board_crcs_match_the_host() {
         recorded,
         lines.iter().map(String::as_str).collect::<Vec<_>>(),
         "boards/pico-st7789/expected-crc.txt is stale \
-         (after an intended change to the output: GLISTEN_BLESS=1 cargo test --test board_crc)"
+         (after an intended change to the output: \
+         GLISTEN_BLESS=1 cargo test --test integration board_crc::)"
     );
 }

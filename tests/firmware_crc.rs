@@ -17,8 +17,8 @@
 //! terms) and for every mode against the band height and the bins.
 //!
 //! After a change to the core's output: `GLISTEN_BLESS=1 cargo test --test
-//! firmware_crc -- --include-ignored` rewrites the file (without
-//! `--include-ignored`, all but the peer scene's lines).
+//! integration firmware_crc:: -- --include-ignored` rewrites the file
+//! (without `--include-ignored`, all but the peer scene's lines).
 
 use std::path::Path;
 use std::sync::Mutex;
@@ -228,8 +228,8 @@ fn check_crcs(shared: bool) {
     }
     assert!(
         wrong.is_empty(),
-        "{}\n(after an intended change to the output: GLISTEN_BLESS=1 cargo test --test firmware_crc \
-         -- --include-ignored)",
+        "{}\n(after an intended change to the output: GLISTEN_BLESS=1 cargo test --test integration \
+         firmware_crc:: -- --include-ignored)",
         wrong.join("\n")
     );
 }

@@ -8,9 +8,9 @@
 # 1. Installs what it needs when missing: the thumbv6m-none-eabi target and
 #    llvm-tools (rustup), Node and npm (apt, only if absent), and
 #    rp2040js@1.4.1 into boards/pico-st7789/.cache/npm (git-ignored).
-# 2. The host's CRCs: `cargo test --test board_crc` in the repository root
-#    renders the same turntable frames with the core and asserts
-#    expected-crc.txt.
+# 2. The host's CRCs: `cargo test --test integration board_crc::` in the
+#    repository root renders the same turntable frames with the core and
+#    asserts expected-crc.txt.
 # 3. Builds the firmware twice: the board image (both cores), and the
 #    `emulator` build (rp2040js has one core: core 1's bands run on core 0,
 #    timed apart). The harness boots the board image up to its first
@@ -67,8 +67,8 @@ fi
 cp "$here/harness/run.mjs" "$cache/run.mjs"
 llvm_size=$(find "$(rustc --print sysroot)" -name llvm-size -type f | head -n 1)
 
-step "host CRCs: cargo test --test board_crc"
-(cd "$root" && cargo test --quiet --test board_crc)
+step "host CRCs: cargo test --test integration board_crc::"
+(cd "$root" && cargo test --quiet --test integration board_crc::)
 
 cd "$here"
 step "board image (two cores): cargo build --release"
