@@ -1,7 +1,7 @@
 //! Bad input: each gets one clear line on standard error, exit status 2, no
 //! panic, and no output file left behind.
 
-mod common;
+use crate::common;
 
 use common::{TempDir, run_in};
 

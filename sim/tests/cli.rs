@@ -2,8 +2,7 @@
 //! `--stats-json` add up, `--compare` finds what it should, bands change
 //! nothing, and big meshes work up to the vertex limit.
 
-mod common;
-mod scenes;
+use crate::common;
 
 use common::{TempDir, int, run_ok, stats};
 use glisten::ShadingMode;

@@ -10,10 +10,10 @@
 //! the sources with
 //!
 //! ```text
-//! GLISTEN_BLESS=1 cargo test -p glisten-sim --test convert
+//! GLISTEN_BLESS=1 cargo test -p glisten-sim --test sim convert::
 //! ```
 
-mod common;
+use crate::common;
 
 use common::{TempDir, data, run_in, run_ok};
 use embedded_graphics::pixelcolor::{Rgb565, RgbColor};
@@ -61,7 +61,7 @@ fn committed_conversions_are_current() {
         assert_eq!(
             std::fs::read_to_string(&committed).unwrap(),
             source,
-            "{rs} is stale: regenerate with GLISTEN_BLESS=1 cargo test -p glisten-sim --test convert"
+            "{rs} is stale: regenerate with GLISTEN_BLESS=1 cargo test -p glisten-sim --test sim convert::"
         );
     }
 }

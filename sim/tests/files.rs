@@ -2,7 +2,7 @@
 //! that alias each other or an input, failures after a first output,
 //! interrupted runs and long names (issue 10, items 1 to 5).
 
-mod common;
+use crate::common;
 
 use std::fs;
 use std::path::Path;

@@ -5,12 +5,12 @@
 //! After an intended change of the rendering, regenerate them with
 //!
 //! ```text
-//! GLISTEN_BLESS=1 cargo test -p glisten-sim --test golden
+//! GLISTEN_BLESS=1 cargo test -p glisten-sim --test sim golden::
 //! ```
 //!
 //! and look at the new images before committing them.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
@@ -125,7 +125,7 @@ fn check(name: &str, args: &[&str]) {
     }
     assert!(
         golden.exists(),
-        "{} is missing: run GLISTEN_BLESS=1 cargo test -p glisten-sim --test golden",
+        "{} is missing: run GLISTEN_BLESS=1 cargo test -p glisten-sim --test sim golden::",
         golden.display()
     );
     let (got, want) = (load(&rendered), load(&golden));
@@ -138,7 +138,7 @@ fn check(name: &str, args: &[&str]) {
     assert!(
         differing.is_empty(),
         "{name}: {} pixels differ from {} (first at {:?}); if the change is intended, \
-         regenerate with GLISTEN_BLESS=1 cargo test -p glisten-sim --test golden",
+         regenerate with GLISTEN_BLESS=1 cargo test -p glisten-sim --test sim golden::",
         differing.len(),
         golden.display(),
         differing[0]

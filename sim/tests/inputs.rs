@@ -3,7 +3,7 @@
 //! messages for odd OBJ files, material lines, mixed normals and `convert`
 //! with a hostile file name (issue 10, items 6 to 11).
 
-mod common;
+use crate::common;
 
 use std::fs;
 

@@ -3,10 +3,12 @@
 //! workspace's tests share beyond this crate (where the shared meshes are)
 //! is in the test-support crate, `glisten_tests`.
 
-#![allow(dead_code)] // Each test crate uses a different subset.
+#![allow(dead_code)] // Not every helper is used today.
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::Mutex;
 
 /// The binary under test.
 pub const BIN: &str = env!("CARGO_BIN_EXE_glisten-sim");
@@ -24,8 +26,23 @@ pub fn data(name: &str) -> PathBuf {
 /// A fresh, empty directory for one test, removed when dropped.
 pub struct TempDir(PathBuf);
 
+/// The names [`TempDir::new`] was given in this process. Every test of the
+/// package runs in one process (one test binary), so the name alone tells
+/// two tests' directories apart: a name given twice is a test's mistake,
+/// which would otherwise show as another test's files coming and going.
+static TEMP_NAMES: Mutex<BTreeSet<String>> = Mutex::new(BTreeSet::new());
+
 impl TempDir {
+    /// The directory for the test named `test`: a name no other test gives.
     pub fn new(test: &str) -> Self {
+        let fresh = TEMP_NAMES
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .insert(test.to_string());
+        assert!(
+            fresh,
+            "TempDir::new({test:?}) twice: each test needs a name of its own"
+        );
         let dir = std::env::temp_dir().join(format!("glisten-sim-{test}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();

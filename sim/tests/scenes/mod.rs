@@ -1,8 +1,8 @@
 //! Scene files end to end (`--scene`): each kind of bad input is one line
 //! naming the key, exit status 2, nothing written; a scene renders with the
 //! counters its objects add up to; the built-in scenes render. A module of
-//! the `cli` test binary (`cargo test -p glisten-sim --test cli scenes`),
-//! so that it links no binary of its own.
+//! the package's one test binary (`cargo test -p glisten-sim --test sim
+//! scenes::`), as every file of `tests/` is.
 
 use crate::common::{self, TempDir, data, int, run_in, run_ok, stats};
 
