@@ -10,15 +10,13 @@
 // drawn with `RenderStorage::render_objects` after the mesh, with its own
 // material and pose (`view::floor_pose`).
 //
-// Plain `std` code (it runs on the host only). The includer must have
-// `src/view.rs` as a module `view` beside the module it includes this file
-// in (`super::view`: the host test's modules are not at a crate root) and
-// depend on `glisten-mesh`, the workspace's mesh crate (built-in shapes and
-// the one OBJ loader).
+// Plain `std` code (it runs on the host only). The including crate must have
+// `src/view.rs` as its module `view` and depend on `glisten-mesh`, the
+// workspace's mesh crate (built-in shapes and the one OBJ loader).
 
 use std::path::{Path, PathBuf};
 
-use super::view::View;
+use crate::view::View;
 
 /// A scene: a mesh, a view, a viewport and the frames of its turntable that
 /// the firmware renders.

@@ -18,19 +18,9 @@ use glisten::math::trig::Angle;
 use glisten::setup::{Budget, Material, demo};
 use glisten::{Mesh, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading};
 
-#[path = "../firmware/src/crc.rs"]
-#[allow(dead_code)]
-mod crc;
-
-// `scenes.rs` names each scene's `view::View`.
-#[path = "../firmware/src/view.rs"]
-#[allow(dead_code)]
-mod view;
-
-#[allow(dead_code)]
-mod scenes {
-    include!("../firmware/scenes.rs");
-}
+// The firmware's checksum target and scenes: modules of the test binary
+// (tests/main.rs), shared with `firmware_crc`.
+use crate::{crc, scenes};
 
 #[allow(dead_code)]
 mod turntable {

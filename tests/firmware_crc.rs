@@ -30,15 +30,9 @@ use glisten::{
     Object, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode, Stats,
 };
 
-#[path = "../firmware/src/crc.rs"]
-mod crc;
-
-#[path = "../firmware/src/view.rs"]
-mod view;
-
-mod scenes {
-    include!("../firmware/scenes.rs");
-}
+// The firmware's checksum target, scenes and views: modules of the test
+// binary (tests/main.rs), shared with `board_crc`.
+use crate::{crc, scenes, view};
 
 use crc::{Crc32, CrcDisplay};
 use glisten_mesh::OwnedMesh;

@@ -6,6 +6,18 @@
 //! firmware_crc::`. The test support they share is the package's library,
 //! `glisten_tests` (`tests/support/`).
 
+// The firmware's own files, which `firmware_crc` and `board_crc` render
+// with: its checksum target, its scenes and their views (`scenes.rs` names
+// `crate::view`). A file is one module of a crate, so they are declared
+// here, once.
+#[path = "../firmware/src/crc.rs"]
+mod crc;
+mod scenes {
+    include!("../firmware/scenes.rs");
+}
+#[path = "../firmware/src/view.rs"]
+mod view;
+
 mod bad_input;
 mod board_crc;
 mod classifier;
