@@ -17,8 +17,8 @@
 //! terms) and for every mode against the band height and the bins.
 //!
 //! After a change to the core's output: `GLISTEN_BLESS=1 cargo test --test
-//! firmware_crc -- --include-ignored` rewrites the file (without
-//! `--include-ignored`, all but the peer scene's lines).
+//! integration firmware_crc:: -- --include-ignored` rewrites the file
+//! (without `--include-ignored`, all but the peer scene's lines).
 
 use std::path::Path;
 use std::sync::Mutex;
@@ -30,15 +30,9 @@ use glisten::{
     Object, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode, Stats,
 };
 
-#[path = "../firmware/src/crc.rs"]
-mod crc;
-
-#[path = "../firmware/src/view.rs"]
-mod view;
-
-mod scenes {
-    include!("../firmware/scenes.rs");
-}
+// The firmware's checksum target, scenes and views: modules of the test
+// binary (tests/main.rs), shared with `board_crc`.
+use crate::{crc, scenes, view};
 
 use crc::{Crc32, CrcDisplay};
 use glisten_mesh::OwnedMesh;
@@ -228,8 +222,8 @@ fn check_crcs(shared: bool) {
     }
     assert!(
         wrong.is_empty(),
-        "{}\n(after an intended change to the output: GLISTEN_BLESS=1 cargo test --test firmware_crc \
-         -- --include-ignored)",
+        "{}\n(after an intended change to the output: GLISTEN_BLESS=1 cargo test --test integration \
+         firmware_crc:: -- --include-ignored)",
         wrong.join("\n")
     );
 }

@@ -2,7 +2,7 @@
 //! that alias each other or an input, failures after a first output,
 //! interrupted runs and long names (issue 10, items 1 to 5).
 
-mod common;
+use crate::common;
 
 use std::fs;
 use std::path::Path;
@@ -242,6 +242,9 @@ fn interrupt_while_writing(dir: &Path, signal: &str) -> bool {
         if child.try_wait().unwrap().is_some() {
             break;
         }
+        // Not a busy loop: polling flat out took a core from the render
+        // and the write it waits for (most of this test's CPU time).
+        std::thread::sleep(Duration::from_millis(2));
     }
     let status = child.wait().unwrap();
     if seen {
