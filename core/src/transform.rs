@@ -818,13 +818,7 @@ mod tests {
     /// nearest plane to the coordinate limit, both sides of `shift = 33`.
     #[test]
     fn screen_coordinates_round_as_the_wide_formula() {
-        let mut x = 0x2545_F491_4F6C_DD1Du64;
-        let mut next = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut next = crate::math::xorshift64(0x2545_F491_4F6C_DD1D);
         for focal_q8 in [1i64 << 7, 179, 3840 << 8, 1 << 27, (1 << 28) - 1] {
             let camera = Camera {
                 focal_q8,

@@ -61,11 +61,9 @@ mod tests {
             }
         }
         assert_eq!(leading_zeros_by_table(0), 32);
-        let mut x = 0x2545_F491_4F6C_DD1Du64;
+        let mut next = crate::math::xorshift64(0x2545_F491_4F6C_DD1D);
         for _ in 0..1_000_000 {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
+            let x = next();
             let v = (x as u32) >> (x >> 59);
             assert_eq!(leading_zeros_by_table(v), v.leading_zeros(), "{v:#x}");
         }

@@ -34,6 +34,18 @@ pub use fixed::types::I16F16;
 pub use intensity::Intensity;
 pub use pixel_normal::PixelNormal;
 
+/// Marsaglia's xorshift64 (shifts 13, 7, 17) from `seed`: the unit tests'
+/// deterministic stream of random words.
+#[cfg(test)]
+pub(crate) fn xorshift64(mut seed: u64) -> impl FnMut() -> u64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    }
+}
+
 /// 1.0 in Q1.14 (vertex normals).
 pub const Q14_ONE: i32 = 1 << 14;
 /// 1.0 in Q15 (per-frame light and half vectors, interpolated normals).

@@ -130,13 +130,7 @@ mod tests {
 
     #[test]
     fn split_products_are_exact() {
-        let mut x = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            x
-        };
+        let mut next = crate::math::xorshift64(0x9E37_79B9_7F4A_7C15);
         let edges = [
             0i32,
             1,
