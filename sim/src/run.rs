@@ -97,6 +97,50 @@ struct Part<'m, C> {
     shading: Shading<C>,
 }
 
+/// The buffers a simulator renderer keeps from frame to frame, on the heap:
+/// vertex state, a pair of bytes of bins per triangle (bins of one triangle
+/// each), and a band's colours and depths.
+#[derive(Debug)]
+pub(crate) struct Buffers<C> {
+    vertices: Vec<ProjectedVertex>,
+    bins: Vec<u8>,
+    colors: Vec<C>,
+    depths: Vec<u16>,
+}
+
+impl<C: OutputColor> Buffers<C> {
+    /// For `vertices` vertices' state and `triangles` triangles, in bands
+    /// of `band` rows of `viewport` (`None`: the whole frame), the band
+    /// cleared to `background`.
+    pub(crate) fn new(
+        vertices: usize,
+        triangles: usize,
+        viewport: glisten::Viewport,
+        band: Option<u16>,
+        background: C,
+    ) -> Self {
+        let (w, h) = (viewport.width(), viewport.height());
+        let rows = band.unwrap_or(h).clamp(1, h);
+        let pixels = usize::from(w) * usize::from(rows);
+        Self {
+            vertices: vec![ProjectedVertex::default(); vertices],
+            bins: vec![0; 2 * triangles],
+            colors: vec![background; pixels],
+            depths: vec![0; pixels],
+        }
+    }
+
+    /// The core's view of them, for one frame.
+    pub(crate) fn render_buffers(&mut self) -> RenderBuffers<'_, C> {
+        RenderBuffers::new(
+            &mut self.vertices,
+            &mut self.colors,
+            &mut self.depths,
+            &mut self.bins,
+        )
+    }
+}
+
 /// A renderer for one mesh and stage in colour format `C`, with its
 /// buffers, reused frame after frame.
 #[derive(Debug)]
@@ -104,11 +148,7 @@ pub struct Renderer<'m, C: OutputColor> {
     /// One part per material range; one part for a mesh without materials.
     parts: Vec<Part<'m, C>>,
     camera: glisten::Camera,
-    vertices: Vec<ProjectedVertex>,
-    /// A pair of bytes per triangle: bins of one triangle each.
-    bins: Vec<u8>,
-    colors: Vec<C>,
-    depths: Vec<u16>,
+    buffers: Buffers<C>,
 }
 
 impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
@@ -160,17 +200,17 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
                 shading: shading(range.material.as_ref(), stage)?,
             });
         }
-        let (w, h) = (stage.viewport.width(), stage.viewport.height());
-        let rows = band.unwrap_or(h).clamp(1, h);
-        let pixels = usize::from(w) * usize::from(rows);
         Ok(Self {
             // Each object's vertex pass covers all the mesh's vertices.
-            vertices: vec![ProjectedVertex::default(); parts.len() * mesh.vertex_count()],
+            buffers: Buffers::new(
+                parts.len() * mesh.vertex_count(),
+                mesh.triangle_count(),
+                stage.viewport,
+                band,
+                background::<C>(),
+            ),
             parts,
             camera: stage.camera()?,
-            bins: vec![0; 2 * mesh.triangle_count()],
-            colors: vec![background::<C>(); pixels],
-            depths: vec![0; pixels],
         })
     }
 
@@ -204,12 +244,7 @@ impl<'m, C: OutputColor + RgbColor> Renderer<'m, C> {
     ) -> Result<Stats, Error> {
         let mut options = RenderOptions::new(background::<C>()).with_mode(mode);
         options.tier_tint = tint;
-        let mut buffers = RenderBuffers::new(
-            &mut self.vertices,
-            &mut self.colors,
-            &mut self.depths,
-            &mut self.bins,
-        );
+        let mut buffers = self.buffers.render_buffers();
         let result = match self.parts.as_slice() {
             [part] => {
                 let scene = Scene {

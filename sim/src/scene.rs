@@ -72,13 +72,14 @@ use glisten::setup::{
 };
 use glisten::transform::MAX_DEPTH_RATIO;
 use glisten::{
-    Camera, Mesh, Object, OutputColor, Pose, ProjectedVertex, RenderBuffers, RenderOptions,
-    Shading, ShadingMode, Stats, TierTint, Viewport,
+    Camera, Mesh, Object, OutputColor, Pose, RenderOptions, Shading, ShadingMode, Stats, TierTint,
+    Viewport,
 };
 use toml::{Table, Value};
 
 use crate::Error;
 use crate::meshes::{self, Loaded};
+use crate::run::Buffers;
 
 /// The built-in scenes, `--scene NAME`: each a scene file of `sim/scenes/`.
 pub const BUILT_IN_SCENES: [(&str, &str); 2] = [
@@ -1125,10 +1126,7 @@ pub struct SceneRenderer<'m, C: OutputColor> {
     parts: Vec<Part<'m>>,
     camera: Camera,
     background: C,
-    vertices: Vec<ProjectedVertex>,
-    bins: Vec<u8>,
-    colors: Vec<C>,
-    depths: Vec<u16>,
+    buffers: Buffers<C>,
 }
 
 impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
@@ -1161,9 +1159,6 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
         }
         let vertices = parts.iter().map(|p| p.mesh.vertex_count()).sum();
         let triangles: usize = parts.iter().map(|p| p.mesh.triangle_count()).sum();
-        let (w, h) = (viewport.width(), viewport.height());
-        let rows = band.unwrap_or(h).clamp(1, h);
-        let pixels = usize::from(w) * usize::from(rows);
         let [r, g, b] = spec.background;
         let background = C::from(Rgb888::new(r, g, b));
         Ok(Self {
@@ -1171,10 +1166,7 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
             parts,
             camera,
             background,
-            vertices: vec![ProjectedVertex::default(); vertices],
-            bins: vec![0; 2 * triangles],
-            colors: vec![background; pixels],
-            depths: vec![0; pixels],
+            buffers: Buffers::new(vertices, triangles, viewport, band, background),
         })
     }
 
@@ -1337,13 +1329,8 @@ impl<'m, C: OutputColor + From<Rgb888>> SceneRenderer<'m, C> {
         }
         let mut options = RenderOptions::new(self.background).with_mode(mode);
         options.tier_tint = tint;
-        let mut buffers = RenderBuffers::new(
-            &mut self.vertices,
-            &mut self.colors,
-            &mut self.depths,
-            &mut self.bins,
-        );
-        buffers
+        self.buffers
+            .render_buffers()
             .render_objects(&self.camera, &objects, options, display)
             .map_err(|e| match e {
                 glisten::RenderError::Pose(e) => Error::input(format!("{}: {e}", spec.name)),
