@@ -240,12 +240,11 @@ where
         args.format.name(),
         args.mode.name(),
         lights,
-        if lights == 1 { "" } else { "s" },
+        plural(lights),
         shininess,
         stage.frames,
-        if stage.frames == 1 { "" } else { "s" },
-        args.band
-            .map_or(String::new(), |b| format!(", bands of {b} rows")),
+        plural(stage.frames as usize),
+        bands_note(args.band),
     );
     print_report(
         text,
@@ -291,6 +290,16 @@ where
         check(interrupts)?;
     }
     outputs.commit()
+}
+
+/// The plural ending of a count in the report's heading.
+fn plural(n: usize) -> &'static str {
+    if n == 1 { "" } else { "s" }
+}
+
+/// The heading's note of the band height, if one was given.
+fn bands_note(band: Option<u16>) -> String {
+    band.map_or(String::new(), |b| format!(", bands of {b} rows"))
 }
 
 /// Prints the report: its `heading` line, the counter table, the time per
@@ -411,7 +420,6 @@ where
         renderer.light_count(),
         renderer.material_count(),
     );
-    let plural = |n: usize| if n == 1 { "" } else { "s" };
     let text = format!(
         "{}: {objects} object{}, {vertices} vertices, {triangles} triangles; {w}x{h} {}, {}, \
          {lights} light{}, {materials} material{}, {frames} frame{}{}\n",
@@ -422,8 +430,7 @@ where
         plural(lights),
         plural(materials),
         plural(frames as usize),
-        args.band
-            .map_or(String::new(), |b| format!(", bands of {b} rows")),
+        bands_note(args.band),
     );
     print_report(
         text,
