@@ -26,9 +26,9 @@ use super::{Frame, RenderOptions};
 
 impl<C: OutputColor> Frame<'_, '_, C> {
     /// [`Self::visit`] and the drawing of its pieces, for a frame with local
-    /// lighting `local`. Out of line, like `visit`: its bounds, planes and
-    /// clipping buffers stay out of the stack frame of the directional
-    /// path's triangle walk.
+    /// lighting `local`. Out of line (unlike `visit`, which is inlined into
+    /// the directional path's triangle walk): its bounds, planes and
+    /// clipping buffers stay out of that walk's stack frame.
     #[inline(never)]
     pub(super) fn draw_local(
         &self,

@@ -80,8 +80,8 @@ pub(super) struct Visited {
 impl<C: OutputColor> Frame<'_, '_, C> {
     /// Where a triangle stands with respect to `band`: three index loads,
     /// the outcodes and the vertical extent. This runs for every triangle in
-    /// every band it may reach, so it is kept small and the rest is out of
-    /// line.
+    /// every band it may reach, so it is kept small: the set-up waits for
+    /// [`Self::visit`], and the clipping for its out-of-line path.
     #[inline(always)]
     pub(super) fn locate(&self, tri: &Triangle, band: &BandRange) -> Locate {
         let [a, b, c] = tri.map(|i| &self.vertices[usize::from(i)]);
