@@ -18,7 +18,8 @@ use embedded_graphics::primitives::Rectangle;
 use glisten::math::trig::Angle;
 use glisten::setup::{DirectionalLight, Material, demo};
 use glisten::{
-    Camera, Pose, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode, Stats,
+    Bins, Camera, Pose, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode,
+    Stats,
 };
 use glisten_tests::meshes::{self, OwnedMesh};
 use glisten_tests::scene::{Stage, light_for_half_vector};
@@ -293,7 +294,7 @@ pub struct Fixture {
     camera: Camera,
     poses: Vec<Pose>,
     vertices: Vec<ProjectedVertex>,
-    /// [`BIN_BYTES`] of bins.
+    /// [`BIN_BYTES`] of bins, and the mesh's classification memo.
     bins: Vec<u8>,
     colors: Vec<Rgb565>,
     depths: Vec<u16>,
@@ -323,7 +324,7 @@ impl Fixture {
             camera: stage.camera(),
             poses,
             vertices: vec![ProjectedVertex::default(); mesh.positions.len()],
-            bins: vec![0; BIN_BYTES],
+            bins: vec![0; BIN_BYTES + Bins::memo_bytes(mesh.triangles.len())],
             colors: vec![Rgb565::BLACK; pixels],
             depths: vec![0; pixels],
             sink: FrameSink::new(u32::from(SIZE), u32::from(SIZE)),

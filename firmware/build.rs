@@ -200,6 +200,11 @@ fn main() {
         floor,
         "the `floor` feature renders the scenes with a floor, and only those"
     );
+    // The classification memo, for the directional scenes' adaptive frames.
+    let memo_bytes = match floor {
+        false => glisten::Bins::memo_bytes(mesh.triangles.len()),
+        true => 0,
+    };
     let machine_name = core_name(machine, &target);
     fs::write(
         out.join("baked.rs"),
@@ -209,7 +214,7 @@ fn main() {
             &mesh,
             floor_mesh.as_ref(),
             band_rows,
-            binned.then_some(bin_bytes),
+            binned.then(|| bin_bytes + memo_bytes),
             &crcs,
         ),
     )

@@ -48,7 +48,9 @@ pub struct FirmwareScene {
     /// pair of bytes per chunk of consecutive triangles: fewer bytes, coarser
     /// chunks).
     pub binned: bool,
-    /// Bytes of bins when `binned`.
+    /// Bytes of the chunks' pairs when `binned`. The build adds the
+    /// classification memo's `Bins::memo_bytes(triangles)` to them for a
+    /// scene without a floor (the point light's path keeps no memo).
     pub bin_bytes: usize,
     /// A floor under the mesh, drawn as a second object; `None`: the mesh
     /// alone.
@@ -171,9 +173,10 @@ pub const MAIN: FirmwareScene = FirmwareScene {
     frame_count: 1,
     frames: 1,
     background: [0, 0, 0],
-    // 14.4 KB of band: with the vertex state (11.8 KB), the bins and the
-    // stack (5.0 KB at ebbf180; the core keeps room for point and spot
-    // lights), 31,760 B, under 32 KB. 15 rows (16 bands) cost the same as 16 rows
+    // 14.4 KB of band: with the vertex state (11.8 KB), the bins (512 B
+    // of chunks and the 564 B classification memo) and the stack (5.0 KB
+    // at ebbf180; the core keeps room for point and spot lights), 32,3xx B,
+    // under 32 KB. 15 rows (16 bands) cost the same as 16 rows
     // (M4F adaptive 5,250,960 against 5,251,080 instructions), which no
     // longer fit; 12 rows cost 1.8% more (5,473,080 against 5,372,680 at
     // 9a789e0). 512 bytes of bins (chunks of nine triangles) are the

@@ -19,6 +19,7 @@ use crate::raster::Footprint;
 use crate::stats::Stats;
 use crate::transform::{ProjectedVertex, SUBPIXELS, Viewport};
 
+use super::memo::ClassMemo;
 use super::triangle::{Reach, reach};
 
 /// The most bands a binned frame has (band indices are bytes, and 255 marks
@@ -115,6 +116,8 @@ impl BandIndex {
 pub struct Bins<'b> {
     /// `(first, last)` band of each chunk.
     pub(super) spans: &'b [u8],
+    /// The classification memo, if the bins hold one.
+    pub(super) memo: Option<ClassMemo<'b>>,
     /// Triangles per chunk (at least 1).
     pub(super) chunk: usize,
     /// The band height the spans are in, if the pass ran.
@@ -130,6 +133,7 @@ impl Bins<'static> {
     pub(super) fn unbinned(triangles: usize) -> Self {
         Self {
             spans: &EVERY_BAND,
+            memo: None,
             chunk: triangles.max(1),
             index: None,
         }
@@ -137,6 +141,14 @@ impl Bins<'static> {
 }
 
 impl Bins<'_> {
+    /// The bytes of the classification memo of a mesh of `triangles`
+    /// triangles, `ceil(triangles / 4)`: bins of this many bytes more than
+    /// the chunks' pairs keep each triangle's adaptive tier from band to
+    /// band (see [`super::Frame::bin`]).
+    pub const fn memo_bytes(triangles: usize) -> usize {
+        ClassMemo::bytes(triangles)
+    }
+
     /// Whether the binning pass ran (and counted the rejected and
     /// back-facing unclipped triangles).
     pub fn is_binned(&self) -> bool {

@@ -29,7 +29,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             let Locate::Visit { clip_bits, .. } = self.locate(tri, &range) else {
                 continue;
             };
-            self.visit(tri, clip_bits, &range, &mut |raster, classes| {
+            self.visit(tri, clip_bits, &range, None, &mut |raster, classes| {
                 // Under local lighting the classes are those of its own path.
                 let mask = match &self.shader.local {
                     None => classes.mask,

@@ -22,6 +22,7 @@
 //! | [`bands`] | band geometry, the home-band rule, the binning pass, [`Bins`] |
 //! | `triangle` | the cull predicate of the pass and the walk, locate, set-up and clipping hand-off |
 //! | `tiers` | each triangle's lights and tier per mode, and the per-tier piece drawer |
+//! | `memo` | each triangle's tier, kept from band to band |
 //! | `local` | the same three for a frame with point or spot lights or a local viewer |
 //! | `counting` | the counters: per triangle and per piece |
 //! | `coverage` | [`Frame::draw_coverage`] |
@@ -45,6 +46,7 @@ pub mod bands;
 mod counting;
 mod coverage;
 mod local;
+mod memo;
 pub mod objects;
 pub mod storage;
 mod tiers;
@@ -57,6 +59,7 @@ pub use tiers::CLASSIFY_MIN_AREA2;
 
 use bands::{BandIndex, BandRange};
 use counting::count_triangle;
+use memo::ClassMemo;
 use tiers::rasterize;
 use triangle::{Locate, Visited};
 
@@ -331,6 +334,13 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
     /// vertices, which with many bands is most of the per-triangle cost on a
     /// small core.
     ///
+    /// When `bins` holds `ceil(triangles / 4)` bytes and a pair more, the
+    /// last `ceil(triangles / 4)` of them are the frame's classification
+    /// memo (2 bits per triangle, see the `memo` module): an adaptive
+    /// triangle that spans several bands is then classified in the first
+    /// only. The rest are the chunks' pairs. So `ceil(triangles / 4) + 512`
+    /// bytes suit most meshes; with short bands the memo saves the most.
+    ///
     /// Run it once per frame, before its bands. With more than
     /// [`MAX_BINNED_BANDS`] bands, or no triangles, it does nothing and the
     /// bins it returns walk every triangle in every band. Fails when `bins`
@@ -356,6 +366,15 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         if height.div_ceil(rows) > MAX_BINNED_BANDS {
             return Ok(Bins::unbinned(triangles.len()));
         }
+        let memo_bytes = ClassMemo::bytes(triangles.len());
+        let (bins, memo) = match bins.len().checked_sub(memo_bytes) {
+            Some(pairs) if pairs >= 2 => {
+                let (bins, memo) = bins.split_at_mut(pairs);
+                (bins, Some(ClassMemo::clear(memo)))
+            }
+            _ => (bins, None),
+        };
+        let chunks = (bins.len() / 2).min(triangles.len());
         let chunk = triangles.len().div_ceil(chunks);
         let index = BandIndex::new(rows, height as i32);
         let spans = &mut bins[..2 * chunks];
@@ -370,6 +389,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         );
         Ok(Bins {
             spans,
+            memo,
             chunk,
             index: Some(index),
         })
@@ -483,7 +503,8 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                         stats.triangles_culled += u32::from(home && !BINNED);
                     }
                     Locate::Visit { home, clip_bits } => {
-                        let visited = self.draw_triangle(tri, clip_bits, &range, band, &mut stats);
+                        let visited =
+                            self.draw_triangle(tri, clip_bits, &range, bins.memo, band, &mut stats);
                         let counted = !BINNED || visited.rasterized || visited.clipped;
                         if counted && visited.home.unwrap_or(home) {
                             count_triangle(&mut stats, self.options.mode, visited);
@@ -495,21 +516,23 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         self.stats = stats;
     }
 
-    /// Sets up, classifies and rasterizes into `band` a triangle that
-    /// [`Self::locate`] found in `range`, counting its pixels in `stats`.
+    /// Sets up, classifies (through its `memo` slot, if any) and rasterizes
+    /// into `band` a triangle that [`Self::locate`] found in `range`,
+    /// counting its pixels in `stats`.
     #[inline(always)]
     fn draw_triangle(
         &self,
         tri: &crate::mesh::Triangle,
         clip_bits: Outcode,
         range: &BandRange,
+        memo: Option<ClassMemo<'_>>,
         band: &mut BandBuffer<'_, C>,
         stats: &mut Stats,
     ) -> Visited {
         if let Some(local) = &self.shader.local {
             return self.draw_local(tri, clip_bits, range, band, stats, local);
         }
-        self.visit(tri, clip_bits, range, &mut |raster, classes| {
+        self.visit(tri, clip_bits, range, memo, &mut |raster, classes| {
             rasterize(
                 &self.shader,
                 &self.options,

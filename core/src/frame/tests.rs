@@ -11,6 +11,7 @@ use embedded_graphics::mock_display::MockDisplay;
 use embedded_graphics::pixelcolor::{Rgb565, RgbColor};
 use embedded_graphics::prelude::{DrawTarget, Point};
 
+use super::memo::Memoized;
 use super::*;
 use crate::math::trig::Angle;
 use crate::setup::shapes::tests::Buffers;
@@ -126,6 +127,7 @@ const MODES: [ShadingMode; 5] = [
 
 #[test]
 fn every_way_of_drawing_agrees() {
+    let mut memo_filled = 0;
     for fx in [Fixture::icosphere(), Fixture::torus()] {
         // 3.3: in view; 2.5: clipped by the near plane, 5 by the far one.
         for (frame, distance) in [(0, 3.3), (5, 2.5), (7, 5.0)] {
@@ -160,9 +162,12 @@ fn every_way_of_drawing_agrees() {
                     });
                     assert_eq!(by_band, whole, "{mode:?}, {rows} rows, render_band");
                     let binned_by_band = drawn(&fx, &pose, options, rows, |f, b, d| {
-                        let mut bins = [0u8; 40];
+                        // With a classification memo: the odd bands fill it,
+                        // the even ones read it.
+                        let memo = Bins::memo_bytes(fx.mesh().triangle_count());
+                        let mut bins = vec![0u8; 40 + memo];
                         let bins = f.bin(&mut bins, b.rows()).unwrap();
-                        assert!(bins.is_binned());
+                        assert!(bins.is_binned() && bins.memo.is_some());
                         // Odd bands first, then even ones, as on two cores.
                         for parity in [1, 0] {
                             let mut row = parity * rows;
@@ -172,13 +177,31 @@ fn every_way_of_drawing_agrees() {
                                 row += 2 * rows;
                             }
                         }
-                        f.stats()
+                        let memo = bins.memo.unwrap();
+                        let tiers = (0..fx.mesh().triangle_count())
+                            .map(|i| memo.slot(fx.mesh().triangles(), &fx.mesh().triangles()[i]))
+                            .filter(|slot| slot.get() != Memoized::Unknown)
+                            .count();
+                        // Only adaptive frames classify through it, and
+                        // all those with a Lambert triangle did.
+                        let stats = f.stats();
+                        if mode != ShadingMode::Adaptive {
+                            assert_eq!(tiers, 0, "{mode:?}");
+                        } else if stats.triangles_lambert > 0 {
+                            assert!(tiers > 0);
+                            memo_filled += 1;
+                        }
+                        stats
                     });
                     assert_eq!(binned_by_band, whole, "{mode:?}, {rows} rows, binned bands");
                 }
             }
         }
     }
+    assert!(
+        memo_filled > 0,
+        "no frame classified a triangle through the memo"
+    );
 }
 
 #[test]
@@ -218,9 +241,10 @@ fn binning_pass_spans() {
     .unwrap();
     let n = scene.mesh.triangle_count();
     // One chunk per triangle: each span is its footprint's bands, or empty.
-    let mut bytes = vec![0u8; 2 * n + 6];
+    let mut bytes = vec![0u8; 2 * n + Bins::memo_bytes(n)];
     let bins = frame.bin(&mut bytes, 8).unwrap();
     assert_eq!((bins.chunk, bins.spans.len()), (1, 2 * n));
+    assert!(bins.memo.is_some());
     let height = i32::from(SIZE);
     let index = BandIndex::new(8, height);
     let mut culled = 0;
@@ -245,6 +269,7 @@ fn binning_pass_spans() {
     // Fewer bins: chunks of several triangles, spans their union.
     let bins = frame.bin(&mut bytes[..10], 8).unwrap();
     assert_eq!(bins.chunk, n.div_ceil(5));
+    assert!(bins.memo.is_none(), "too few bytes for a memo and a chunk");
     for span in bins.spans.chunks_exact(2) {
         assert!(span[0] <= span[1] && span[1] < 6, "{span:?}");
     }

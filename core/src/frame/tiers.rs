@@ -4,12 +4,14 @@
 
 use crate::classify::{Test, TriangleNormals};
 use crate::math::Normal;
+use crate::mesh::Triangle;
 use crate::raster::{EXACT_WEIGHTS_AREA2, RasterTriangle, direction_error_holds};
 use crate::shade::{COS_NEVER, PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
 use crate::stats::Stats;
 use crate::target::{BandBuffer, OutputColor};
 
 use super::counting::count_pixels;
+use super::memo::{ClassMemo, MemoSlot, Memoized};
 use super::{Frame, RenderOptions, TierTint};
 
 /// In adaptive mode, the least doubled area (sub-pixels^2) of a triangle
@@ -50,12 +52,18 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     /// codes stay out of line. Measured at 9b83081: 0.5-1.2% fewer
     /// instructions a frame in adaptive mode, 3% in the micro:bit's cutoff
     /// mode, for 80-140 B more stack.
+    ///
+    /// `memo`: the frame's [`ClassMemo`], if it has one, and the triangle
+    /// (an element of the mesh's list): an adaptive triangle classified in an earlier band takes its
+    /// tier from there, with no exact test (a Gouraud one computes its
+    /// vertex codes again).
     #[inline(always)]
     pub(super) fn classify(
         &self,
         normals: [Normal; 3],
         inv_w: Option<[u16; 3]>,
         area2: i32,
+        memo: Option<(ClassMemo<'_>, &Triangle)>,
     ) -> Classes {
         let lights = &self.shader.lights;
         let all = ((1u16 << lights.len()) - 1) as u8;
@@ -93,13 +101,32 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 classes(live, None)
             }
             ShadingMode::Adaptive => {
-                let tri = TriangleNormals::new(normals);
-                let mask = run(&tri, Test::Exact);
-                let gouraud = match inv_w {
-                    Some(w) if mask == 0 && area2 < EXACT_WEIGHTS_AREA2 => {
+                let memo = memo.map(|(m, tri)| m.slot(self.mesh.triangles(), tri));
+                let known = memo.map_or(Memoized::Unknown, MemoSlot::get);
+                let gouraud_codes = |tri: &TriangleNormals| match inv_w {
+                    Some(w) if area2 < EXACT_WEIGHTS_AREA2 => {
                         self.shader.gouraud_codes(normals, tri.min_dot(), w)
                     }
                     _ => None,
+                };
+                let (mask, gouraud) = match known {
+                    Memoized::Blinn => (live, None),
+                    Memoized::Lambert => (0, None),
+                    Memoized::Gouraud => (0, gouraud_codes(&TriangleNormals::new(normals))),
+                    Memoized::Unknown => {
+                        let tri = TriangleNormals::new(normals);
+                        let mask = run(&tri, Test::Exact);
+                        let gouraud = if mask == 0 { gouraud_codes(&tri) } else { None };
+                        if let Some(slot) = memo {
+                            slot.set(match (mask, gouraud) {
+                                (0, Some(_)) => Memoized::Gouraud,
+                                (0, None) => Memoized::Lambert,
+                                (m, _) if m == live => Memoized::Blinn,
+                                _ => Memoized::Unknown,
+                            });
+                        }
+                        (mask, gouraud)
+                    }
                 };
                 Classes {
                     mask,

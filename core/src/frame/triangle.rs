@@ -19,6 +19,7 @@ use crate::transform::{Outcode, ProjectedVertex, Transform};
 
 use super::Frame;
 use super::bands::BandRange;
+use super::memo::ClassMemo;
 use super::tiers::Classes;
 
 /// Where a triangle stands with respect to the view, from its vertices'
@@ -108,8 +109,8 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     }
 
     /// Sets up a triangle located in `band` (clipping it first if
-    /// `clip_bits` says so), classifies it, and hands each front-facing
-    /// piece to `piece`. Inlined into its callers, so that `piece` is
+    /// `clip_bits` says so), classifies it (through its `memo` slot, if
+    /// any, when unclipped), and hands each front-facing piece to `piece`. Inlined into its callers, so that `piece` is
     /// called directly rather than through the `dyn` pointer; the clipped
     /// path keeps its polygon buffers out of line ([`Self::visit_clipped`]).
     /// Measured at 5373b3c: 0.2-0.7% fewer instructions a frame on every
@@ -120,6 +121,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         tri: &Triangle,
         clip_bits: Outcode,
         band: &BandRange,
+        memo: Option<ClassMemo<'_>>,
         piece: &mut dyn FnMut(&RasterTriangle, Classes),
     ) -> Visited {
         let idx = tri.map(usize::from);
@@ -138,7 +140,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             };
         };
         let inv_w = pv.map(|v| v.inv_w);
-        let classes = self.classify(normals, Some(inv_w), raster.area2());
+        let classes = self.classify(normals, Some(inv_w), raster.area2(), memo.map(|m| (m, tri)));
         piece(&raster, classes);
         Visited {
             rasterized: true,
@@ -167,7 +169,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             _ => band.y0 == 0,
         };
         // Clipped: the margin's bound on the normal length may not hold.
-        let classes = self.classify(normals, None, 0);
+        let classes = self.classify(normals, None, 0, None);
         let mut rasterized = false;
         for i in 1..poly.len().saturating_sub(1) {
             let piece_vertices = [poly[0], poly[i], poly[i + 1]];
