@@ -175,7 +175,7 @@ pub const MAIN: FirmwareScene = FirmwareScene {
     background: [0, 0, 0],
     // 14.4 KB of band: with the vertex state (11.8 KB), the bins (512 B
     // of chunks and the 564 B classification memo) and the stack (5.0 KB
-    // at ebbf180; the core keeps room for point and spot lights), 32,3xx B,
+    // at 6a1c648; the core keeps room for point and spot lights), 32,316 B,
     // under 32 KB. 15 rows (16 bands) cost the same as 16 rows
     // (M4F adaptive 5,250,960 against 5,251,080 instructions), which no
     // longer fit; 12 rows cost 1.8% more (5,473,080 against 5,372,680 at
