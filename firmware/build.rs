@@ -200,11 +200,13 @@ fn main() {
         floor,
         "the `floor` feature renders the scenes with a floor, and only those"
     );
-    // The classification memo, for the directional scenes' adaptive frames.
-    let memo_bytes = match floor {
-        false => glisten::Bins::memo_bytes(mesh.triangles.len()),
-        true => 0,
-    };
+    // The classification memo of each object (the bins are shared between
+    // them by triangle count, which leaves each its memo and a few pairs).
+    let memo_bytes = [Some(&mesh), floor_mesh.as_ref()]
+        .into_iter()
+        .flatten()
+        .map(|m| glisten::Bins::memo_bytes(m.triangles.len()))
+        .sum::<usize>();
     let machine_name = core_name(machine, &target);
     fs::write(
         out.join("baked.rs"),

@@ -49,8 +49,7 @@ pub struct FirmwareScene {
     /// chunks).
     pub binned: bool,
     /// Bytes of the chunks' pairs when `binned`. The build adds the
-    /// classification memo's `Bins::memo_bytes(triangles)` to them for a
-    /// scene without a floor (the point light's path keeps no memo).
+    /// classification memo's `Bins::memo_bytes(triangles)` of each mesh.
     pub bin_bytes: usize,
     /// A floor under the mesh, drawn as a second object; `None`: the mesh
     /// alone.
@@ -228,8 +227,8 @@ pub const FLOOR: FirmwareScene = FirmwareScene {
         cells: 8,
         half_side: 4 << 16,
     }),
-    // The demo scene's 16-row bands and 512 bytes of bins (shared between
-    // the objects by triangle count).
+    // The demo scene's 15-row bands and 512 bytes of chunks, with both
+    // memos (the bins are shared between the objects by triangle count).
     ..MAIN
 };
 

@@ -11,7 +11,7 @@ use crate::classify::{Test, TriangleNormals};
 use crate::clip::{MAX_CLIPPED, clip_triangle};
 use crate::math::{Normal, Vec3};
 use crate::mesh::Triangle;
-use crate::raster::{EXACT_WEIGHTS_AREA2, PositionPlane, RasterTriangle, direction_error_holds};
+use crate::raster::{PositionPlane, RasterTriangle, direction_error_holds};
 use crate::shade::local::{LocalFrame, LocalTerms, TriangleLocal};
 use crate::shade::{PixelCounts, PixelShader, ShadingMode};
 use crate::stats::Stats;
@@ -20,21 +20,24 @@ use crate::transform::Outcode;
 
 use super::bands::BandRange;
 use super::counting::count_pixels;
+use super::memo::ClassMemo;
 use super::tiers::{CLASSIFY_MIN_AREA2, Classes, draw_gouraud, halfway, specular_policy};
 use super::triangle::{Visited, screen_vertices};
 use super::{Frame, RenderOptions};
 
 impl<C: OutputColor> Frame<'_, '_, C> {
     /// [`Self::visit`] and the drawing of its pieces, for a frame with local
-    /// lighting `local`. Out of line (unlike `visit`, which is inlined into
+    /// lighting `local` (classified through `memo` as there). Out of line (unlike `visit`, which is inlined into
     /// the directional path's triangle walk): its bounds, planes and
     /// clipping buffers stay out of that walk's stack frame.
+    #[allow(clippy::too_many_arguments)]
     #[inline(never)]
     pub(super) fn draw_local(
         &self,
         tri: &Triangle,
         clip_bits: Outcode,
         band: &BandRange,
+        memo: Option<ClassMemo<'_>>,
         buffer: &mut BandBuffer<'_, C>,
         stats: &mut Stats,
         local: &LocalFrame,
@@ -76,7 +79,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 Some(y) if poly.len() >= 3 => band.is_home(y),
                 _ => band.y0 == 0,
             };
-            let classes = self.classify_local(normals, None, 0, &lit, local);
+            let classes = self.classify_local(normals, None, 0, &lit, local, None);
             let mut rasterized = false;
             for i in 1..poly.len().saturating_sub(1) {
                 let piece = [poly[0], poly[i], poly[i + 1]];
@@ -107,7 +110,14 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             };
         };
         let inv_w = pv.map(|v| v.inv_w);
-        let classes = self.classify_local(normals, Some(inv_w), raster.area2(), &lit, local);
+        let classes = self.classify_local(
+            normals,
+            Some(inv_w),
+            raster.area2(),
+            &lit,
+            local,
+            memo.map(|m| (m, tri)),
+        );
         let plane = PositionPlane::new(positions.map(|p| lit.units_of(p)), sv.map(|v| v.inv_w));
         draw(&raster, classes, &plane, stats, buffer);
         Visited {
@@ -137,7 +147,8 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             idx.map(|i| self.mesh.positions()[i]),
         );
         let inv_w = (!clipped).then(|| idx.map(|i| self.vertices[i].inv_w));
-        self.classify_local(normals, inv_w, area2, &lit, local).mask
+        self.classify_local(normals, inv_w, area2, &lit, local, None)
+            .mask
     }
 
     /// [`Self::classify`] under local lighting: the same tiers per mode, the
@@ -146,6 +157,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     /// apply), and each light live only where its cut-off for this
     /// triangle is reachable. The Gouraud tier only without point or spot
     /// lights (the viewer does not enter the diffuse term).
+    #[allow(clippy::too_many_arguments)]
     fn classify_local(
         &self,
         normals: [Normal; 3],
@@ -153,6 +165,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         area2: i32,
         lit: &TriangleLocal,
         local: &LocalFrame,
+        memo: Option<(ClassMemo<'_>, &Triangle)>,
     ) -> Classes {
         let lights = &self.shader.lights;
         let all = ((1u16 << lights.len()) - 1) as u8;
@@ -189,23 +202,15 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             ShadingMode::Adaptive if inv_w.is_some() && area2 < CLASSIFY_MIN_AREA2 => {
                 classes(live, None)
             }
-            ShadingMode::Adaptive => {
-                let tri = TriangleNormals::new(normals);
-                let mask = run(&tri, Test::Exact);
-                let gouraud = match inv_w {
-                    Some(w)
-                        if mask == 0 && area2 < EXACT_WEIGHTS_AREA2 && local.lights.is_empty() =>
-                    {
-                        self.shader.gouraud_codes(normals, tri.min_dot(), w)
-                    }
-                    _ => None,
-                };
-                Classes {
-                    mask,
-                    audit: None,
-                    gouraud,
-                }
-            }
+            ShadingMode::Adaptive => self.adaptive_classes(
+                normals,
+                inv_w,
+                area2,
+                live,
+                local.lights.is_empty(),
+                memo,
+                |tri| run(tri, Test::Exact),
+            ),
             ShadingMode::Paper => {
                 classes(run(&TriangleNormals::new(normals), Test::EdgesOnly), None)
             }

@@ -530,7 +530,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         stats: &mut Stats,
     ) -> Visited {
         if let Some(local) = &self.shader.local {
-            return self.draw_local(tri, clip_bits, range, band, stats, local);
+            return self.draw_local(tri, clip_bits, range, memo, band, stats, local);
         }
         self.visit(tri, clip_bits, range, memo, &mut |raster, classes| {
             rasterize(

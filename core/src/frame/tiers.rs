@@ -53,10 +53,8 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     /// instructions a frame in adaptive mode, 3% in the micro:bit's cutoff
     /// mode, for 80-140 B more stack.
     ///
-    /// `memo`: the frame's [`ClassMemo`], if it has one, and the triangle
-    /// (an element of the mesh's list): an adaptive triangle classified in an earlier band takes its
-    /// tier from there, with no exact test (a Gouraud one computes its
-    /// vertex codes again).
+    /// `memo`: the frame's [`ClassMemo`] and the triangle, if the frame has
+    /// one (see [`Self::adaptive_classes`]).
     #[inline(always)]
     pub(super) fn classify(
         &self,
@@ -101,42 +99,67 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 classes(live, None)
             }
             ShadingMode::Adaptive => {
-                let memo = memo.map(|(m, tri)| m.slot(self.mesh.triangles(), tri));
-                let known = memo.map_or(Memoized::Unknown, MemoSlot::get);
-                let gouraud_codes = |tri: &TriangleNormals| match inv_w {
-                    Some(w) if area2 < EXACT_WEIGHTS_AREA2 => {
-                        self.shader.gouraud_codes(normals, tri.min_dot(), w)
-                    }
-                    _ => None,
-                };
-                let (mask, gouraud) = match known {
-                    Memoized::Blinn => (live, None),
-                    Memoized::Lambert => (0, None),
-                    Memoized::Gouraud => (0, gouraud_codes(&TriangleNormals::new(normals))),
-                    Memoized::Unknown => {
-                        let tri = TriangleNormals::new(normals);
-                        let mask = run(&tri, Test::Exact);
-                        let gouraud = if mask == 0 { gouraud_codes(&tri) } else { None };
-                        if let Some(slot) = memo {
-                            slot.set(match (mask, gouraud) {
-                                (0, Some(_)) => Memoized::Gouraud,
-                                (0, None) => Memoized::Lambert,
-                                (m, _) if m == live => Memoized::Blinn,
-                                _ => Memoized::Unknown,
-                            });
-                        }
-                        (mask, gouraud)
-                    }
-                };
-                Classes {
-                    mask,
-                    audit: None,
-                    gouraud,
-                }
+                self.adaptive_classes(normals, inv_w, area2, live, true, memo, |tri| {
+                    run(tri, Test::Exact)
+                })
             }
             ShadingMode::Paper => {
                 classes(run(&TriangleNormals::new(normals), Test::EdgesOnly), None)
             }
+        }
+    }
+
+    /// The adaptive tier of a triangle large enough to classify, for both
+    /// paths: `run` is the exact test (the lights of `live` whose specular
+    /// term some pixel needs), and a triangle that needs none for any light
+    /// is shaded Gouraud if `gouraud` allows it, `inv_w` (unclipped) and
+    /// its area qualify and the tier's bound holds. Through `memo` (the
+    /// frame's memo and the triangle) when there is one: a triangle
+    /// classified in an earlier band takes its tier from there, with no
+    /// exact test (a Gouraud one computes its vertex codes again); one
+    /// with a mix of Blinn and Lambert lights is classified again.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn adaptive_classes(
+        &self,
+        normals: [Normal; 3],
+        inv_w: Option<[u16; 3]>,
+        area2: i32,
+        live: u8,
+        gouraud: bool,
+        memo: Option<(ClassMemo<'_>, &Triangle)>,
+        run: impl Fn(&TriangleNormals) -> u8,
+    ) -> Classes {
+        let memo = memo.map(|(m, tri)| m.slot(self.mesh.triangles(), tri));
+        let gouraud_codes = |tri: &TriangleNormals| match inv_w {
+            Some(w) if gouraud && area2 < EXACT_WEIGHTS_AREA2 => {
+                self.shader.gouraud_codes(normals, tri.min_dot(), w)
+            }
+            _ => None,
+        };
+        let (mask, gouraud) = match memo.map_or(Memoized::Unknown, MemoSlot::get) {
+            Memoized::Blinn => (live, None),
+            Memoized::Lambert => (0, None),
+            Memoized::Gouraud => (0, gouraud_codes(&TriangleNormals::new(normals))),
+            Memoized::Unknown => {
+                let tri = TriangleNormals::new(normals);
+                let mask = run(&tri);
+                let gouraud = if mask == 0 { gouraud_codes(&tri) } else { None };
+                if let Some(slot) = memo {
+                    slot.set(match (mask, gouraud) {
+                        (0, Some(_)) => Memoized::Gouraud,
+                        (0, None) => Memoized::Lambert,
+                        (m, _) if m == live => Memoized::Blinn,
+                        _ => Memoized::Unknown,
+                    });
+                }
+                (mask, gouraud)
+            }
+        };
+        Classes {
+            mask,
+            audit: None,
+            gouraud,
         }
     }
 }
