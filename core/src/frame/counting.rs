@@ -2,7 +2,7 @@
 //! ([`count_triangle`]), and each rasterized piece's pixels
 //! ([`count_pixels`]). See [`Stats`] for what each counter means.
 
-use crate::shade::{PixelCounts, ShadingMode};
+use crate::shade::{MAX_LIGHTS, PixelCounts, ShadingMode};
 use crate::stats::Stats;
 
 use super::triangle::Visited;
@@ -42,7 +42,7 @@ pub(super) fn count_pixels(
     counts: &PixelCounts,
 ) {
     stats.pixels_shaded += shaded;
-    stats.specular_tested += shaded * mask.count_ones();
+    stats.specular_tested += shaded * lights_in(mask);
     stats.specular_evaluated += counts.evaluated;
     stats.specular_skipped += shaded * lights - counts.evaluated;
     if let Some(sig) = stats.specular_significant.as_mut() {
@@ -50,5 +50,25 @@ pub(super) fn count_pixels(
     }
     if let Some(missed) = stats.specular_missed.as_mut() {
         *missed += counts.significant_unclassed;
+    }
+}
+
+/// The lights in a mask of at most [`MAX_LIGHTS`] lights: a table rather
+/// than `count_ones`, which Cortex-M has no instruction for (17
+/// instructions a piece on v6-M, from a 16-entry byte table's 3).
+#[inline(always)]
+fn lights_in(mask: u8) -> u32 {
+    const _: () = assert!(MAX_LIGHTS <= 4);
+    const COUNT: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
+    u32::from(COUNT[usize::from(mask & 15)])
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn lights_in_is_count_ones() {
+        for mask in 0..16u8 {
+            assert_eq!(super::lights_in(mask), mask.count_ones());
+        }
     }
 }

@@ -6,7 +6,7 @@ use crate::classify::{Test, TriangleNormals};
 use crate::math::Normal;
 use crate::mesh::Triangle;
 use crate::raster::{EXACT_WEIGHTS_AREA2, RasterTriangle, direction_error_holds};
-use crate::shade::{COS_NEVER, PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
+use crate::shade::{PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
 use crate::stats::Stats;
 use crate::target::{BandBuffer, OutputColor};
 
@@ -65,11 +65,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     ) -> Classes {
         let lights = &self.shader.lights;
         let all = ((1u16 << lights.len()) - 1) as u8;
-        let live = lights
-            .iter()
-            .enumerate()
-            .filter(|(_, l)| l.cut != COS_NEVER)
-            .fold(0u8, |m, (i, _)| m | 1 << i);
+        let live = self.shader.live;
         let fallback = inv_w.is_none_or(|w| !direction_error_holds(w));
         let classes = |mask, audit| Classes {
             mask,

@@ -565,6 +565,9 @@ pub(crate) struct PixelShader {
     pub gouraud: Option<GouraudBound>,
     /// Towards the viewer at infinity, model space.
     pub viewer: Direction,
+    /// The lights that can show a highlight (a cut-off), bit `i` for light
+    /// `i`: what cutoff mode tests, per frame rather than per triangle.
+    pub live: u8,
     /// Point and spot lights and a local viewer; `None`: the frame takes
     /// the directional path, untouched.
     pub local: Option<LocalFrame>,
@@ -610,6 +613,11 @@ impl PixelShader {
             // Shading holds at most MAX_LIGHTS lights.
             let _ = lights.push(light);
         }
+        let live = lights
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.cut != COS_NEVER)
+            .fold(0, |m, (i, _)| m | 1 << i);
         Self {
             ambient: shading.ambient,
             lights,
@@ -617,6 +625,7 @@ impl PixelShader {
             max_code: C::MAX_CODE,
             gouraud: shading.gouraud,
             viewer,
+            live,
             local: LocalFrame::new(shading, pose),
         }
     }
