@@ -112,8 +112,9 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     /// its area qualify and the tier's bound holds. Through `memo` (the
     /// frame's memo and the triangle) when there is one: a triangle
     /// classified in an earlier band takes its tier from there, with no
-    /// exact test (a Gouraud one computes its vertex codes again); one
-    /// with a mix of Blinn and Lambert lights is classified again.
+    /// exact test (a Gouraud one computes its vertex codes again, but not
+    /// its bound); one with a mix of Blinn and Lambert lights is classified
+    /// again.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(super) fn adaptive_classes(
@@ -136,7 +137,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let (mask, gouraud) = match memo.map_or(Memoized::Unknown, MemoSlot::get) {
             Memoized::Blinn => (live, None),
             Memoized::Lambert => (0, None),
-            Memoized::Gouraud => (0, gouraud_codes(&TriangleNormals::new(normals))),
+            Memoized::Gouraud => (0, self.shader.gouraud_codes_again(normals)),
             Memoized::Unknown => {
                 let tri = TriangleNormals::new(normals);
                 let mask = run(&tri);

@@ -646,6 +646,32 @@ impl PixelShader {
         if p_min < GOURAUD_MIN_DOT_Q28 {
             return None;
         }
+        let (codes, spread) = self.vertex_codes(normals, bound.shift)?;
+        let f_lo = u32::from(inv_w[0].min(inv_w[1]).min(inv_w[2]));
+        let f_hi = u32::from(inv_w[0].max(inv_w[1]).max(inv_w[2]));
+        if !bound.holds(p_min, spread, f_lo, f_hi) {
+            return None;
+        }
+        Some((codes, bound.shift))
+    }
+
+    /// [`Self::gouraud_codes`] for a triangle it accepted before in this
+    /// frame (the classification memo's): the same codes, without the
+    /// bound's inputs and test.
+    #[inline]
+    pub fn gouraud_codes_again(&self, normals: [Normal; 3]) -> Option<([[i32; 3]; 3], u32)> {
+        let bound = self.gouraud?;
+        let (codes, _) = self.vertex_codes(normals, bound.shift)?;
+        Some((codes, bound.shift))
+    }
+
+    /// The Gouraud tier's codes at the vertices, `shift` fraction bits, and
+    /// their largest spread over the three vertices in any channel; `None`
+    /// where interpolating them is not linear in the normal: a light lit at
+    /// some vertices and not at others (the clamp of `N.L`), or a vertex
+    /// whose intensity saturates.
+    #[inline(always)]
+    fn vertex_codes(&self, normals: [Normal; 3], shift: u32) -> Option<([[i32; 3]; 3], u32)> {
         let n = normals.map(Normal::to_i32);
         let mut acc = [self.ambient; 3];
         for light in &self.lights {
@@ -671,19 +697,14 @@ impl PixelShader {
                 if ak[ch] > Intensity::FULL {
                     return None; // saturates: not linear
                 }
-                let c = (ak[ch].to_bits() * self.max_code[ch]) << (bound.shift - 16);
+                let c = (ak[ch].to_bits() * self.max_code[ch]) << (shift - 16);
                 ck[ch] = c as i32;
                 lo = lo.min(c);
                 hi = hi.max(c);
             }
             spread = spread.max(hi - lo);
         }
-        let f_lo = u32::from(inv_w[0].min(inv_w[1]).min(inv_w[2]));
-        let f_hi = u32::from(inv_w[0].max(inv_w[1]).max(inv_w[2]));
-        if !bound.holds(p_min, spread, f_lo, f_hi) {
-            return None;
-        }
-        Some((codes, bound.shift))
+        Some((codes, spread))
     }
 
     /// Ambient plus diffuse for every light: the whole of Lambert shading,
