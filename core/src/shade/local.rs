@@ -479,6 +479,17 @@ fn complement(x: i64) -> i64 {
     sqrt_up((1u128 << 60).saturating_sub((x * x) as u128)).min(1 << 30)
 }
 
+/// `n / d` for `n >= 0` and `d > 0` (a ratio below 2^63): in 64 bits
+/// whenever `n` fits them, as it does for every sphere of a mesh within the
+/// 16.16 range. The same quotient as the 128-bit division, whose library
+/// routine costs about three times the 64-bit one on a Cortex-M.
+fn ratio(n: i128, d: i64) -> i64 {
+    match (u64::try_from(n), u64::try_from(d)) {
+        (Ok(n), Ok(d)) if d > 0 => (n / d) as i64,
+        _ => (n / i128::from(d)) as i64,
+    }
+}
+
 fn sub(a: [i64; 3], b: [i64; 3]) -> [i64; 3] {
     core::array::from_fn(|k| a[k] - b[k])
 }
@@ -599,7 +610,7 @@ impl TriangleLocal {
             if d < 2 * r + 2 {
                 return None;
             }
-            let sin = ((i128::from(r) << 30) / i128::from(d)) as i64 + 1;
+            let sin = ratio(i128::from(r) << 30, d) + 1;
             Some(sin + (sin >> 4))
         };
         let l0 = match local.lights.iter().find(|l| usize::from(l.index) == i) {
@@ -631,7 +642,7 @@ impl TriangleLocal {
             return None;
         }
         // sin beta_H (Q30) = e / m (Q15), plus 2^-13 for the rounding of H.
-        let sin_b = ((i128::from(e) << 15) / i128::from(m)) as i64 + 1 + (1 << 17);
+        let sin_b = ratio(i128::from(e) << 15, m) + 1 + (1 << 17);
         if sin_b >= 1 << 30 {
             return None;
         }
@@ -663,7 +674,7 @@ fn outside_cone(spot: &FrameSpot, w: [i64; 3], d: i64, r: i64) -> bool {
         + i64::from(u[1]) * i64::from(axis[1])
         + i64::from(u[2]) * i64::from(axis[2]);
     let cw = cw + (1 << 17);
-    let sin_b = ((i128::from(r) << 30) / i128::from(d)) as i64 + 1;
+    let sin_b = ratio(i128::from(r) << 30, d) + 1;
     let cos_b = complement(sin_b);
     if cw >= cos_b {
         return false; // the axis is within beta of the centre
@@ -879,6 +890,21 @@ mod tests {
             );
         }
         assert_eq!(unit30([0; 3]), None);
+    }
+
+    #[test]
+    fn ratio_is_the_128_bit_quotient() {
+        let mut next = crate::math::xorshift64(0x9E37_79B9_7F4A_7C15);
+        for _ in 0..10_000 {
+            let bits = next();
+            let n = i128::from(bits >> (bits % 64)) << (bits % 40);
+            let d = (next() >> (1 + bits % 63)).max(1) as i64;
+            if n / i128::from(d) < 1 << 63 {
+                assert_eq!(ratio(n, d) as i128, n / i128::from(d), "{n} / {d}");
+            }
+        }
+        // Past 64 bits: the 128-bit division.
+        assert_eq!(ratio(i128::from(u64::MAX) + 10, 1 << 40), 1 << 24);
     }
 
     #[test]
