@@ -10,8 +10,10 @@
 //! - the band: colour plus 16-bit depth per pixel; its height, chosen once,
 //!   is as many whole viewport rows as it holds (`BAND_PIXELS / width`);
 //! - the bins: a pair of bytes per chunk of consecutive triangles, as many
-//!   chunks as they hold (see [`Frame::bin`]); none: every band walks every
-//!   triangle.
+//!   chunks as they hold, and, when they hold
+//!   [`Bins::memo_bytes`](super::Bins::memo_bytes) more, the classification
+//!   memo (see [`Frame::bin`]); none: every band walks every triangle.
+//!   512 bytes of chunks plus the memo suit most meshes.
 
 use core::convert::Infallible;
 
