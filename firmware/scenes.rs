@@ -201,8 +201,9 @@ pub const PEER: FirmwareScene = FirmwareScene {
     frame: 8,
     frame_count: 32,
     frames: 40,
-    // The demo scene's 15-row bands and 512 bytes of bins (256 chunks: 25
-    // triangles a chunk here), so that the figures compare with it; the
+    // The demo scene's 15-row bands and 512 bytes of chunks (256 chunks: 25
+    // triangles a chunk here; with the memo, 2,092 B of bins), so that the
+    // figures compare with it; the
     // mps2 machines' 4 MB of RAM would allow more (`run.sh --bands`).
     // Smaller chunks barely help: 1,024 bytes give M4F adaptive 7,930,866
     // instructions against 7,941,644 at 2ab3371.
@@ -243,7 +244,9 @@ pub const SCENES: [FirmwareScene; 4] = [MAIN, MICROBIT, PEER, FLOOR];
 pub const MICROBIT: FirmwareScene = FirmwareScene {
     name: "teapot5-240",
     mesh: MeshKind::Teapot { subdivisions: 5 },
-    // One row (960 B) and 256 bytes of bins (chunks of 13 triangles): with
+    // One row (960 B) and 256 bytes of chunks (13 triangles each), with the
+    // 390-byte classification memo (adaptive 13.68 M to 12.45 M at
+    // 6a1c648: each triangle classified once, not in every row): with
     // two rows the stack overflowed the 16 KB by a few hundred bytes since
     // the Gouraud tier and the multi-frame firmware. (256 bytes beat 512:
     // with many bands, checking half as many chunks per band saves more
