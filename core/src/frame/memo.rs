@@ -24,8 +24,9 @@ pub(super) enum Memoized {
     Blinn = 1,
     /// Lambert for every light, and the Gouraud bound does not hold.
     Lambert = 2,
-    /// Lambert for every light, and shaded Gouraud (its vertex codes are
-    /// computed again in each band: they are 37 bytes).
+    /// Lambert for every light, and shaded Gouraud: its vertex codes (37
+    /// bytes, too many to keep) are computed again in each band, but not
+    /// its bound.
     Gouraud = 3,
 }
 
