@@ -27,9 +27,10 @@ use super::{Frame, RenderOptions};
 
 impl<C: OutputColor> Frame<'_, '_, C> {
     /// [`Self::visit`] and the drawing of its pieces, for a frame with local
-    /// lighting `local` (classified through `memo` as there). Out of line (unlike `visit`, which is inlined into
-    /// the directional path's triangle walk): its bounds, planes and
-    /// clipping buffers stay out of that walk's stack frame.
+    /// lighting `local` (classified through `memo` as there). Out of line
+    /// (unlike `visit`, which is inlined into the directional path's
+    /// triangle walk): its bounds, planes and clipping buffers stay out of
+    /// that walk's stack frame.
     #[allow(clippy::too_many_arguments)]
     #[inline(never)]
     pub(super) fn draw_local(

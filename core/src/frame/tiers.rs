@@ -108,7 +108,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     /// The adaptive tier of a triangle large enough to classify, for both
     /// paths: `run` is the exact test (the lights of `live` whose specular
     /// term some pixel needs), and a triangle that needs none for any light
-    /// is shaded Gouraud if `gouraud` allows it, `inv_w` (unclipped) and
+    /// is shaded Gouraud if `gouraud_allowed`, `inv_w` (unclipped) and
     /// its area qualify and the tier's bound holds. Through `memo` (the
     /// frame's memo and the triangle) when there is one: a triangle
     /// classified in an earlier band takes its tier from there, with no
@@ -123,13 +123,13 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         inv_w: Option<[u16; 3]>,
         area2: i32,
         live: u8,
-        gouraud: bool,
+        gouraud_allowed: bool,
         memo: Option<(ClassMemo<'_>, &Triangle)>,
         run: impl Fn(&TriangleNormals) -> u8,
     ) -> Classes {
         let memo = memo.map(|(m, tri)| m.slot(self.mesh.triangles(), tri));
         let gouraud_codes = |tri: &TriangleNormals| match inv_w {
-            Some(w) if gouraud && area2 < EXACT_WEIGHTS_AREA2 => {
+            Some(w) if gouraud_allowed && area2 < EXACT_WEIGHTS_AREA2 => {
                 self.shader.gouraud_codes(normals, tri.min_dot(), w)
             }
             _ => None,

@@ -110,9 +110,10 @@ impl<C: OutputColor> Frame<'_, '_, C> {
 
     /// Sets up a triangle located in `band` (clipping it first if
     /// `clip_bits` says so), classifies it (through its `memo` slot, if
-    /// any, when unclipped), and hands each front-facing piece to `piece`. Inlined into its callers, so that `piece` is
-    /// called directly rather than through the `dyn` pointer; the clipped
-    /// path keeps its polygon buffers out of line ([`Self::visit_clipped`]).
+    /// any, when unclipped), and hands each front-facing piece to `piece`.
+    /// Inlined into its callers, so that `piece` is called directly rather
+    /// than through the `dyn` pointer; the clipped path keeps its polygon
+    /// buffers out of line ([`Self::visit_clipped`]).
     /// Measured at 5373b3c: 0.2-0.7% fewer instructions a frame on every
     /// scene and core, and 340 B less stack on the M4F demo.
     #[inline(always)]

@@ -669,11 +669,7 @@ fn outside_cone(spot: &FrameSpot, w: [i64; 3], d: i64, r: i64) -> bool {
         return false;
     };
     // cos of the angle from the axis, Q30 (less the rounding of u).
-    let (u, axis) = (u.to_bits(), spot.axis.to_bits());
-    let cw = i64::from(u[0]) * i64::from(axis[0])
-        + i64::from(u[1]) * i64::from(axis[1])
-        + i64::from(u[2]) * i64::from(axis[2]);
-    let cw = cw + (1 << 17);
+    let cw = spot.axis.dot_wide(u.to_bits()) + (1 << 17);
     let sin_b = ratio(i128::from(r) << 30, d) + 1;
     let cos_b = complement(sin_b);
     if cw >= cos_b {

@@ -333,11 +333,7 @@ impl<C: OutputColor> Shading<C> {
     ) -> bool {
         let p = pow_q30(cos_q30.max(0) as u32, self.shininess) >> 14;
         let p = Intensity::from_bits(((u64::from(p) * u64::from(s.min(1 << 16))) >> 16) as u32);
-        let term = light.specular.map(|f| p.scale(f));
-        (0..3).any(|ch| {
-            u64::from(term[ch].to_bits()) * u64::from(C::MAX_CODE[ch]) * u64::from(k)
-                >= u64::from(budget_q16)
-        })
+        exceeds_budget::<C>(light.specular.map(|f| p.scale(f)), k, budget_q16)
     }
 
     /// The point and spot lights' own terms.
@@ -374,12 +370,19 @@ impl<C: OutputColor> Shading<C> {
         k: u32,
         budget_q16: u32,
     ) -> bool {
-        let term = self.specular_term(light, cos_q30);
-        (0..3).any(|ch| {
-            u64::from(term[ch].to_bits()) * u64::from(C::MAX_CODE[ch]) * u64::from(k)
-                >= u64::from(budget_q16)
-        })
+        exceeds_budget::<C>(self.specular_term(light, cos_q30), k, budget_q16)
     }
+}
+
+/// Whether a specular term, in some channel, is `budget_q16 / 2^16` LSB of
+/// colour format `C` or more when `k` lights share that budget: `term
+/// (2^bits - 1) k >= budget` (Q16 on both sides). The significance test of
+/// [`Shading::is_significant`] and [`Shading::is_significant_scaled`].
+fn exceeds_budget<C: OutputColor>(term: [Intensity; 3], k: u32, budget_q16: u32) -> bool {
+    (0..3).any(|ch| {
+        u64::from(term[ch].to_bits()) * u64::from(C::MAX_CODE[ch]) * u64::from(k)
+            >= u64::from(budget_q16)
+    })
 }
 
 /// The Gouraud tier's per-material test: whether the intensities
