@@ -200,12 +200,21 @@ fn main() {
         floor,
         "the `floor` feature renders the scenes with a floor, and only those"
     );
-    // The classification memo of each object (the bins are shared between
-    // them by triangle count, which leaves each its memo and a few pairs).
-    let memo_bytes = [Some(&mesh), floor_mesh.as_ref()]
+    // The classification memo of each object, and its drawable list if the
+    // scene has one (the bins are shared between them by triangle count,
+    // which leaves each its memo, its list and a few pairs).
+    let per_mesh_bytes = [Some(&mesh), floor_mesh.as_ref()]
         .into_iter()
         .flatten()
-        .map(|m| glisten::Bins::memo_bytes(m.triangles.len()))
+        .map(|m| {
+            let t = m.triangles.len();
+            let list = if scene.drawable_list {
+                glisten::Bins::list_bytes(t)
+            } else {
+                0
+            };
+            glisten::Bins::memo_bytes(t) + list
+        })
         .sum::<usize>();
     let machine_name = core_name(machine, &target);
     fs::write(
@@ -216,7 +225,7 @@ fn main() {
             &mesh,
             floor_mesh.as_ref(),
             band_rows,
-            binned.then(|| bin_bytes + memo_bytes),
+            binned.then(|| bin_bytes + per_mesh_bytes),
             &crcs,
         ),
     )

@@ -51,6 +51,10 @@ pub struct FirmwareScene {
     /// Bytes of the chunks' pairs when `binned`. The build adds the
     /// classification memo's `Bins::memo_bytes(triangles)` of each mesh.
     pub bin_bytes: usize,
+    /// Whether the bins (when `binned`) also hold the drawable list, so that
+    /// the bands walk only the triangles the binning pass did not cull: the
+    /// build adds `Bins::list_bytes(triangles)` of each mesh.
+    pub drawable_list: bool,
     /// A floor under the mesh, drawn as a second object; `None`: the mesh
     /// alone.
     pub floor: Option<FloorGrid>,
@@ -185,6 +189,8 @@ pub const MAIN: FirmwareScene = FirmwareScene {
     band_rows: 15,
     binned: true,
     bin_bytes: 512,
+    // 2 bytes a triangle (4.5 KB) that the 32 KB do not have.
+    drawable_list: false,
     floor: None,
 };
 
@@ -202,11 +208,15 @@ pub const PEER: FirmwareScene = FirmwareScene {
     frame_count: 32,
     frames: 40,
     // The demo scene's 15-row bands and 512 bytes of chunks (256 chunks: 25
-    // triangles a chunk here; with the memo, 2,092 B of bins), so that the
-    // figures compare with it; the
+    // triangles a chunk here), so that the figures compare with it; the
     // mps2 machines' 4 MB of RAM would allow more (`run.sh --bands`).
     // Smaller chunks barely help: 1,024 bytes give M4F adaptive 7,930,866
-    // instructions against 7,941,644 at 2ab3371.
+    // instructions against 7,941,644 at 2ab3371. With the memo (1,580 B)
+    // and the drawable list (12,640 B), 14,732 B of bins: two thirds of the
+    // triangles face away, and the bands no longer walk them (frame 8, M4F
+    // adaptive 7,325,080 instructions against 7,453,320 without the list;
+    // v6-M 11,236,360 against 11,531,240).
+    drawable_list: true,
     ..MAIN
 };
 

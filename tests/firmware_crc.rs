@@ -27,7 +27,7 @@ use embedded_graphics::pixelcolor::Rgb565;
 use embedded_graphics::prelude::{DrawTarget, Size};
 use glisten::setup::Budget;
 use glisten::{
-    Object, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode, Stats,
+    Bins, Object, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading, ShadingMode, Stats,
 };
 
 // The firmware's checksum target, scenes and views: modules of the test
@@ -58,6 +58,28 @@ const MODES: [ShadingMode; 4] = [
 struct Meshes {
     mesh: OwnedMesh,
     floor: Option<OwnedMesh>,
+}
+
+impl Meshes {
+    /// The bytes of bins the firmware's build gives `spec` (if binned): its
+    /// chunks' pairs, and each mesh's classification memo and, if the scene
+    /// has one, drawable list.
+    fn firmware_bins(&self, spec: &FirmwareScene) -> Option<usize> {
+        let per_mesh = [Some(&self.mesh), self.floor.as_ref()]
+            .into_iter()
+            .flatten()
+            .map(|m| {
+                let t = m.mesh().expect("valid mesh").triangle_count();
+                let list = if spec.drawable_list {
+                    Bins::list_bytes(t)
+                } else {
+                    0
+                };
+                Bins::memo_bytes(t) + list
+            })
+            .sum::<usize>();
+        spec.binned.then_some(spec.bin_bytes + per_mesh)
+    }
 }
 
 /// `spec`'s meshes, as the firmware's build script makes them.
@@ -193,7 +215,7 @@ fn check_crcs(shared: bool) {
         }
         let data = load(&spec);
         for mode in MODES {
-            let bins = spec.binned.then_some(spec.bin_bytes);
+            let bins = data.firmware_bins(&spec);
             let (crc, pixels) = render(&spec, &data, mode, spec.band_rows, bins);
             println!(
                 "{} {} {crc:#010x} ({pixels} pixels shaded)",
@@ -257,7 +279,7 @@ fn measured_frames_render_whole(shared: bool) {
             .clone()
             .map(|frame| {
                 let spec = FirmwareScene { frame, ..spec };
-                let bins = spec.binned.then_some(spec.bin_bytes);
+                let bins = data.firmware_bins(&spec);
                 render(&spec, &data, ShadingMode::Adaptive, spec.band_rows, bins).1
             })
             .sum();
@@ -292,7 +314,7 @@ fn pixels_do_not_depend_on_bands(spec: &FirmwareScene) {
     let whole = render(spec, &data, ShadingMode::Adaptive, rows, None);
     // No bins, the firmware's bins, and bins that cover several triangles.
     for rows in [1, 7, 8, 12, 16] {
-        for bins in [None, Some(spec.bin_bytes), Some(64)] {
+        for bins in [None, data.firmware_bins(spec), Some(64)] {
             assert_eq!(
                 render(spec, &data, ShadingMode::Adaptive, rows, bins),
                 whole,
@@ -319,7 +341,7 @@ fn floor_scene_pixels_do_not_depend_on_bands() {
             let spec = FirmwareScene { frame, ..spec };
             let whole = render(&spec, &data, mode, usize::from(spec.height), None);
             for rows in [1, 7, 16] {
-                for bins in [None, Some(spec.bin_bytes), Some(64)] {
+                for bins in [None, data.firmware_bins(&spec), Some(64)] {
                     assert_eq!(
                         render(&spec, &data, mode, rows, bins),
                         whole,
@@ -346,7 +368,7 @@ fn floor_scene_adaptive_is_within_1_lsb_of_blinn() {
     let (w, h) = (u32::from(spec.width), u32::from(spec.height));
     for frame in spec.frame..spec.frame + spec.frame_count {
         let spec = FirmwareScene { frame, ..spec };
-        let bins = Some(spec.bin_bytes);
+        let bins = data.firmware_bins(&spec);
         let mut blinn = Image::new(w, h);
         let b = render_to(
             &spec,

@@ -99,7 +99,8 @@ struct Part<'m, C> {
 
 /// The buffers a simulator renderer keeps from frame to frame, on the heap:
 /// vertex state, a pair of bytes of bins per triangle (bins of one triangle
-/// each) and the classification memo, and a band's colours and depths.
+/// each) with the classification memo and the drawable list, and a band's
+/// colours and depths.
 #[derive(Debug)]
 pub(crate) struct Buffers<C> {
     vertices: Vec<ProjectedVertex>,
@@ -124,7 +125,12 @@ impl<C: OutputColor> Buffers<C> {
         let pixels = usize::from(w) * usize::from(rows);
         Self {
             vertices: vec![ProjectedVertex::default(); vertices],
-            bins: vec![0; 2 * triangles + glisten::Bins::memo_bytes(triangles)],
+            bins: vec![
+                0;
+                2 * triangles
+                    + glisten::Bins::memo_bytes(triangles)
+                    + glisten::Bins::list_bytes(triangles)
+            ],
             colors: vec![background; pixels],
             depths: vec![0; pixels],
         }

@@ -116,6 +116,11 @@ impl BandIndex {
 pub struct Bins<'b> {
     /// `(first, last)` band of each chunk.
     pub(super) spans: &'b [u8],
+    /// The drawable list, if the bins hold one: the indices (little-endian
+    /// `u16` pairs, in mesh order) of the triangles the pass found
+    /// drawable, whose chunks the spans are of. Without it the chunks are
+    /// of the mesh's own list.
+    pub(super) list: Option<&'b [u8]>,
     /// The classification memo, if the bins hold one.
     pub(super) memo: Option<ClassMemo<'b>>,
     /// Triangles per chunk (at least 1).
@@ -133,6 +138,7 @@ impl Bins<'static> {
     pub(super) fn unbinned(triangles: usize) -> Self {
         Self {
             spans: &EVERY_BAND,
+            list: None,
             memo: None,
             chunk: triangles.max(1),
             index: None,
@@ -149,10 +155,29 @@ impl Bins<'_> {
         ClassMemo::bytes(triangles)
     }
 
+    /// The bytes of the drawable list of a mesh of `triangles` triangles,
+    /// 2 a triangle (none above 65,536 triangles, whose indices a list
+    /// cannot hold): bins of this many bytes more than the memo and the
+    /// chunks' pairs let each band walk only the triangles the binning
+    /// pass found drawable (see [`super::Frame::bin`]).
+    pub const fn list_bytes(triangles: usize) -> usize {
+        if triangles <= 1 << 16 {
+            2 * triangles
+        } else {
+            0
+        }
+    }
+
     /// Whether the binning pass ran (and counted the rejected and
     /// back-facing unclipped triangles).
     pub fn is_binned(&self) -> bool {
         self.index.is_some()
+    }
+
+    /// Whether the bins hold a drawable list, so that the bands walk only
+    /// the triangles the binning pass found drawable.
+    pub fn is_listed(&self) -> bool {
+        self.list.is_some()
     }
 
     /// The first and last band index of frame rows `y0 .. y0 + rows` (at
@@ -168,12 +193,41 @@ impl Bins<'_> {
     }
 }
 
-/// The binning pass: counts the rejected and back-facing triangles in
-/// `stats`, and stores in each pair of `spans` the first and last band
-/// (from `index`) that the other triangles of its `chunk` reach: all bands
-/// for one that needs clipping, and `(255, 0)`, which no band is in, for a
-/// chunk with nothing to draw. The cull test is [`reach`] and
-/// [`Footprint`], as in the band walk, so the two agree on what is drawn.
+/// The first and last band (from `index`) a triangle reaches, for the
+/// binning pass: `None` (counted in `stats`) for one rejected or culled,
+/// and every band for one that needs clipping. The cull test is [`reach`]
+/// and [`Footprint`], as in the band walk, so the two agree on what is
+/// drawn.
+#[inline(always)]
+fn bands_reached(
+    tri: &Triangle,
+    vertices: &[ProjectedVertex],
+    viewport: Viewport,
+    stats: &mut Stats,
+    index: BandIndex,
+) -> Option<(u8, u8)> {
+    let [a, b, c] = tri.map(|i| &vertices[usize::from(i)]);
+    match reach(a, b, c) {
+        Reach::Outside => {
+            stats.triangles_culled += 1;
+            return None;
+        }
+        Reach::Clip(_) => return Some((0, u8::MAX - 1)),
+        Reach::Inside => {}
+    }
+    let screen = [a, b, c].map(|v| (i32::from(v.x), i32::from(v.y)));
+    let Some(footprint) = Footprint::new(screen, viewport) else {
+        stats.triangles_culled += 1;
+        return None;
+    };
+    Some((index.of(footprint.y_min), index.of(footprint.y_max)))
+}
+
+/// The binning pass over the mesh's list: counts the rejected and
+/// back-facing triangles in `stats`, and stores in each pair of `spans` the
+/// first and last band that the other triangles of its `chunk` reach (see
+/// [`bands_reached`]), and `(255, 0)`, which no band is in, for a chunk
+/// with nothing to draw.
 #[inline(always)]
 pub(super) fn bin(
     triangles: &[Triangle],
@@ -187,28 +241,59 @@ pub(super) fn bin(
     for (tris, span) in triangles.chunks(chunk).zip(spans.chunks_exact_mut(2)) {
         let (mut first, mut last) = (u8::MAX, 0u8);
         for tri in tris {
-            let [a, b, c] = tri.map(|i| &vertices[usize::from(i)]);
-            match reach(a, b, c) {
-                Reach::Outside => {
-                    stats.triangles_culled += 1;
-                    continue;
-                }
-                Reach::Clip(_) => {
-                    (first, last) = (0, u8::MAX - 1);
-                    continue;
-                }
-                Reach::Inside => {}
+            if let Some((lo, hi)) = bands_reached(tri, vertices, viewport, stats, index) {
+                (first, last) = (first.min(lo), last.max(hi));
             }
-            let screen = [a, b, c].map(|v| (i32::from(v.x), i32::from(v.y)));
-            let Some(footprint) = Footprint::new(screen, viewport) else {
-                stats.triangles_culled += 1;
-                continue;
-            };
-            first = first.min(index.of(footprint.y_min));
-            last = last.max(index.of(footprint.y_max));
         }
         span.copy_from_slice(&[first, last]);
     }
+}
+
+/// The binning pass with a drawable list: as [`bin`], but it writes the
+/// index of each triangle it does not cull into `list` (2 bytes each, at
+/// least 2 a triangle of `triangles`, which are at most 65,536), and the
+/// spans are of chunks of `chunk` consecutive entries of that list.
+/// Returns the entries written and the spans filled.
+#[inline(always)]
+pub(super) fn bin_listed(
+    triangles: &[Triangle],
+    vertices: &[ProjectedVertex],
+    viewport: Viewport,
+    stats: &mut Stats,
+    (spans, list): (&mut [u8], &mut [u8]),
+    chunk: usize,
+    index: BandIndex,
+) -> (usize, usize) {
+    let (mut listed, mut filled) = (0, 0);
+    let (mut first, mut last) = (u8::MAX, 0u8);
+    // Entries still to go in the current chunk: a count down, not a
+    // division.
+    let mut left = chunk;
+    let mut close = |first: u8, last: u8, filled: &mut usize| {
+        if let Some(span) = spans.get_mut(2 * *filled..2 * *filled + 2) {
+            span.copy_from_slice(&[first, last]);
+        }
+        *filled += 1;
+    };
+    for (i, tri) in triangles.iter().enumerate() {
+        let Some((lo, hi)) = bands_reached(tri, vertices, viewport, stats, index) else {
+            continue;
+        };
+        if let Some(entry) = list.get_mut(2 * listed..2 * listed + 2) {
+            entry.copy_from_slice(&(i as u16).to_le_bytes());
+        }
+        listed += 1;
+        (first, last) = (first.min(lo), last.max(hi));
+        left -= 1;
+        if left == 0 {
+            close(first, last, &mut filled);
+            (first, last, left) = (u8::MAX, 0, chunk);
+        }
+    }
+    if left < chunk {
+        close(first, last, &mut filled);
+    }
+    (listed, filled)
 }
 
 #[cfg(test)]

@@ -9,10 +9,12 @@
 //! bin bytes), a pass before the bands records the bands each chunk
 //! reaches and a band skips the chunks outside it; without ([`Frame::draw`],
 //! [`Frame::render_band`], or storage with no bin bytes), the whole list is
-//! one chunk that every band walks. A triangle of a walked chunk that is
-//! outside the band costs a few compares; one that spans several bands is
-//! set up (and classified) in each. Counters are exact for every band
-//! height (see [`bands`]).
+//! one chunk that every band walks. With bins large enough for a drawable
+//! list, the chunks are of the triangles the pass did not cull, so no band
+//! walks a back face. A triangle of a walked chunk that is outside the band
+//! costs a few compares; one that spans several bands is set up in each
+//! (and classified in the first, with the memo). Counters are exact for
+//! every band height (see [`bands`]).
 //!
 //! The parts, each in its own module:
 //!
@@ -341,6 +343,13 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
     /// only. The rest are the chunks' pairs. So `ceil(triangles / 4) + 512`
     /// bytes suit most meshes; with short bands the memo saves the most.
     ///
+    /// When they hold [`Bins::list_bytes`] (2 per triangle) more besides,
+    /// those are the drawable list: the pass writes there the index of
+    /// every triangle it does not reject or cull, and the chunks are chunks
+    /// of that list, so the bands never walk a back face (about half of a
+    /// closed mesh's triangles). On the peer scene (two thirds back faces)
+    /// that is 2.2% (M4F) and 2.6% (v6-M) of a frame, for 12.6 KB.
+    ///
     /// Run it once per frame, before its bands. With more than
     /// [`MAX_BINNED_BANDS`] bands, or no triangles, it does nothing and the
     /// bins it returns walk every triangle in every band. Fails when `bins`
@@ -374,21 +383,40 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             }
             _ => (bins, None),
         };
+        let list_bytes = Bins::list_bytes(triangles.len());
+        let listed = memo.is_some() && list_bytes > 0 && bins.len() >= list_bytes + 2;
+        let (bins, list) = if listed {
+            let (bins, list) = bins.split_at_mut(bins.len() - list_bytes);
+            (bins, Some(list))
+        } else {
+            (bins, None)
+        };
         let chunks = (bins.len() / 2).min(triangles.len());
         let chunk = triangles.len().div_ceil(chunks);
         let index = BandIndex::new(rows, height as i32);
         let spans = &mut bins[..2 * chunks];
-        bands::bin(
-            triangles,
-            self.vertices,
-            self.viewport,
-            &mut self.stats,
-            spans,
-            chunk,
-            index,
-        );
+        let (vertices, viewport, stats) = (self.vertices, self.viewport, &mut self.stats);
+        let (spans, list): (&[u8], _) = match list {
+            Some(list) => {
+                let (entries, filled) = bands::bin_listed(
+                    triangles,
+                    vertices,
+                    viewport,
+                    stats,
+                    (spans, list),
+                    chunk,
+                    index,
+                );
+                (&spans[..2 * filled], Some(&list[..2 * entries]))
+            }
+            None => {
+                bands::bin(triangles, vertices, viewport, stats, spans, chunk, index);
+                (spans, None)
+            }
+        };
         Ok(Bins {
             spans,
+            list,
             memo,
             chunk,
             index: Some(index),
@@ -467,9 +495,11 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         bins: &Bins<'_>,
         bands: (u8, u8),
     ) {
-        // One copy of the loop each, so the binned one carries no test for
-        // the counting it leaves to the pass.
-        if bins.is_binned() {
+        // One copy of the loop each, so the binned ones carry no test for
+        // the counting they leave to the pass.
+        if let Some(list) = bins.list {
+            self.walk_listed(list, band, range, bins, bands);
+        } else if bins.is_binned() {
             self.walk_chunks::<true>(band, range, bins, bands);
         } else {
             self.walk_chunks::<false>(band, range, bins, bands);
@@ -497,23 +527,67 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 continue;
             }
             for tri in tris {
-                match self.locate(tri, &range) {
-                    Locate::Skip => {}
-                    Locate::Reject { home } => {
-                        stats.triangles_culled += u32::from(home && !BINNED);
-                    }
-                    Locate::Visit { home, clip_bits } => {
-                        let visited =
-                            self.draw_triangle(tri, clip_bits, &range, bins.memo, band, &mut stats);
-                        let counted = !BINNED || visited.rasterized || visited.clipped;
-                        if counted && visited.home.unwrap_or(home) {
-                            count_triangle(&mut stats, self.options.mode, visited);
-                        }
-                    }
+                self.walk_triangle::<BINNED>(tri, &range, bins, band, &mut stats);
+            }
+        }
+        self.stats = stats;
+    }
+
+    /// [`Self::walk_chunks`] over chunks of the bins' drawable list `list`
+    /// (which only the binning pass makes): chunk `k` is its entries
+    /// `k chunk ..`. Out of line: inlined beside the chunk walk, its copy of
+    /// the drawing added 784 B to the M4F demo's stack, which its 32 KB do
+    /// not have.
+    #[inline(never)]
+    fn walk_listed(
+        &mut self,
+        list: &[u8],
+        band: &mut BandBuffer<'_, C>,
+        range: &BandRange,
+        bins: &Bins<'_>,
+        (lo, hi): (u8, u8),
+    ) {
+        let range = *range;
+        let mut stats = self.stats;
+        let triangles = self.mesh.triangles();
+        for (entries, span) in list.chunks(2 * bins.chunk).zip(bins.spans.chunks_exact(2)) {
+            if hi < span[0] || lo > span[1] {
+                continue;
+            }
+            for entry in entries.chunks_exact(2) {
+                let i = usize::from(u16::from_le_bytes([entry[0], entry[1]]));
+                if let Some(tri) = triangles.get(i) {
+                    self.walk_triangle::<true>(tri, &range, bins, band, &mut stats);
                 }
             }
         }
         self.stats = stats;
+    }
+
+    /// One triangle of a walked chunk: located in `range`, and drawn and
+    /// counted there if it reaches it.
+    #[inline(always)]
+    fn walk_triangle<const BINNED: bool>(
+        &self,
+        tri: &crate::mesh::Triangle,
+        range: &BandRange,
+        bins: &Bins<'_>,
+        band: &mut BandBuffer<'_, C>,
+        stats: &mut Stats,
+    ) {
+        match self.locate(tri, range) {
+            Locate::Skip => {}
+            Locate::Reject { home } => {
+                stats.triangles_culled += u32::from(home && !BINNED);
+            }
+            Locate::Visit { home, clip_bits } => {
+                let visited = self.draw_triangle(tri, clip_bits, range, bins.memo, band, stats);
+                let counted = !BINNED || visited.rasterized || visited.clipped;
+                if counted && visited.home.unwrap_or(home) {
+                    count_triangle(stats, self.options.mode, visited);
+                }
+            }
+        }
     }
 
     /// Sets up, classifies (through its `memo` slot, if any) and rasterizes

@@ -12,8 +12,11 @@
 //! - the bins: a pair of bytes per chunk of consecutive triangles, as many
 //!   chunks as they hold, and, when they hold
 //!   [`Bins::memo_bytes`](super::Bins::memo_bytes) more, the classification
-//!   memo (see [`Frame::bin`]); none: every band walks every triangle.
-//!   512 bytes of chunks plus the memo suit most meshes.
+//!   memo, and when they hold [`Bins::list_bytes`](super::Bins::list_bytes)
+//!   more besides, the drawable list (see [`Frame::bin`]); none: every
+//!   band walks every triangle. 512 bytes of chunks plus the memo suit
+//!   most meshes; the list (2 bytes a triangle) saves a few percent where
+//!   RAM allows it.
 
 use core::convert::Infallible;
 

@@ -144,7 +144,10 @@ fn every_way_of_drawing_agrees() {
                 for rows in [1u16, 5, 8, 16, SIZE] {
                     let plain = drawn(&fx, &pose, options, rows, |f, b, d| f.draw(b, d).unwrap());
                     assert_eq!(plain, whole, "{mode:?}, {rows} rows, plain");
-                    for bytes in [2usize, 3, 10, 64, 4096] {
+                    // 4096 bytes and the last two hold a drawable list.
+                    let t = fx.mesh().triangle_count();
+                    let listed = Bins::list_bytes(t) + Bins::memo_bytes(t);
+                    for bytes in [2usize, 3, 10, 64, 4096, listed + 2, listed + 40] {
                         let binned = drawn(&fx, &pose, options, rows, |f, b, d| {
                             f.draw_binned(b, &mut vec![0; bytes], d).unwrap()
                         });
@@ -161,39 +164,47 @@ fn every_way_of_drawing_agrees() {
                         f.stats()
                     });
                     assert_eq!(by_band, whole, "{mode:?}, {rows} rows, render_band");
-                    let binned_by_band = drawn(&fx, &pose, options, rows, |f, b, d| {
-                        // With a classification memo: the odd bands fill it,
-                        // the even ones read it.
-                        let memo = Bins::memo_bytes(fx.mesh().triangle_count());
-                        let mut bins = vec![0u8; 40 + memo];
-                        let bins = f.bin(&mut bins, b.rows()).unwrap();
-                        assert!(bins.is_binned() && bins.memo.is_some());
-                        // Odd bands first, then even ones, as on two cores.
-                        for parity in [1, 0] {
-                            let mut row = parity * rows;
-                            while row < SIZE {
-                                let n = f.render_band_binned(b, row, &bins).unwrap();
-                                put_band(d, b, row, n);
-                                row += 2 * rows;
+                    for list in [0, Bins::list_bytes(t)] {
+                        let binned_by_band = drawn(&fx, &pose, options, rows, |f, b, d| {
+                            // With a classification memo: the odd bands fill it,
+                            // the even ones read it.
+                            let memo = Bins::memo_bytes(fx.mesh().triangle_count());
+                            let mut bins = vec![0u8; 40 + memo + list];
+                            let bins = f.bin(&mut bins, b.rows()).unwrap();
+                            assert!(bins.is_binned() && bins.memo.is_some());
+                            assert_eq!(bins.is_listed(), list > 0);
+                            // Odd bands first, then even ones, as on two cores.
+                            for parity in [1, 0] {
+                                let mut row = parity * rows;
+                                while row < SIZE {
+                                    let n = f.render_band_binned(b, row, &bins).unwrap();
+                                    put_band(d, b, row, n);
+                                    row += 2 * rows;
+                                }
                             }
-                        }
-                        let memo = bins.memo.unwrap();
-                        let tiers = (0..fx.mesh().triangle_count())
-                            .map(|i| memo.slot(fx.mesh().triangles(), &fx.mesh().triangles()[i]))
-                            .filter(|slot| slot.get() != Memoized::Unknown)
-                            .count();
-                        // Only adaptive frames classify through it, and
-                        // all those with a Lambert triangle did.
-                        let stats = f.stats();
-                        if mode != ShadingMode::Adaptive {
-                            assert_eq!(tiers, 0, "{mode:?}");
-                        } else if stats.triangles_lambert > 0 {
-                            assert!(tiers > 0);
-                            memo_filled += 1;
-                        }
-                        stats
-                    });
-                    assert_eq!(binned_by_band, whole, "{mode:?}, {rows} rows, binned bands");
+                            let memo = bins.memo.unwrap();
+                            let tiers = (0..fx.mesh().triangle_count())
+                                .map(|i| {
+                                    memo.slot(fx.mesh().triangles(), &fx.mesh().triangles()[i])
+                                })
+                                .filter(|slot| slot.get() != Memoized::Unknown)
+                                .count();
+                            // Only adaptive frames classify through it, and
+                            // all those with a Lambert triangle did.
+                            let stats = f.stats();
+                            if mode != ShadingMode::Adaptive {
+                                assert_eq!(tiers, 0, "{mode:?}");
+                            } else if stats.triangles_lambert > 0 {
+                                assert!(tiers > 0);
+                                memo_filled += 1;
+                            }
+                            stats
+                        });
+                        assert_eq!(
+                            binned_by_band, whole,
+                            "{mode:?}, {rows} rows, binned bands, {list} B of list"
+                        );
+                    }
                 }
             }
         }
@@ -266,6 +277,31 @@ fn binning_pass_spans() {
     }
     assert!(culled > 0 && culled < n);
     assert_eq!(frame.stats().triangles_culled as usize, culled);
+    // With a drawable list as well: its entries are the triangles the pass
+    // did not cull, in mesh order, and chunk k's span is the union of its
+    // entries' bands.
+    let spans: Vec<[u8; 2]> = bins.spans.chunks_exact(2).map(|s| [s[0], s[1]]).collect();
+    let mut listed_bytes = vec![0u8; 2 * 3 + Bins::list_bytes(n) + Bins::memo_bytes(n)];
+    let listed = frame.bin(&mut listed_bytes, 8).unwrap();
+    assert!(listed.is_listed() && listed.memo.is_some());
+    let entries: Vec<usize> = listed
+        .list
+        .unwrap()
+        .chunks_exact(2)
+        .map(|e| usize::from(u16::from_le_bytes([e[0], e[1]])))
+        .collect();
+    let drawable: Vec<usize> = (0..n).filter(|&i| spans[i] != [u8::MAX, 0]).collect();
+    assert_eq!(entries, drawable);
+    assert_eq!(listed.chunk, n.div_ceil(3));
+    for (chunk, span) in entries
+        .chunks(listed.chunk)
+        .zip(listed.spans.chunks_exact(2))
+    {
+        let first = chunk.iter().map(|&i| spans[i][0]).min().unwrap();
+        let last = chunk.iter().map(|&i| spans[i][1]).max().unwrap();
+        assert_eq!(span, [first, last]);
+    }
+    assert_eq!(listed.spans.len() / 2, entries.len().div_ceil(listed.chunk));
     // Fewer bins: chunks of several triangles, spans their union.
     let bins = frame.bin(&mut bytes[..10], 8).unwrap();
     assert_eq!(bins.chunk, n.div_ceil(5));
