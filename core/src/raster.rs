@@ -70,6 +70,41 @@ pub(crate) struct ScreenVertex {
     pub normal: [i32; 3],
 }
 
+/// The three corners of a triangle as [`RasterTriangle::new`] reads them:
+/// either [`ScreenVertex`]es (a clipped polygon's) or a mesh triangle's
+/// projected vertices and normals, read in place, so that an unclipped
+/// triangle is set up with no copy of its corners and a culled one never
+/// loads its normals.
+pub(crate) trait Corners {
+    /// Sub-pixel `x` and `y` of corner `k` (within the guard band).
+    fn xy(&self, k: usize) -> (i32, i32);
+    /// Depth of corner `k`, `0..=65535`.
+    fn depth(&self, k: usize) -> i32;
+    /// Perspective weight of corner `k` (see [`ScreenVertex::inv_w`]).
+    fn inv_w(&self, k: usize) -> i32;
+    /// Normal of corner `k`, Q14.
+    fn normal(&self, k: usize) -> [i32; 3];
+}
+
+impl Corners for [ScreenVertex; 3] {
+    #[inline(always)]
+    fn xy(&self, k: usize) -> (i32, i32) {
+        (self[k].x, self[k].y)
+    }
+    #[inline(always)]
+    fn depth(&self, k: usize) -> i32 {
+        self[k].depth
+    }
+    #[inline(always)]
+    fn inv_w(&self, k: usize) -> i32 {
+        self[k].inv_w
+    }
+    #[inline(always)]
+    fn normal(&self, k: usize) -> [i32; 3] {
+        self[k].normal
+    }
+}
+
 /// Triangles of doubled area below this (2^16 sub-pixels^2, 256 pixels^2)
 /// have exactly affine barycentric weights: `2 area` is scaled up into
 /// `[2^15, 2^16)`, never down, so a [`Blend`] steps along a row with no loss.
@@ -402,20 +437,21 @@ pub(crate) fn pixel_range(lo: i32, hi: i32, size: i32) -> (i32, i32) {
 }
 
 impl RasterTriangle {
-    /// Sets up a triangle for a `viewport`; `None` if it is back-facing or
-    /// has zero area.
+    /// Sets up a triangle for a `viewport`; `None` if it is culled (see
+    /// [`Footprint`]).
     #[inline(always)]
-    pub fn new(v: &[ScreenVertex; 3], viewport: Viewport) -> Option<Self> {
-        let [v0, v1, v2] = v;
+    pub fn new(v: &impl Corners, viewport: Viewport) -> Option<Self> {
+        let p = [v.xy(0), v.xy(1), v.xy(2)];
         let Footprint {
             area2,
             x_min,
             x_max,
             y_min,
             y_max,
-        } = Footprint::new(v.map(|v| (v.x, v.y)), viewport)?;
-        let (dx1, dy1) = (v1.x - v0.x, v1.y - v0.y);
-        let (dx2, dy2) = (v2.x - v0.x, v2.y - v0.y);
+        } = Footprint::new(p, viewport)?;
+        let [(x0, y0), (x1, y1), (x2, y2)] = p;
+        let (dx1, dy1) = (x1 - x0, y1 - y0);
+        let (dx2, dy2) = (x2 - x0, y2 - y0);
         let (w, h) = (i32::from(viewport.width()), i32::from(viewport.height()));
         let cx = SUBPIXELS * x_min + 8 - 8 * w;
         let cy = SUBPIXELS * y_min + 8 - 8 * h;
@@ -424,11 +460,14 @@ impl RasterTriangle {
         let mut e_dx = [0; 3];
         let mut e_dy = [0; 3];
         let mut unbias = [0; 3];
-        for (k, (a, b)) in [(v1, v2), (v2, v0), (v0, v1)].into_iter().enumerate() {
-            let (dx, dy) = (b.x - a.x, b.y - a.y);
+        for (k, (a, b)) in [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])]
+            .into_iter()
+            .enumerate()
+        {
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
             let top_left = (dy == 0 && dx < 0) || dy > 0;
             unbias[k] = if top_left { 0 } else { 1 };
-            e[k] = dy * (cx - a.x) - dx * (cy - a.y) - unbias[k];
+            e[k] = dy * (cx - a.0) - dx * (cy - a.1) - unbias[k];
             e_dx[k] = dy * SUBPIXELS;
             e_dy[k] = -dx * SUBPIXELS;
         }
@@ -438,12 +477,13 @@ impl RasterTriangle {
         // product fits an i32, and their difference shifted by 14 is below
         // 2^47 as `scale` needs.
         let scale = AreaScale::new(area2);
-        let (dz1, dz2) = (v1.depth - v0.depth, v2.depth - v0.depth);
+        let z0 = v.depth(0);
+        let (dz1, dz2) = (v.depth(1) - z0, v.depth(2) - z0);
         let gx = scale.scale((i64::from(dy1 * dz2) - i64::from(dy2 * dz1)) << 14);
         let gy = scale.scale((i64::from(dx2 * dz1) - i64::from(dx1 * dz2)) << 14);
-        let z = (i64::from(v0.depth) << (14 + PLANE_FRACTION))
-            .wrapping_add(mul_i64_i32_wrapping(gx, cx - v0.x))
-            .wrapping_add(mul_i64_i32_wrapping(gy, cy - v0.y));
+        let z = (i64::from(z0) << (14 + PLANE_FRACTION))
+            .wrapping_add(mul_i64_i32_wrapping(gx, cx - x0))
+            .wrapping_add(mul_i64_i32_wrapping(gy, cy - y0));
 
         // Barycentric weights: 2 area scaled into [2^15, 2^16).
         let bits = 32 - leading_zeros(area2 as u32);
@@ -456,9 +496,9 @@ impl RasterTriangle {
         // by its perspective weight (the Gouraud tier does not read them, but
         // setting them here costs less than the zeroing a later fill would
         // need), and the shift that brings their blend to Q15.
-        let f = perspective_factors(v.map(|v| v.inv_w));
+        let f = perspective_factors([v.inv_w(0), v.inv_w(1), v.inv_w(2)]);
         let f_max = f[0].max(f[1]).max(f[2]) as u32;
-        let normals = core::array::from_fn(|k| v[k].normal.map(|c| (c * f[k]) >> 16));
+        let normals = core::array::from_fn(|k| v.normal(k).map(|c| (c * f[k]) >> 16));
         // sum_k w_k |N_k| <= (2 area)' 2^14 f_max / 2^16: shift by 14 when
         // that is below 2^29, else by 15, so |n| <= 2^15 and >= 2^14 |m|.
         let scaled_area = (area2 as u32) << weight_shl >> weight_shr;

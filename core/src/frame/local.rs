@@ -22,7 +22,7 @@ use super::bands::BandRange;
 use super::counting::count_pixels;
 use super::memo::ClassMemo;
 use super::tiers::{CLASSIFY_MIN_AREA2, Classes, draw_gouraud, halfway, specular_policy};
-use super::triangle::{Visited, screen_vertices};
+use super::triangle::{MeshCorners, Visited};
 use super::{Frame, RenderOptions};
 
 impl<C: OutputColor> Frame<'_, '_, C> {
@@ -101,8 +101,11 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             };
         }
         let pv = idx.map(|i| &self.vertices[i]);
-        let sv = screen_vertices(pv, normals);
-        let Some(raster) = RasterTriangle::new(&sv, self.viewport) else {
+        let corners = MeshCorners {
+            projected: pv,
+            normals: idx.map(|i| &self.mesh.normals()[i]),
+        };
+        let Some(raster) = RasterTriangle::new(&corners, self.viewport) else {
             return Visited {
                 rasterized: false,
                 clipped: false,
@@ -119,7 +122,10 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             local,
             memo.map(|m| (m, tri)),
         );
-        let plane = PositionPlane::new(positions.map(|p| lit.units_of(p)), sv.map(|v| v.inv_w));
+        let plane = PositionPlane::new(
+            positions.map(|p| lit.units_of(p)),
+            pv.map(|v| i32::from(v.inv_w)),
+        );
         draw(&raster, classes, &plane, stats, buffer);
         Visited {
             rasterized: true,

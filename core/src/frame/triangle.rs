@@ -13,7 +13,7 @@
 use crate::clip::{MAX_CLIPPED, clip_triangle};
 use crate::math::{Normal, Vec3};
 use crate::mesh::Triangle;
-use crate::raster::{RasterTriangle, ScreenVertex};
+use crate::raster::{Corners, RasterTriangle, ScreenVertex};
 use crate::target::OutputColor;
 use crate::transform::{Outcode, ProjectedVertex, Transform};
 
@@ -126,13 +126,15 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         piece: &mut dyn FnMut(&RasterTriangle, Classes),
     ) -> Visited {
         let idx = tri.map(usize::from);
-        let normals = idx.map(|i| self.mesh.normals()[i]);
         if !clip_bits.is_none() {
+            let normals = idx.map(|i| self.mesh.normals()[i]);
             return self.visit_clipped(idx, normals, clip_bits, band, piece);
         }
-        let pv = idx.map(|i| &self.vertices[i]);
-        let sv = screen_vertices(pv, normals);
-        let Some(raster) = RasterTriangle::new(&sv, self.viewport) else {
+        let corners = MeshCorners {
+            projected: idx.map(|i| &self.vertices[i]),
+            normals: idx.map(|i| &self.mesh.normals()[i]),
+        };
+        let Some(raster) = RasterTriangle::new(&corners, self.viewport) else {
             return Visited {
                 rasterized: false,
                 clipped: false,
@@ -140,7 +142,8 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 home: None,
             };
         };
-        let inv_w = pv.map(|v| v.inv_w);
+        let inv_w = corners.projected.map(|v| v.inv_w);
+        let normals = corners.normals.map(|n| *n);
         let classes = self.classify(normals, Some(inv_w), raster.area2(), memo.map(|m| (m, tri)));
         piece(&raster, classes);
         Visited {
@@ -207,18 +210,32 @@ fn clipped_polygon(
     )
 }
 
-/// The rasterizer's vertices of an unclipped triangle: its projected
-/// vertices widened, with the mesh's normals.
-#[inline(always)]
-pub(super) fn screen_vertices(
-    pv: [&ProjectedVertex; 3],
-    normals: [Normal; 3],
-) -> [ScreenVertex; 3] {
-    core::array::from_fn(|k| ScreenVertex {
-        x: i32::from(pv[k].x),
-        y: i32::from(pv[k].y),
-        depth: i32::from(pv[k].depth),
-        inv_w: i32::from(pv[k].inv_w),
-        normal: normals[k].to_i32(),
-    })
+/// An unclipped mesh triangle's corners, read in place by the set-up: its
+/// projected vertices and its normals.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct MeshCorners<'a> {
+    pub projected: [&'a ProjectedVertex; 3],
+    pub normals: [&'a Normal; 3],
+}
+
+impl Corners for MeshCorners<'_> {
+    #[inline(always)]
+    fn xy(&self, k: usize) -> (i32, i32) {
+        (
+            i32::from(self.projected[k].x),
+            i32::from(self.projected[k].y),
+        )
+    }
+    #[inline(always)]
+    fn depth(&self, k: usize) -> i32 {
+        i32::from(self.projected[k].depth)
+    }
+    #[inline(always)]
+    fn inv_w(&self, k: usize) -> i32 {
+        i32::from(self.projected[k].inv_w)
+    }
+    #[inline(always)]
+    fn normal(&self, k: usize) -> [i32; 3] {
+        self.normals[k].to_i32()
+    }
 }
