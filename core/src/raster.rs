@@ -426,6 +426,21 @@ pub(crate) fn perspective_factors(inv_w: [i32; 3]) -> [i32; 3] {
     inv_w.map(|w| w << shift)
 }
 
+/// What the fill rule takes off the edge function of a directed edge
+/// `(dx, dy)` (`|dx|, |dy| < 2^15`, as within the guard band): 0 for a top
+/// or left edge (`dy > 0`, or `dy = 0` and `dx < 0`), which keeps the pixel
+/// centres exactly on it, else 1.
+///
+/// Top or left is `(dy, -dx)` above `(0, 0)` in lexicographic order, which
+/// for `|dx| < 2^15` is `2^16 dy - dx > 0`; the bias is the sign bit of
+/// `2^16 dy - dx - 1`, with no branch. Written as the two compares, the
+/// three edges' flags were spilled to the stack: the set-up cost 1.5% of
+/// the demo frame more on the M4F.
+#[inline(always)]
+fn fill_bias(dx: i32, dy: i32) -> i32 {
+    (((dy << 16) - dx - 1) as u32 >> 31) as i32
+}
+
 /// The first and last pixel index whose centre lies in `[lo, hi]` (sub-pixel
 /// coordinates from the centre of a viewport `size` pixels across), not
 /// clamped: pixel `i` has its centre at `16 i + 8 - 8 size`, so they are
@@ -465,8 +480,7 @@ impl RasterTriangle {
             .enumerate()
         {
             let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-            let top_left = (dy == 0 && dx < 0) || dy > 0;
-            unbias[k] = if top_left { 0 } else { 1 };
+            unbias[k] = fill_bias(dx, dy);
             e[k] = dy * (cx - a.0) - dx * (cy - a.1) - unbias[k];
             e_dx[k] = dy * SUBPIXELS;
             e_dy[k] = -dx * SUBPIXELS;
@@ -731,6 +745,17 @@ impl RasterTriangle {
 #[allow(clippy::float_arithmetic)] // tests compare against f64 references
 mod tests {
     use super::*;
+
+    #[test]
+    fn fill_bias_is_the_top_left_rule() {
+        let rule = |dx: i32, dy: i32| i32::from(!((dy == 0 && dx < 0) || dy > 0));
+        let edges = (-300..=300).chain([-32767, -32736, -16384, 16384, 32736, 32767]);
+        for dx in edges.clone() {
+            for dy in edges.clone() {
+                assert_eq!(fill_bias(dx, dy), rule(dx, dy), "({dx}, {dy})");
+            }
+        }
+    }
 
     #[test]
     fn area_scale_against_exact_division() {
