@@ -452,18 +452,55 @@ pub(crate) fn pixel_range(lo: i32, hi: i32, size: i32) -> (i32, i32) {
 }
 
 impl RasterTriangle {
+    /// A triangle with no pixels, to be [`Self::set_up`].
+    pub const EMPTY: Self = Self {
+        x_min: 0,
+        x_max: -1,
+        y_min: 0,
+        y_max: -1,
+        e: [0; 3],
+        e_dx: [0; 3],
+        e_dy: [0; 3],
+        unbias: [0; 3],
+        area2: 1,
+        weight_shl: 0,
+        weight_shr: 0,
+        normals: [[0; 3]; 3],
+        normal_shift: 14,
+        z: 0,
+        z_dx: 0,
+        z_dy: 0,
+        area_scale: AreaScale { r: 1, shift: 0 },
+    };
+
     /// Sets up a triangle for a `viewport`; `None` if it is culled (see
     /// [`Footprint`]).
     #[inline(always)]
     pub fn new(v: &impl Corners, viewport: Viewport) -> Option<Self> {
+        let mut t = Self::EMPTY;
+        t.set_up(v, viewport).then_some(t)
+    }
+
+    /// [`Self::new`] into `self`: returns whether the triangle was set up
+    /// (else it is culled and `self` is left as it was). Each value is
+    /// written to `self` as it is found: a set-up keeps about 40 words, and
+    /// built in registers and moved into place at the end, most of them
+    /// went through the stack twice.
+    #[inline(always)]
+    pub fn set_up(&mut self, v: &impl Corners, viewport: Viewport) -> bool {
         let p = [v.xy(0), v.xy(1), v.xy(2)];
-        let Footprint {
+        let Some(Footprint {
             area2,
             x_min,
             x_max,
             y_min,
             y_max,
-        } = Footprint::new(p, viewport)?;
+        }) = Footprint::new(p, viewport)
+        else {
+            return false;
+        };
+        (self.x_min, self.x_max, self.y_min, self.y_max) = (x_min, x_max, y_min, y_max);
+        self.area2 = area2;
         let [(x0, y0), (x1, y1), (x2, y2)] = p;
         let (dx1, dy1) = (x1 - x0, y1 - y0);
         let (dx2, dy2) = (x2 - x0, y2 - y0);
@@ -471,19 +508,16 @@ impl RasterTriangle {
         let cx = SUBPIXELS * x_min + 8 - 8 * w;
         let cy = SUBPIXELS * y_min + 8 - 8 * h;
 
-        let mut e = [0; 3];
-        let mut e_dx = [0; 3];
-        let mut e_dy = [0; 3];
-        let mut unbias = [0; 3];
         for (k, (a, b)) in [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])]
             .into_iter()
             .enumerate()
         {
             let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-            unbias[k] = fill_bias(dx, dy);
-            e[k] = dy * (cx - a.0) - dx * (cy - a.1) - unbias[k];
-            e_dx[k] = dy * SUBPIXELS;
-            e_dy[k] = -dx * SUBPIXELS;
+            let unbias = fill_bias(dx, dy);
+            self.unbias[k] = unbias;
+            self.e[k] = dy * (cx - a.0) - dx * (cy - a.1) - unbias;
+            self.e_dx[k] = dy * SUBPIXELS;
+            self.e_dy[k] = -dx * SUBPIXELS;
         }
 
         // The depth plane, in Q14 depth units plus PLANE_FRACTION bits per
@@ -491,13 +525,16 @@ impl RasterTriangle {
         // product fits an i32, and their difference shifted by 14 is below
         // 2^47 as `scale` needs.
         let scale = AreaScale::new(area2);
+        self.area_scale = scale;
         let z0 = v.depth(0);
         let (dz1, dz2) = (v.depth(1) - z0, v.depth(2) - z0);
         let gx = scale.scale((i64::from(dy1 * dz2) - i64::from(dy2 * dz1)) << 14);
         let gy = scale.scale((i64::from(dx2 * dz1) - i64::from(dx1 * dz2)) << 14);
-        let z = (i64::from(z0) << (14 + PLANE_FRACTION))
+        self.z = (i64::from(z0) << (14 + PLANE_FRACTION))
             .wrapping_add(mul_i64_i32_wrapping(gx, cx - x0))
             .wrapping_add(mul_i64_i32_wrapping(gy, cy - y0));
+        self.z_dx = gx.wrapping_mul(i64::from(SUBPIXELS));
+        self.z_dy = gy.wrapping_mul(i64::from(SUBPIXELS));
 
         // Barycentric weights: 2 area scaled into [2^15, 2^16).
         let bits = 32 - leading_zeros(area2 as u32);
@@ -506,40 +543,25 @@ impl RasterTriangle {
         } else {
             (16 - bits, 0)
         };
+        (self.weight_shl, self.weight_shr) = (weight_shl, weight_shr);
         // The vertex normals the Phong tiers interpolate, each premultiplied
         // by its perspective weight (the Gouraud tier does not read them, but
         // setting them here costs less than the zeroing a later fill would
         // need), and the shift that brings their blend to Q15.
         let f = perspective_factors([v.inv_w(0), v.inv_w(1), v.inv_w(2)]);
         let f_max = f[0].max(f[1]).max(f[2]) as u32;
-        let normals = core::array::from_fn(|k| v.normal(k).map(|c| (c * f[k]) >> 16));
+        for (k, n) in self.normals.iter_mut().enumerate() {
+            *n = v.normal(k).map(|c| (c * f[k]) >> 16);
+        }
         // sum_k w_k |N_k| <= (2 area)' 2^14 f_max / 2^16: shift by 14 when
         // that is below 2^29, else by 15, so |n| <= 2^15 and >= 2^14 |m|.
         let scaled_area = (area2 as u32) << weight_shl >> weight_shr;
-        let normal_shift = if scaled_area * f_max < 1 << 31 {
+        self.normal_shift = if scaled_area * f_max < 1 << 31 {
             14
         } else {
             15
         };
-        Some(Self {
-            x_min,
-            x_max,
-            y_min,
-            y_max,
-            e,
-            e_dx,
-            e_dy,
-            unbias,
-            area2,
-            weight_shl,
-            weight_shr,
-            normals,
-            normal_shift,
-            z,
-            z_dx: gx.wrapping_mul(i64::from(SUBPIXELS)),
-            z_dy: gy.wrapping_mul(i64::from(SUBPIXELS)),
-            area_scale: scale,
-        })
+        true
     }
 
     /// Twice the triangle's area, sub-pixels^2.

@@ -5,6 +5,7 @@
 use embedded_graphics::Pixel;
 use embedded_graphics::prelude::{DrawTarget, Point};
 
+use crate::raster::RasterTriangle;
 use crate::target::OutputColor;
 
 use super::Frame;
@@ -25,25 +26,33 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let height = i32::from(self.viewport.height());
         let range = BandRange::new(0, height, height);
         let mut result = Ok(());
+        let mut scratch = RasterTriangle::EMPTY;
         for (index, tri) in self.mesh.triangles().iter().enumerate() {
             let Locate::Visit { clip_bits, .. } = self.locate(tri, &range) else {
                 continue;
             };
-            self.visit(tri, clip_bits, &range, None, &mut |raster, classes| {
-                // Under local lighting the classes are those of its own path.
-                let mask = match &self.shader.local {
-                    None => classes.mask,
-                    Some(local) => {
-                        self.local_mask(tri, local, !clip_bits.is_none(), raster.area2())
-                    }
-                };
-                let c = color(index, mask != 0);
-                raster.walk(0, height - 1, |x, y, _, _| {
-                    if result.is_ok() {
-                        result = target.draw_iter(core::iter::once(Pixel(Point::new(x, y), c)));
-                    }
-                });
-            });
+            self.visit(
+                tri,
+                clip_bits,
+                &range,
+                None,
+                &mut scratch,
+                &mut |raster, classes| {
+                    // Under local lighting the classes are those of its own path.
+                    let mask = match &self.shader.local {
+                        None => classes.mask,
+                        Some(local) => {
+                            self.local_mask(tri, local, !clip_bits.is_none(), raster.area2())
+                        }
+                    };
+                    let c = color(index, mask != 0);
+                    raster.walk(0, height - 1, |x, y, _, _| {
+                        if result.is_ok() {
+                            result = target.draw_iter(core::iter::once(Pixel(Point::new(x, y), c)));
+                        }
+                    });
+                },
+            );
         }
         result
     }

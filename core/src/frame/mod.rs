@@ -39,6 +39,7 @@ use embedded_graphics::primitives::Rectangle;
 
 use crate::math::Vec3;
 use crate::mesh::Mesh;
+use crate::raster::RasterTriangle;
 use crate::shade::{PixelShader, Shading, ShadingMode};
 use crate::stats::Stats;
 use crate::target::{BandBuffer, BufferError, OutputColor};
@@ -521,13 +522,15 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         // The counters live in a local so `draw_triangle` can update them
         // while it borrows `self`.
         let mut stats = self.stats;
+        // The set-up's scratch, written in place by each triangle.
+        let mut raster = RasterTriangle::EMPTY;
         let chunks = self.mesh.triangles().chunks(bins.chunk);
         for (tris, span) in chunks.zip(bins.spans.chunks_exact(2)) {
             if hi < span[0] || lo > span[1] {
                 continue;
             }
             for tri in tris {
-                self.walk_triangle::<BINNED>(tri, &range, bins, band, &mut stats);
+                self.walk_triangle::<BINNED>(tri, &range, bins, (band, &mut raster), &mut stats);
             }
         }
         self.stats = stats;
@@ -549,6 +552,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
     ) {
         let range = *range;
         let mut stats = self.stats;
+        let mut raster = RasterTriangle::EMPTY;
         let triangles = self.mesh.triangles();
         for (entries, span) in list.chunks(2 * bins.chunk).zip(bins.spans.chunks_exact(2)) {
             if hi < span[0] || lo > span[1] {
@@ -557,7 +561,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             for entry in entries.chunks_exact(2) {
                 let i = usize::from(u16::from_le_bytes([entry[0], entry[1]]));
                 if let Some(tri) = triangles.get(i) {
-                    self.walk_triangle::<true>(tri, &range, bins, band, &mut stats);
+                    self.walk_triangle::<true>(tri, &range, bins, (band, &mut raster), &mut stats);
                 }
             }
         }
@@ -572,7 +576,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         tri: &crate::mesh::Triangle,
         range: &BandRange,
         bins: &Bins<'_>,
-        band: &mut BandBuffer<'_, C>,
+        (band, raster): (&mut BandBuffer<'_, C>, &mut RasterTriangle),
         stats: &mut Stats,
     ) {
         match self.locate(tri, range) {
@@ -581,7 +585,8 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 stats.triangles_culled += u32::from(home && !BINNED);
             }
             Locate::Visit { home, clip_bits } => {
-                let visited = self.draw_triangle(tri, clip_bits, range, bins.memo, band, stats);
+                let visited =
+                    self.draw_triangle(tri, clip_bits, range, bins.memo, (band, raster), stats);
                 let counted = !BINNED || visited.rasterized || visited.clipped;
                 if counted && visited.home.unwrap_or(home) {
                     count_triangle(stats, self.options.mode, visited);
@@ -600,24 +605,31 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         clip_bits: Outcode,
         range: &BandRange,
         memo: Option<ClassMemo<'_>>,
-        band: &mut BandBuffer<'_, C>,
+        (band, raster): (&mut BandBuffer<'_, C>, &mut RasterTriangle),
         stats: &mut Stats,
     ) -> Visited {
         if let Some(local) = &self.shader.local {
             return self.draw_local(tri, clip_bits, range, memo, band, stats, local);
         }
-        self.visit(tri, clip_bits, range, memo, &mut |raster, classes| {
-            rasterize(
-                &self.shader,
-                &self.options,
-                stats,
-                raster,
-                classes,
-                band,
-                range.y0,
-                range.rows,
-            )
-        })
+        self.visit(
+            tri,
+            clip_bits,
+            range,
+            memo,
+            raster,
+            &mut |raster, classes| {
+                rasterize(
+                    &self.shader,
+                    &self.options,
+                    stats,
+                    raster,
+                    classes,
+                    band,
+                    range.y0,
+                    range.rows,
+                )
+            },
+        )
     }
 }
 

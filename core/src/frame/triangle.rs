@@ -109,8 +109,9 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     }
 
     /// Sets up a triangle located in `band` (clipping it first if
-    /// `clip_bits` says so), classifies it (through its `memo` slot, if
-    /// any, when unclipped), and hands each front-facing piece to `piece`.
+    /// `clip_bits` says so; an unclipped one in place in `raster`, the
+    /// walk's scratch), classifies it (through its `memo` slot, if any,
+    /// when unclipped), and hands each front-facing piece to `piece`.
     /// Inlined into its callers, so that `piece` is called directly rather
     /// than through the `dyn` pointer; the clipped path keeps its polygon
     /// buffers out of line ([`Self::visit_clipped`]).
@@ -123,6 +124,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         clip_bits: Outcode,
         band: &BandRange,
         memo: Option<ClassMemo<'_>>,
+        raster: &mut RasterTriangle,
         piece: &mut dyn FnMut(&RasterTriangle, Classes),
     ) -> Visited {
         let idx = tri.map(usize::from);
@@ -134,18 +136,18 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             projected: idx.map(|i| &self.vertices[i]),
             normals: idx.map(|i| &self.mesh.normals()[i]),
         };
-        let Some(raster) = RasterTriangle::new(&corners, self.viewport) else {
+        if !raster.set_up(&corners, self.viewport) {
             return Visited {
                 rasterized: false,
                 clipped: false,
                 classes: None,
                 home: None,
             };
-        };
+        }
         let inv_w = corners.projected.map(|v| v.inv_w);
         let normals = corners.normals.map(|n| *n);
         let classes = self.classify(normals, Some(inv_w), raster.area2(), memo.map(|m| (m, tri)));
-        piece(&raster, classes);
+        piece(raster, classes);
         Visited {
             rasterized: true,
             clipped: false,
