@@ -46,7 +46,7 @@ STAGES = [
     ("vertex pass", r"frame::Frame<.*>::new|project_vertex|Pose::project"),
     ("shading", r"shade\.rs|rsqrt\.rs|pow\.rs|from_codes|PixelShader"),
     ("rasterization (span loop)", r"RasterTriangle::walk|RasterTriangle::rasterize|Varying|Blend"),
-    ("triangle setup", r"RasterTriangle::new|set_normals|Footprint|Reciprocal|AreaScale|perspective_factors|pixel_range|gouraud_blend|gouraud_codes|GouraudBound"),
+    ("triangle setup", r"RasterTriangle::new|RasterTriangle::set_up|set_normals|Footprint|Reciprocal|AreaScale|perspective_factors|pixel_range|gouraud_blend|gouraud_codes|GouraudBound"),
     ("classification", r"classify|frame/tiers\.rs"),
     ("clipping", r"clip\.rs|prepare_clipped|frame::fan"),
     ("band clear", r"BandBuffer.*clear"),
