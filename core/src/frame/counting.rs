@@ -20,13 +20,13 @@ pub(super) fn count_triangle(stats: &mut Stats, mode: ShadingMode, visited: Visi
     let blinn = match mode {
         ShadingMode::Blinn | ShadingMode::Cutoff => true,
         ShadingMode::Lambert => false,
-        ShadingMode::Adaptive | ShadingMode::Paper => visited.classes.is_some_and(|c| c.mask != 0),
+        ShadingMode::Adaptive | ShadingMode::Paper => visited.tier.is_some_and(|t| t.specular),
     };
     if blinn {
         stats.triangles_blinn += 1;
     } else {
         stats.triangles_lambert += 1;
-        stats.triangles_gouraud += u32::from(visited.classes.is_some_and(|c| c.gouraud.is_some()));
+        stats.triangles_gouraud += u32::from(visited.tier.is_some_and(|t| t.gouraud));
     }
 }
 

@@ -96,7 +96,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             return Visited {
                 rasterized,
                 clipped: true,
-                classes: rasterized.then_some(classes),
+                tier: rasterized.then(|| classes.tier()),
                 home: Some(home),
             };
         }
@@ -109,7 +109,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             return Visited {
                 rasterized: false,
                 clipped: false,
-                classes: None,
+                tier: None,
                 home: None,
             };
         };
@@ -130,7 +130,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         Visited {
             rasterized: true,
             clipped: false,
-            classes: Some(classes),
+            tier: Some(classes.tier()),
             home: None,
         }
     }

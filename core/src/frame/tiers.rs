@@ -31,6 +31,28 @@ pub(super) struct Classes {
     pub gouraud: Option<([[i32; 3]; 3], u32)>,
 }
 
+impl Classes {
+    /// What the counters keep of these classes.
+    #[inline(always)]
+    pub fn tier(&self) -> Tier {
+        Tier {
+            specular: self.mask != 0,
+            gouraud: self.gouraud.is_some(),
+        }
+    }
+}
+
+/// The tier a drawn triangle was shaded in, for [`super::counting`]: the
+/// two bits of its [`Classes`] the counters read (the classes themselves,
+/// with the Gouraud codes, are 44 bytes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Tier {
+    /// Some light's specular term is evaluated or tested.
+    pub specular: bool,
+    /// Shaded Gouraud.
+    pub gouraud: bool,
+}
+
 impl<C: OutputColor> Frame<'_, '_, C> {
     /// Which lights each pixel of a triangle with these normals evaluates,
     /// and whether it is shaded Gouraud. `inv_w`: the perspective weights of
@@ -170,7 +192,7 @@ pub(super) fn rasterize<C: OutputColor>(
     options: &RenderOptions<C>,
     stats: &mut Stats,
     raster: &RasterTriangle,
-    classes: Classes,
+    classes: &Classes,
     band: &mut BandBuffer<'_, C>,
     y0: i32,
     rows: i32,

@@ -20,7 +20,7 @@ use crate::transform::{Outcode, ProjectedVertex, Transform};
 use super::Frame;
 use super::bands::BandRange;
 use super::memo::ClassMemo;
-use super::tiers::Classes;
+use super::tiers::{Classes, Tier};
 
 /// Where a triangle stands with respect to the view, from its vertices'
 /// outcodes.
@@ -73,7 +73,8 @@ pub(super) struct Visited {
     /// Some piece was front-facing with a non-zero area.
     pub rasterized: bool,
     pub clipped: bool,
-    pub classes: Option<Classes>,
+    /// The tier it was shaded in, if drawn.
+    pub tier: Option<Tier>,
     /// For a clipped triangle: whether this band is its home band.
     pub home: Option<bool>,
 }
@@ -125,7 +126,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         band: &BandRange,
         memo: Option<ClassMemo<'_>>,
         raster: &mut RasterTriangle,
-        piece: &mut dyn FnMut(&RasterTriangle, Classes),
+        piece: &mut dyn FnMut(&RasterTriangle, &Classes),
     ) -> Visited {
         let idx = tri.map(usize::from);
         if !clip_bits.is_none() {
@@ -140,18 +141,18 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             return Visited {
                 rasterized: false,
                 clipped: false,
-                classes: None,
+                tier: None,
                 home: None,
             };
         }
         let inv_w = corners.projected.map(|v| v.inv_w);
         let normals = corners.normals.map(|n| *n);
         let classes = self.classify(normals, Some(inv_w), raster.area2(), memo.map(|m| (m, tri)));
-        piece(raster, classes);
+        piece(raster, &classes);
         Visited {
             rasterized: true,
             clipped: false,
-            classes: Some(classes),
+            tier: Some(classes.tier()),
             home: None,
         }
     }
@@ -166,7 +167,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         normals: [Normal; 3],
         clip_bits: Outcode,
         band: &BandRange,
-        piece: &mut dyn FnMut(&RasterTriangle, Classes),
+        piece: &mut dyn FnMut(&RasterTriangle, &Classes),
     ) -> Visited {
         let positions = idx.map(|i| self.mesh.positions()[i]);
         let poly = clipped_polygon(&self.transform, positions, normals, clip_bits);
@@ -181,13 +182,13 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             let piece_vertices = [poly[0], poly[i], poly[i + 1]];
             if let Some(raster) = RasterTriangle::new(&piece_vertices, self.viewport) {
                 rasterized = true;
-                piece(&raster, classes);
+                piece(&raster, &classes);
             }
         }
         Visited {
             rasterized,
             clipped: true,
-            classes: rasterized.then_some(classes),
+            tier: rasterized.then(|| classes.tier()),
             home: Some(home),
         }
     }
