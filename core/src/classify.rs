@@ -108,6 +108,26 @@ impl HighlightCone {
     pub fn half_vector(&self) -> Direction {
         self.h
     }
+
+    /// Whether some vertex of a triangle with these normals is within the
+    /// cut-off for certain, so that [`TriangleNormals::needs_specular`] says
+    /// Blinn for this light (it tests the same first): the cheap half of the
+    /// test, with no [`TriangleNormals`] to build. `true` also when every
+    /// triangle is Blinn.
+    #[inline(always)]
+    pub fn has_vertex_within(&self, normals: &[Normal; 3]) -> bool {
+        self.always
+            || normals
+                .iter()
+                .any(|n| self.clearly_within(i64::from(self.h.dot_q14(n.to_i32()))))
+    }
+
+    /// Whether a vertex with `a = N.H` (Q29) is within the cut-off for
+    /// certain: `a >= c (1 + 2^-11) > c |N|`, with `|N|` within `2^-12` of 1.
+    #[inline(always)]
+    fn clearly_within(&self, a: i64) -> bool {
+        a - (a.abs() >> 11) >= self.c
+    }
 }
 
 /// The per-triangle half of the test: the vertex normals and what all lights
@@ -165,10 +185,10 @@ impl TriangleNormals {
         let mut upper = i64::MIN;
         for (i, &ai) in a.iter().enumerate() {
             let ai = i64::from(ai);
-            let slack = ai.abs() >> 11;
-            if ai - slack >= cone.c {
-                return true; // a_i >= c (1 + 2^-11) > c |Ni|
+            if cone.clearly_within(ai) {
+                return true;
             }
+            let slack = ai.abs() >> 11;
             if ai + slack >= cone.c && vertex_exact(ai, self.nn[i], cone) {
                 return true;
             }
@@ -303,6 +323,35 @@ mod tests {
         // Far away: Lambert under both tests.
         assert!(!t.needs_specular(&cone([1.0, 0.0, 0.2], 0.9), Test::Exact));
         assert!(!t.needs_specular(&cone([0.0, -1.0, 0.0], 0.5), Test::Exact));
+    }
+
+    #[test]
+    fn a_vertex_within_the_cut_off_is_blinn() {
+        // The cheap half of the test names a light only if the whole test
+        // does, and it does name some: over a grid of half vectors and
+        // cut-offs against one small triangle.
+        let normals = [
+            normal(0.1, 0.0, 1.0),
+            normal(-0.05, 0.09, 1.0),
+            normal(-0.05, -0.09, 1.0),
+        ];
+        let t = TriangleNormals::new(normals);
+        let mut sure = 0;
+        for i in -10..=10 {
+            for j in -10..=10 {
+                let h = [f64::from(i) * 0.02, f64::from(j) * 0.02, 1.0];
+                for c in [0.9, 0.99, 0.999, 0.9999, 1.0] {
+                    let cone = cone(h, c);
+                    if cone.has_vertex_within(&normals) {
+                        sure += 1;
+                        assert!(t.needs_specular(&cone, Test::EdgesOnly), "{h:?} {c}");
+                    }
+                }
+            }
+        }
+        assert!(sure > 100 && sure < 21 * 21 * 5, "{sure}");
+        // A cut-off at or below zero: every triangle is Blinn.
+        assert!(cone([0.0, -1.0, 0.0], -0.5).has_vertex_within(&normals));
     }
 
     #[test]

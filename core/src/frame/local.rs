@@ -216,7 +216,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 live,
                 local.lights.is_empty(),
                 memo,
-                |tri| run(tri, Test::Exact),
+                (|| 0, |tri| run(tri, Test::Exact)),
             ),
             ShadingMode::Paper => {
                 classes(run(&TriangleNormals::new(normals), Test::EdgesOnly), None)

@@ -117,9 +117,16 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 classes(live, None)
             }
             ShadingMode::Adaptive => {
-                self.adaptive_classes(normals, inv_w, area2, live, true, memo, |tri| {
-                    run(tri, Test::Exact)
-                })
+                let sure = || sure_blinn(&self.shader, live, &normals);
+                self.adaptive_classes(
+                    normals,
+                    inv_w,
+                    area2,
+                    live,
+                    true,
+                    memo,
+                    (sure, |tri| run(tri, Test::Exact)),
+                )
             }
             ShadingMode::Paper => {
                 classes(run(&TriangleNormals::new(normals), Test::EdgesOnly), None)
@@ -129,7 +136,10 @@ impl<C: OutputColor> Frame<'_, '_, C> {
 
     /// The adaptive tier of a triangle large enough to classify, for both
     /// paths: `run` is the exact test (the lights of `live` whose specular
-    /// term some pixel needs), and a triangle that needs none for any light
+    /// term some pixel needs), and `sure` its cheap half (lights that some
+    /// vertex is within the cut-off of for certain, which `run` would name
+    /// too; when that is every live light, `run` and the `TriangleNormals`
+    /// it needs are skipped). A triangle that needs none for any light
     /// is shaded Gouraud if `gouraud_allowed`, `inv_w` (unclipped) and
     /// its area qualify and the tier's bound holds. Through `memo` (the
     /// frame's memo and the triangle) when there is one: a triangle
@@ -147,7 +157,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         live: u8,
         gouraud_allowed: bool,
         memo: Option<(ClassMemo<'_>, &Triangle)>,
-        run: impl Fn(&TriangleNormals) -> u8,
+        (sure, run): (impl Fn() -> u8, impl Fn(&TriangleNormals) -> u8),
     ) -> Classes {
         let memo = memo.map(|(m, tri)| m.slot(self.mesh.triangles(), tri));
         let gouraud_codes = |tri: &TriangleNormals| match inv_w {
@@ -160,6 +170,12 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             Memoized::Blinn => (live, None),
             Memoized::Lambert => (0, None),
             Memoized::Gouraud => (0, self.shader.gouraud_codes_again(normals)),
+            Memoized::Unknown if live != 0 && sure() == live => {
+                if let Some(slot) = memo {
+                    slot.set(Memoized::Blinn);
+                }
+                (live, None)
+            }
             Memoized::Unknown => {
                 let tri = TriangleNormals::new(normals);
                 let mask = run(&tri);
@@ -181,6 +197,20 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             gouraud,
         }
     }
+}
+
+/// The lights of `live` whose cut-off some vertex of a triangle with these
+/// `normals` is within for certain
+/// ([`crate::classify::HighlightCone::has_vertex_within`]): Blinn for those
+/// lights, with no exact test. Out of line, as the exact test is.
+#[inline(never)]
+fn sure_blinn(shader: &PixelShader, live: u8, normals: &[Normal; 3]) -> u8 {
+    shader
+        .lights
+        .iter()
+        .enumerate()
+        .filter(|(i, l)| live & (1 << i) != 0 && l.cone.has_vertex_within(normals))
+        .fold(0u8, |m, (i, _)| m | 1 << i)
 }
 
 /// Rasterizes one piece of a triangle into `band` and adds what it did to
