@@ -22,7 +22,7 @@ use super::bands::BandRange;
 use super::counting::count_pixels;
 use super::memo::ClassMemo;
 use super::tiers::{CLASSIFY_MIN_AREA2, Classes, draw_gouraud, halfway, specular_policy};
-use super::triangle::{MeshCorners, Visited};
+use super::triangle::Visited;
 use super::{Frame, RenderOptions};
 
 impl<C: OutputColor> Frame<'_, '_, C> {
@@ -100,18 +100,10 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 home: Some(home),
             };
         }
-        let pv = idx.map(|i| &self.vertices[i]);
-        let corners = MeshCorners {
-            projected: pv,
-            normals: idx.map(|i| &self.mesh.normals()[i]),
-        };
+        let corners = self.mesh_corners(idx);
+        let pv = corners.projected;
         let Some(raster) = RasterTriangle::new(&corners, self.viewport) else {
-            return Visited {
-                rasterized: false,
-                clipped: false,
-                tier: None,
-                home: None,
-            };
+            return Visited::CULLED;
         };
         let inv_w = pv.map(|v| v.inv_w);
         let classes = self.classify_local(

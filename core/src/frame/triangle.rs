@@ -79,6 +79,16 @@ pub(super) struct Visited {
     pub home: Option<bool>,
 }
 
+impl Visited {
+    /// An unclipped triangle that the set-up culled.
+    pub const CULLED: Self = Self {
+        rasterized: false,
+        clipped: false,
+        tier: None,
+        home: None,
+    };
+}
+
 impl<C: OutputColor> Frame<'_, '_, C> {
     /// Where a triangle stands with respect to `band`: three index loads,
     /// the outcodes and the vertical extent. This runs for every triangle in
@@ -133,17 +143,9 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             let normals = idx.map(|i| self.mesh.normals()[i]);
             return self.visit_clipped(idx, normals, clip_bits, band, piece);
         }
-        let corners = MeshCorners {
-            projected: idx.map(|i| &self.vertices[i]),
-            normals: idx.map(|i| &self.mesh.normals()[i]),
-        };
+        let corners = self.mesh_corners(idx);
         if !raster.set_up(&corners, self.viewport) {
-            return Visited {
-                rasterized: false,
-                clipped: false,
-                tier: None,
-                home: None,
-            };
+            return Visited::CULLED;
         }
         let inv_w = corners.projected.map(|v| v.inv_w);
         let normals = corners.normals.map(|n| *n);
@@ -154,6 +156,16 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             clipped: false,
             tier: Some(classes.tier()),
             home: None,
+        }
+    }
+
+    /// The corners of the unclipped mesh triangle with vertex indices `idx`,
+    /// read in place by the set-up.
+    #[inline(always)]
+    pub(super) fn mesh_corners(&self, idx: [usize; 3]) -> MeshCorners<'_> {
+        MeshCorners {
+            projected: idx.map(|i| &self.vertices[i]),
+            normals: idx.map(|i| &self.mesh.normals()[i]),
         }
     }
 
