@@ -170,16 +170,14 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             Memoized::Blinn => (live, None),
             Memoized::Lambert => (0, None),
             Memoized::Gouraud => (0, self.shader.gouraud_codes_again(normals)),
-            Memoized::Unknown if live != 0 && sure() == live => {
-                if let Some(slot) = memo {
-                    slot.set(Memoized::Blinn);
-                }
-                (live, None)
-            }
             Memoized::Unknown => {
-                let tri = TriangleNormals::new(normals);
-                let mask = run(&tri);
-                let gouraud = if mask == 0 { gouraud_codes(&tri) } else { None };
+                let (mask, gouraud) = if live != 0 && sure() == live {
+                    (live, None)
+                } else {
+                    let tri = TriangleNormals::new(normals);
+                    let mask = run(&tri);
+                    (mask, if mask == 0 { gouraud_codes(&tri) } else { None })
+                };
                 if let Some(slot) = memo {
                     slot.set(match (mask, gouraud) {
                         (0, Some(_)) => Memoized::Gouraud,
