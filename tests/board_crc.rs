@@ -16,7 +16,7 @@ use embedded_graphics::pixelcolor::Rgb565;
 use embedded_graphics::prelude::Size;
 use glisten::math::trig::Angle;
 use glisten::setup::{Budget, Material, demo};
-use glisten::{Mesh, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading};
+use glisten::{Bins, Mesh, ProjectedVertex, RenderBuffers, RenderOptions, Scene, Shading};
 
 // The firmware's checksum target and scenes: modules of the test binary
 // (tests/main.rs), shared with `firmware_crc`.
@@ -62,7 +62,7 @@ fn frame_crc(data: &glisten_mesh::OwnedMesh, n: u32) -> u32 {
     let pixels = usize::from(spec.width) * turntable::BAND_ROWS;
     let mut colors = vec![Rgb565::new(0, 0, 0); pixels];
     let mut depths = vec![0u16; pixels];
-    let mut bins = vec![0u8; turntable::BIN_BYTES];
+    let mut bins = vec![0u8; turntable::CHUNK_BYTES + Bins::memo_bytes(mesh.triangle_count())];
     let mut display = crc::CrcDisplay::new(Size::new(spec.width.into(), spec.height.into()));
     RenderBuffers::new(&mut vertices, &mut colors, &mut depths, &mut bins)
         .render(&scene, &pose, options, &mut display)

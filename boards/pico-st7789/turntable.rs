@@ -16,6 +16,8 @@ pub const HOST_FRAMES: u32 = 8;
 /// stacks, fit in 64 KB of RAM; 8-row bands cost 5% more than 12-row ones.
 pub const BAND_ROWS: usize = 8;
 
-/// Bytes of bins for `Frame::draw_binned` (the value `firmware/` measured
-/// fastest for this mesh).
-pub const BIN_BYTES: usize = 512;
+/// Bytes of the bins' chunk pairs (the value `firmware/` measured fastest
+/// for this mesh). The bins hold the mesh's classification memo besides
+/// (`Bins::memo_bytes`, 2 bits a triangle), so that a triangle that spans
+/// several bands is classified once a frame.
+pub const CHUNK_BYTES: usize = 512;

@@ -43,10 +43,12 @@ const _: () = assert!(
 /// The mesh, validated at compile time (in the generated source).
 pub const MESH: Mesh<'static> = baked::MESH;
 
+/// Bytes of bins: the chunks' pairs and the classification memo.
+pub const BIN_BYTES: usize = turntable::CHUNK_BYTES + Bins::memo_bytes(MESH.triangle_count());
+
 /// One core's buffers: the vertex pass's (10 bytes per mesh vertex), a
 /// band of colour and depth (4 bytes per pixel) and the bins.
-pub type Storage =
-    RenderStorage<Rgb565, { baked::VERTICES }, BAND_PIXELS, { turntable::BIN_BYTES }>;
+pub type Storage = RenderStorage<Rgb565, { baked::VERTICES }, BAND_PIXELS, BIN_BYTES>;
 
 /// Empty buffers, all zero bytes (so they live in `.bss`).
 pub const EMPTY_STORAGE: Storage = Storage::new(Rgb565::new(0, 0, 0));
