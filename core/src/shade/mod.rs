@@ -721,7 +721,13 @@ impl PixelShader {
         let Some(inv) = InvLength::coarse(nn) else {
             return (acc, None);
         };
-        for light in &self.lights {
+        // Counted by index: the slice iterator's loop worked out its trip
+        // count from the byte length (a division by the light's 96 bytes)
+        // at every pixel. M4F -0.5% (demo) and -1.7% (peer scene) a frame;
+        // v6-M the same.
+        #[allow(clippy::needless_range_loop)]
+        for i in 0..self.lights.len() {
+            let light = &self.lights[i];
             let cos_l = inv.cosine_q16(n.dot(light.l));
             if cos_l > 0 {
                 // Q16, at most 1.0 (the coarse cosine can round above it).
