@@ -715,7 +715,11 @@ impl PixelShader {
             Some(_) => unit30(sub(tri.eye, p)).map_or([0, 0, 0], |(u, _)| u),
         };
         let mut k = 0;
-        for (i, light) in self.lights.iter().enumerate() {
+        // Counted by index, as in `PixelShader::diffuse`: the iterator's
+        // trip count was found per pixel. Floor scene M4F -1.3%, v6-M +0.2%.
+        #[allow(clippy::needless_range_loop)]
+        for i in 0..self.lights.len() {
+            let light = &self.lights[i];
             let (l30, s, directional) = match local.lights.get(k) {
                 Some(fl) if usize::from(fl.index) == i => {
                     k += 1;
