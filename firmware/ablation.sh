@@ -46,15 +46,22 @@ echo "| core commit | demo M4F | demo v6-M | peer M4F | peer M3 | peer v6-M |"
 echo "|---|--:|--:|--:|--:|--:|"
 for commit in "$@"; do
     sha=$(git -C "$root" rev-parse --short "$commit")
-    tree="$scratch/$sha"
+    # One folder for every commit: cargo derives the crates' metadata hashes
+    # (and so their symbol names) from their path, and the M4F build's
+    # code changes with them (up to 1.6% of a frame, see README.md's
+    # "Counting instructions"), so rows built at different paths would
+    # differ by more than their cores do.
+    # (`tar -m`: the files get the time of extraction, so cargo rebuilds
+    # what the last commit left in the shared target folder.)
+    tree="$scratch/tree"
     rm -rf "$tree"
     mkdir -p "$tree"
     # The commit's whole tree (its core inherits the root workspace's
     # fields and lints, and the firmware's build script needs glisten-mesh
     # from sim/mesh), with this checkout's firmware in place of its own.
-    git -C "$root" archive "$sha" | tar -x -C "$tree"
+    git -C "$root" archive "$sha" | tar -x -m -C "$tree"
     rm -rf "$tree/firmware"
-    git -C "$root" archive HEAD firmware | tar -x -C "$tree"
+    git -C "$root" archive HEAD firmware | tar -x -m -C "$tree"
     row="| $sha"
     for spec in "mps2-an386 thumbv7em-none-eabihf an386" "mps2-an385 thumbv6m-none-eabi an385" \
         "mps2-an386 thumbv7em-none-eabihf an386,peer" "mps2-an385 thumbv7m-none-eabi an385,peer" \
