@@ -723,8 +723,8 @@ impl PixelShader {
         };
         // Counted by index: the slice iterator's loop worked out its trip
         // count from the byte length (a division by the light's 96 bytes)
-        // at every pixel. M4F -0.5% (demo) and -1.7% (peer scene) a frame,
-        // M3 -2.5% and -1.7%; v6-M unchanged; the x86 host +1.2%.
+        // at every pixel. Per frame, M4F -0.5 to -2.0% (demo), -0.2 to -1.7%
+        // (peer) by build path; M3 -1.7 to -2.4%; v6-M 0; x86 host +1.2%.
         #[allow(clippy::needless_range_loop)]
         for i in 0..self.lights.len() {
             let light = &self.lights[i];
