@@ -154,8 +154,14 @@ const PLANE_FRACTION: u32 = 8;
 ///
 /// This is the cull test of both the binning pass and the set-up, so the two
 /// agree on which triangles are drawn: a triangle is culled when it is
-/// back-facing, has zero area, or its box holds no pixel centre (a sliver
-/// between two rows or columns of centres: it covers no pixel).
+/// back-facing, has zero area, its box holds no pixel centre (a sliver
+/// between two rows or columns of centres), or it is small (doubled area
+/// below [`SCANNED_AREA2`], a box of at most [`SCANNED_CENTRES`] centres)
+/// and covers none of its box's centres, by the walk's own fill rule. A
+/// dense mesh has many of those: on the peer scene, a fifth of the
+/// front-facing triangles whose box holds a centre cover none, and each
+/// cost a set-up, a tier choice and a call of the piece drawer that drew
+/// nothing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Footprint {
     /// Twice the signed area, positive (front-facing), sub-pixels^2.
@@ -172,6 +178,32 @@ impl Footprint {
     /// guard band), or `None` if it is culled.
     #[inline(always)]
     pub fn new(p: [(i32, i32); 3], viewport: Viewport) -> Option<Self> {
+        let footprint = Self::bounds(p, viewport)?;
+        if footprint.scanned() {
+            let (w, h) = (i32::from(viewport.width()), i32::from(viewport.height()));
+            let centre = (
+                SUBPIXELS * footprint.x_min + 8 - 8 * w,
+                SUBPIXELS * footprint.y_min + 8 - 8 * h,
+            );
+            let edges =
+                [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])].map(|(a, b)| Edge::new(a, b, centre));
+            let covered = footprint.covers_a_centre(
+                edges.map(|e| e.value),
+                edges.map(|e| e.step_x),
+                edges.map(|e| e.step_y),
+            );
+            if !covered {
+                return None;
+            }
+        }
+        Some(footprint)
+    }
+
+    /// [`Self::new`] without the scan of a small box's centres: `None` only
+    /// for a triangle that is back-facing, has zero area or a box with no
+    /// centre. For the set-up, which scans with its own edge functions.
+    #[inline(always)]
+    fn bounds(p: [(i32, i32); 3], viewport: Viewport) -> Option<Self> {
         let [(x0, y0), (x1, y1), (x2, y2)] = p;
         // Each product is below 2^30 (guard band): the difference fits.
         let area2 = (y1 - y0) * (x2 - x0) - (x1 - x0) * (y2 - y0);
@@ -190,6 +222,78 @@ impl Footprint {
             y_min,
             y_max,
         })
+    }
+
+    /// Whether [`Self::new`] tests the box's centres: the triangle and its
+    /// box are small enough.
+    #[inline(always)]
+    fn scanned(&self) -> bool {
+        self.area2 < SCANNED_AREA2
+            && (self.x_max - self.x_min + 1) * (self.y_max - self.y_min + 1) <= SCANNED_CENTRES
+    }
+
+    /// Whether a centre of the box is covered, by the walk's test (all
+    /// three biased edge functions non-negative), for the biased edge
+    /// functions `e` at its first centre and their steps per pixel.
+    #[inline(always)]
+    fn covers_a_centre(&self, e: [i32; 3], step_x: [i32; 3], step_y: [i32; 3]) -> bool {
+        let mut row = e;
+        for _ in self.y_min..=self.y_max {
+            let mut e = row;
+            for _ in self.x_min..=self.x_max {
+                if (e[0] | e[1] | e[2]) >= 0 {
+                    return true;
+                }
+                for (ek, dx) in e.iter_mut().zip(step_x) {
+                    *ek += dx;
+                }
+            }
+            for (rk, dy) in row.iter_mut().zip(step_y) {
+                *rk += dy;
+            }
+        }
+        false
+    }
+}
+
+/// The most pixel centres a triangle's bounding box may hold for
+/// [`Footprint::new`] to test them all: 8, which costs at most eight steps
+/// of the edge functions.
+pub(crate) const SCANNED_CENTRES: i32 = 8;
+
+/// The doubled area (sub-pixels^2) below which [`Footprint::new`] tests a
+/// small box's centres: 3 pixels^2, a triangle of 1.5 pixels.
+///
+/// Measured on the firmware's scenes, over the triangles with a box of at
+/// most [`SCANNED_CENTRES`]: 95% of the peer scene's empty ones are below
+/// it, against 64% of those that cover a centre (whose scan is wasted); on
+/// the demo scene, 96% against 42%. 2 pixels^2 caught fewer (89% on the
+/// peer scene) and cost more: peer adaptive 0.4% (M4F), 0.1% (v6-M).
+pub(crate) const SCANNED_AREA2: i32 = 3 * 256;
+
+/// The edge function of the directed edge `a -> b` at a pixel centre, with
+/// the fill-rule bias taken off, and its steps per pixel in x and y.
+#[derive(Clone, Copy, Debug)]
+struct Edge {
+    value: i32,
+    /// What the bias took off (0 or 1; see [`fill_bias`]).
+    unbias: i32,
+    step_x: i32,
+    step_y: i32,
+}
+
+impl Edge {
+    /// The edge `a -> b` at the pixel centre `centre` (sub-pixels).
+    #[inline(always)]
+    fn new(a: (i32, i32), b: (i32, i32), centre: (i32, i32)) -> Self {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let unbias = fill_bias(dx, dy);
+        Self {
+            value: dy * (centre.0 - a.0) - dx * (centre.1 - a.1) - unbias,
+            unbias,
+            step_x: dy * SUBPIXELS,
+            step_y: -dx * SUBPIXELS,
+        }
     }
 }
 
@@ -478,27 +582,32 @@ impl RasterTriangle {
     #[inline(always)]
     pub fn new(v: &impl Corners, viewport: Viewport) -> Option<Self> {
         let mut t = Self::EMPTY;
-        t.set_up(v, viewport).then_some(t)
+        t.set_up(v, viewport, false).then_some(t)
     }
 
     /// [`Self::new`] into `self`: returns whether the triangle was set up
-    /// (else it is culled and `self` is left as it was). Each value is
-    /// written to `self` as it is found: a set-up keeps about 40 words, and
-    /// built in registers and moved into place at the end, most of them
-    /// went through the stack twice.
+    /// (else it is culled, and `self`, which may hold part of its set-up,
+    /// is not to be drawn). Each value is written to `self` as it is found:
+    /// a set-up keeps about 40 words, and built in registers and moved into
+    /// place at the end, most of them went through the stack twice.
+    ///
+    /// `known_drawn`: the triangle is known to pass [`Footprint::new`] (the
+    /// binning pass's drawable list holds only such triangles), which
+    /// spares the scan of a small box's centres: that second scan cost 0.9%
+    /// of the peer scene's frame.
     #[inline(always)]
-    pub fn set_up(&mut self, v: &impl Corners, viewport: Viewport) -> bool {
+    pub fn set_up(&mut self, v: &impl Corners, viewport: Viewport, known_drawn: bool) -> bool {
         let p = [v.xy(0), v.xy(1), v.xy(2)];
-        let Some(Footprint {
+        let Some(footprint) = Footprint::bounds(p, viewport) else {
+            return false;
+        };
+        let Footprint {
             area2,
             x_min,
             x_max,
             y_min,
             y_max,
-        }) = Footprint::new(p, viewport)
-        else {
-            return false;
-        };
+        } = footprint;
         (self.x_min, self.x_max, self.y_min, self.y_max) = (x_min, x_max, y_min, y_max);
         self.area2 = area2;
         let [(x0, y0), (x1, y1), (x2, y2)] = p;
@@ -512,12 +621,18 @@ impl RasterTriangle {
             .into_iter()
             .enumerate()
         {
-            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-            let unbias = fill_bias(dx, dy);
-            self.unbias[k] = unbias;
-            self.e[k] = dy * (cx - a.0) - dx * (cy - a.1) - unbias;
-            self.e_dx[k] = dy * SUBPIXELS;
-            self.e_dy[k] = -dx * SUBPIXELS;
+            let edge = Edge::new(a, b, (cx, cy));
+            self.unbias[k] = edge.unbias;
+            self.e[k] = edge.value;
+            self.e_dx[k] = edge.step_x;
+            self.e_dy[k] = edge.step_y;
+        }
+        // The rest of Footprint::new's test, with these edge functions.
+        if !known_drawn
+            && footprint.scanned()
+            && !footprint.covers_a_centre(self.e, self.e_dx, self.e_dy)
+        {
+            return false;
         }
 
         // The depth plane, in Q14 depth units plus PLANE_FRACTION bits per
@@ -777,6 +892,75 @@ mod tests {
                 assert_eq!(fill_bias(dx, dy), rule(dx, dy), "({dx}, {dy})");
             }
         }
+    }
+
+    /// The pixel centres of a `size` x `size` viewport that the triangle
+    /// `p` covers, by the fill rule written out (as in
+    /// `fill_bias_is_the_top_left_rule`).
+    fn covered_centres(p: [(i32, i32); 3], size: i32) -> usize {
+        let edges = [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])];
+        let mut covered = 0;
+        for j in 0..size {
+            for i in 0..size {
+                let q = (16 * i + 8 - 8 * size, 16 * j + 8 - 8 * size);
+                covered += usize::from(edges.iter().all(|&(a, b)| {
+                    let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+                    let e = dy * (q.0 - a.0) - dx * (q.1 - a.1);
+                    e > 0 || (e == 0 && ((dy == 0 && dx < 0) || dy > 0))
+                }));
+            }
+        }
+        covered
+    }
+
+    #[test]
+    fn footprint_culls_exactly_the_small_triangles_that_cover_no_centre() {
+        const SIZE: u16 = 12;
+        let viewport = Viewport::new(SIZE, SIZE).unwrap();
+        let mut seed = 0x2545_f491_u32;
+        let mut next = |m: i32| {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            ((seed >> 8) % m as u32) as i32
+        };
+        let (mut culled_scanned, mut kept_scanned, mut kept_empty) = (0, 0, 0);
+        for round in 0..100_000 {
+            // Vertices within 1 to 3 pixels of a point near the viewport.
+            let reach = [16, 32, 48][round % 3];
+            let (cx, cy) = (next(224) - 112, next(224) - 112);
+            let mut p =
+                [(); 3].map(|_| (cx + next(reach) - reach / 2, cy + next(reach) - reach / 2));
+            if round % 2 == 1 {
+                // On the half-pixel grid: edges through centres, for the
+                // fill rule.
+                p = p.map(|(x, y)| (x & !7, y & !7));
+            }
+            let covered = covered_centres(p, i32::from(SIZE));
+            let footprint = Footprint::new(p, viewport);
+            let corners = p.map(|(x, y)| ScreenVertex {
+                x,
+                y,
+                ..ScreenVertex::default()
+            });
+            let raster = RasterTriangle::new(&corners, viewport);
+            assert_eq!(raster.is_some(), footprint.is_some(), "{p:?}");
+            match footprint {
+                None => assert_eq!(covered, 0, "{p:?} culled but covers {covered}"),
+                Some(f) if f.scanned() => {
+                    assert!(covered > 0, "{p:?} scanned, kept, covers none");
+                    kept_scanned += 1;
+                }
+                Some(_) => kept_empty += usize::from(covered == 0),
+            }
+            let bounds = Footprint::bounds(p, viewport);
+            culled_scanned += usize::from(bounds.is_some_and(|b| b.scanned()) && covered == 0);
+        }
+        // Both outcomes of the scan happen often; unscanned empty triangles
+        // (larger slivers) are kept, and drawn as nothing.
+        assert!(
+            culled_scanned > 2_000 && kept_scanned > 2_000,
+            "{culled_scanned} {kept_scanned}"
+        );
+        assert!(kept_empty > 0);
     }
 
     #[test]

@@ -37,6 +37,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 &range,
                 None,
                 &mut scratch,
+                false,
                 &mut |raster, classes| {
                     // Under local lighting the classes are those of its own path.
                     let mask = match &self.shader.local {

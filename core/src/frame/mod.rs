@@ -530,7 +530,13 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 continue;
             }
             for tri in tris {
-                self.walk_triangle::<BINNED>(tri, &range, bins, (band, &mut raster), &mut stats);
+                self.walk_triangle::<BINNED, false>(
+                    tri,
+                    &range,
+                    bins,
+                    (band, &mut raster),
+                    &mut stats,
+                );
             }
         }
         self.stats = stats;
@@ -561,7 +567,13 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             for entry in entries.chunks_exact(2) {
                 let i = usize::from(u16::from_le_bytes([entry[0], entry[1]]));
                 if let Some(tri) = triangles.get(i) {
-                    self.walk_triangle::<true>(tri, &range, bins, (band, &mut raster), &mut stats);
+                    self.walk_triangle::<true, true>(
+                        tri,
+                        &range,
+                        bins,
+                        (band, &mut raster),
+                        &mut stats,
+                    );
                 }
             }
         }
@@ -569,9 +581,9 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
     }
 
     /// One triangle of a walked chunk: located in `range`, and drawn and
-    /// counted there if it reaches it.
+    /// counted there if it reaches it. `LISTED`: from the drawable list.
     #[inline(always)]
-    fn walk_triangle<const BINNED: bool>(
+    fn walk_triangle<const BINNED: bool, const LISTED: bool>(
         &self,
         tri: &crate::mesh::Triangle,
         range: &BandRange,
@@ -585,8 +597,14 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                 stats.triangles_culled += u32::from(home && !BINNED);
             }
             Locate::Visit { home, clip_bits } => {
-                let visited =
-                    self.draw_triangle(tri, clip_bits, range, bins.memo, (band, raster), stats);
+                let visited = self.draw_triangle::<LISTED>(
+                    tri,
+                    clip_bits,
+                    range,
+                    bins.memo,
+                    (band, raster),
+                    stats,
+                );
                 let counted = !BINNED || visited.rasterized || visited.clipped;
                 if counted && visited.home.unwrap_or(home) {
                     count_triangle(stats, self.options.mode, visited);
@@ -597,9 +615,9 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
 
     /// Sets up, classifies (through its `memo` slot, if any) and rasterizes
     /// into `band` a triangle that [`Self::locate`] found in `range`,
-    /// counting its pixels in `stats`.
+    /// counting its pixels in `stats`. `LISTED`: from the drawable list.
     #[inline(always)]
-    fn draw_triangle(
+    fn draw_triangle<const LISTED: bool>(
         &self,
         tri: &crate::mesh::Triangle,
         clip_bits: Outcode,
@@ -617,6 +635,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             range,
             memo,
             raster,
+            LISTED,
             &mut |raster, classes| {
                 rasterize(
                     &self.shader,

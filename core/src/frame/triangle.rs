@@ -8,7 +8,7 @@
 //! of their outcodes), clipped when one of them is beyond the near or far
 //! plane or the guard band (the OR), and otherwise culled exactly when its
 //! [`Footprint`](crate::raster::Footprint) is empty: back-facing, zero area,
-//! or between rows or columns of pixel centres.
+//! between rows or columns of pixel centres, or small and covering none.
 
 use crate::clip::{MAX_CLIPPED, clip_triangle};
 use crate::math::{Normal, Vec3};
@@ -127,7 +127,10 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     /// than through the `dyn` pointer; the clipped path keeps its polygon
     /// buffers out of line ([`Self::visit_clipped`]).
     /// Measured at 5373b3c: 0.2-0.7% fewer instructions a frame on every
-    /// scene and core, and 340 B less stack on the M4F demo.
+    /// scene and core, and 340 B less stack on the M4F demo. `listed`: the
+    /// triangle is from the binning pass's drawable list, so it is known
+    /// to pass the cull test (see [`RasterTriangle::set_up`]).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub(super) fn visit(
         &self,
@@ -136,6 +139,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         band: &BandRange,
         memo: Option<ClassMemo<'_>>,
         raster: &mut RasterTriangle,
+        listed: bool,
         piece: &mut dyn FnMut(&RasterTriangle, &Classes),
     ) -> Visited {
         let idx = tri.map(usize::from);
@@ -144,7 +148,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             return self.visit_clipped(idx, normals, clip_bits, band, piece);
         }
         let corners = self.mesh_corners(idx);
-        if !raster.set_up(&corners, self.viewport) {
+        if !raster.set_up(&corners, self.viewport, listed) {
             return Visited::CULLED;
         }
         let inv_w = corners.projected.map(|v| v.inv_w);
