@@ -17,8 +17,10 @@ pub struct Stats {
     /// Triangles in the mesh.
     pub triangles: u32,
     /// Triangles dropped before rasterization: back-facing, zero area,
-    /// covering no pixel centre (a box between rows or columns of centres),
-    /// or wholly outside the view (including after clipping).
+    /// covering no pixel centre (a box between rows or columns of centres,
+    /// or a triangle of doubled area below 3 pixels^2 whose box's at most
+    /// 8 centres it all misses), or wholly outside the view (including
+    /// after clipping).
     pub triangles_culled: u32,
     /// Triangles that crossed the near or far plane or the guard band and
     /// were clipped (they are also counted as rasterized).
