@@ -152,7 +152,7 @@ const PLANE_FRACTION: u32 = 8;
 /// Where a triangle lands on the viewport: twice its area and the pixels
 /// whose centres its bounding box holds, clamped to the viewport.
 ///
-/// This is the cull test of both the binning pass and the set-up, so the two
+/// This is the cull test of the set-up and of the binning pass, so the two
 /// agree on which triangles are drawn: a triangle is culled when it is
 /// back-facing, has zero area, its box holds no pixel centre (a sliver
 /// between two rows or columns of centres), or it is small (doubled area
@@ -161,7 +161,10 @@ const PLANE_FRACTION: u32 = 8;
 /// dense mesh has many of those: on the peer scene, a fifth of the
 /// front-facing triangles whose box holds a centre cover none, and each
 /// cost a set-up, a tier choice and a call of the piece drawer that drew
-/// nothing.
+/// nothing. The binning pass that lists the drawable triangles makes the
+/// whole test, so that the band walk never visits them; the one that makes
+/// no list leaves the scan to the set-up, where the walk visits the
+/// triangle anyway (see [`Culled`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Footprint {
     /// Twice the signed area, positive (front-facing), sub-pixels^2.
@@ -201,9 +204,10 @@ impl Footprint {
 
     /// [`Self::new`] without the scan of a small box's centres: `None` only
     /// for a triangle that is back-facing, has zero area or a box with no
-    /// centre. For the set-up, which scans with its own edge functions.
+    /// centre. For the set-up, which scans with its own edge functions, and
+    /// for the binning pass that makes no list, which leaves it the scan.
     #[inline(always)]
-    fn bounds(p: [(i32, i32); 3], viewport: Viewport) -> Option<Self> {
+    pub fn bounds(p: [(i32, i32); 3], viewport: Viewport) -> Option<Self> {
         let [(x0, y0), (x1, y1), (x2, y2)] = p;
         // Each product is below 2^30 (guard band): the difference fits.
         let area2 = (y1 - y0) * (x2 - x0) - (x1 - x0) * (y2 - y0);
@@ -254,6 +258,19 @@ impl Footprint {
         }
         false
     }
+}
+
+/// Why a triangle is culled: which part of [`Footprint::new`]'s test it
+/// fails.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Culled {
+    /// Back-facing, zero area, or a box with no pixel centre
+    /// ([`Footprint::bounds`]): every binning pass culls it as well.
+    Bounds,
+    /// Small, and covering none of its box's centres: only the binning
+    /// pass that lists the drawable triangles scans for that, so in the
+    /// other walks the set-up finds it, and the walk counts it.
+    Centres,
 }
 
 /// The most pixel centres a triangle's bounding box may hold for
@@ -577,17 +594,17 @@ impl RasterTriangle {
         area_scale: AreaScale { r: 1, shift: 0 },
     };
 
-    /// Sets up a triangle for a `viewport`; `None` if it is culled (see
+    /// Sets up a triangle for a `viewport`, or says why it is culled (see
     /// [`Footprint`]).
     #[inline(always)]
-    pub fn new(v: &impl Corners, viewport: Viewport) -> Option<Self> {
+    pub fn new(v: &impl Corners, viewport: Viewport) -> Result<Self, Culled> {
         let mut t = Self::EMPTY;
-        t.set_up(v, viewport, false).then_some(t)
+        t.set_up(v, viewport, false).map(|()| t)
     }
 
-    /// [`Self::new`] into `self`: returns whether the triangle was set up
-    /// (else it is culled, and `self`, which may hold part of its set-up,
-    /// is not to be drawn). Each value is written to `self` as it is found:
+    /// [`Self::new`] into `self`: `Ok` if the triangle was set up (else it
+    /// is culled, and `self`, which may hold part of its set-up, is not to
+    /// be drawn). Each value is written to `self` as it is found:
     /// a set-up keeps about 40 words, and built in registers and moved into
     /// place at the end, most of them went through the stack twice.
     ///
@@ -596,10 +613,15 @@ impl RasterTriangle {
     /// spares the scan of a small box's centres: that second scan cost 0.9%
     /// of the peer scene's frame.
     #[inline(always)]
-    pub fn set_up(&mut self, v: &impl Corners, viewport: Viewport, known_drawn: bool) -> bool {
+    pub fn set_up(
+        &mut self,
+        v: &impl Corners,
+        viewport: Viewport,
+        known_drawn: bool,
+    ) -> Result<(), Culled> {
         let p = [v.xy(0), v.xy(1), v.xy(2)];
         let Some(footprint) = Footprint::bounds(p, viewport) else {
-            return false;
+            return Err(Culled::Bounds);
         };
         let Footprint {
             area2,
@@ -632,7 +654,7 @@ impl RasterTriangle {
             && footprint.scanned()
             && !footprint.covers_a_centre(self.e, self.e_dx, self.e_dy)
         {
-            return false;
+            return Err(Culled::Centres);
         }
 
         // The depth plane, in Q14 depth units plus PLANE_FRACTION bits per
@@ -676,7 +698,7 @@ impl RasterTriangle {
         } else {
             15
         };
-        true
+        Ok(())
     }
 
     /// Twice the triangle's area, sub-pixels^2.
@@ -942,7 +964,11 @@ mod tests {
                 ..ScreenVertex::default()
             });
             let raster = RasterTriangle::new(&corners, viewport);
-            assert_eq!(raster.is_some(), footprint.is_some(), "{p:?}");
+            assert_eq!(raster.is_ok(), footprint.is_some(), "{p:?}");
+            let bounds = Footprint::bounds(p, viewport);
+            if let Err(culled) = raster {
+                assert_eq!(culled == Culled::Bounds, bounds.is_none(), "{p:?}");
+            }
             match footprint {
                 None => assert_eq!(covered, 0, "{p:?} culled but covers {covered}"),
                 Some(f) if f.scanned() => {
@@ -951,7 +977,6 @@ mod tests {
                 }
                 Some(_) => kept_empty += usize::from(covered == 0),
             }
-            let bounds = Footprint::bounds(p, viewport);
             culled_scanned += usize::from(bounds.is_some_and(|b| b.scanned()) && covered == 0);
         }
         // Both outcomes of the scan happen often; unscanned empty triangles

@@ -197,9 +197,13 @@ impl Bins<'_> {
 /// binning pass: `None` (counted in `stats`) for one rejected or culled,
 /// and every band for one that needs clipping. The cull test is [`reach`]
 /// and [`Footprint`], as in the band walk, so the two agree on what is
-/// drawn.
+/// drawn; `SCAN`: with [`Footprint::new`]'s scan of a small box's centres
+/// (for the drawable list, which then holds no triangle that draws
+/// nothing), else [`Footprint::bounds`] only, and the band walk's set-up
+/// scans and counts the rest: without a list the walk visits them anyway,
+/// and scanning in both places cost the demo scene 0.2% (M4F).
 #[inline(always)]
-fn bands_reached(
+fn bands_reached<const SCAN: bool>(
     tri: &Triangle,
     vertices: &[ProjectedVertex],
     viewport: Viewport,
@@ -216,7 +220,12 @@ fn bands_reached(
         Reach::Inside => {}
     }
     let screen = [a, b, c].map(|v| (i32::from(v.x), i32::from(v.y)));
-    let Some(footprint) = Footprint::new(screen, viewport) else {
+    let footprint = if SCAN {
+        Footprint::new(screen, viewport)
+    } else {
+        Footprint::bounds(screen, viewport)
+    };
+    let Some(footprint) = footprint else {
         stats.triangles_culled += 1;
         return None;
     };
@@ -241,7 +250,7 @@ pub(super) fn bin(
     for (tris, span) in triangles.chunks(chunk).zip(spans.chunks_exact_mut(2)) {
         let (mut first, mut last) = (u8::MAX, 0u8);
         for tri in tris {
-            if let Some((lo, hi)) = bands_reached(tri, vertices, viewport, stats, index) {
+            if let Some((lo, hi)) = bands_reached::<false>(tri, vertices, viewport, stats, index) {
                 (first, last) = (first.min(lo), last.max(hi));
             }
         }
@@ -276,7 +285,7 @@ pub(super) fn bin_listed(
         *filled += 1;
     };
     for (i, tri) in triangles.iter().enumerate() {
-        let Some((lo, hi)) = bands_reached(tri, vertices, viewport, stats, index) else {
+        let Some((lo, hi)) = bands_reached::<true>(tri, vertices, viewport, stats, index) else {
             continue;
         };
         if let Some(entry) = list.get_mut(2 * listed..2 * listed + 2) {

@@ -84,7 +84,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             let mut rasterized = false;
             for i in 1..poly.len().saturating_sub(1) {
                 let piece = [poly[0], poly[i], poly[i + 1]];
-                if let Some(raster) = RasterTriangle::new(&piece, self.viewport) {
+                if let Ok(raster) = RasterTriangle::new(&piece, self.viewport) {
                     let p = [0, i, i + 1].map(|k| {
                         lit.units_of(Vec3::from_bits(model[k][0], model[k][1], model[k][2]))
                     });
@@ -98,12 +98,14 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 clipped: true,
                 tier: rasterized.then(|| classes.tier()),
                 home: Some(home),
+                missed_centres: false,
             };
         }
         let corners = self.mesh_corners(idx);
         let pv = corners.projected;
-        let Some(raster) = RasterTriangle::new(&corners, self.viewport) else {
-            return Visited::CULLED;
+        let raster = match RasterTriangle::new(&corners, self.viewport) {
+            Ok(raster) => raster,
+            Err(why) => return Visited::culled(why),
         };
         let inv_w = pv.map(|v| v.inv_w);
         let classes = self.classify_local(
@@ -124,6 +126,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             clipped: false,
             tier: Some(classes.tier()),
             home: None,
+            missed_centres: false,
         }
     }
 

@@ -605,7 +605,10 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
                     (band, raster),
                     stats,
                 );
-                let counted = !BINNED || visited.rasterized || visited.clipped;
+                // Binned, the pass counted the culled triangles, but for
+                // those only the set-up's scan culls (no list).
+                let counted =
+                    !BINNED || visited.rasterized || visited.clipped || visited.missed_centres;
                 if counted && visited.home.unwrap_or(home) {
                     count_triangle(stats, self.options.mode, visited);
                 }

@@ -40,6 +40,14 @@ impl Fixture {
         Self::with(buffers)
     }
 
+    /// A torus of 4,096 triangles: in the 48-pixel frame most are below a
+    /// pixel, and many cover no pixel centre.
+    fn fine_torus() -> Self {
+        let mut buffers = Buffers::new(shapes::torus_size(64, 32));
+        shapes::torus(&mut buffers.builder(), 64, 32, 0.4).unwrap();
+        Self::with(buffers)
+    }
+
     fn with(buffers: Buffers) -> Self {
         let viewport = Viewport::new(SIZE, SIZE).unwrap();
         Self {
@@ -128,7 +136,11 @@ const MODES: [ShadingMode; 5] = [
 #[test]
 fn every_way_of_drawing_agrees() {
     let mut memo_filled = 0;
-    for fx in [Fixture::icosphere(), Fixture::torus()] {
+    for fx in [
+        Fixture::icosphere(),
+        Fixture::torus(),
+        Fixture::fine_torus(),
+    ] {
         // 3.3: in view; 2.5: clipped by the near plane, 5 by the far one.
         for (frame, distance) in [(0, 3.3), (5, 2.5), (7, 5.0)] {
             let pose = fx.pose(frame, distance);
@@ -239,7 +251,7 @@ fn bands_off_the_bins_grid_are_still_drawn_whole() {
 
 #[test]
 fn binning_pass_spans() {
-    let fx = Fixture::icosphere();
+    let fx = Fixture::fine_torus();
     let scene = fx.scene();
     let pose = fx.pose(0, 3.3);
     let mut vertices = vec![ProjectedVertex::default(); scene.mesh.vertex_count()];
@@ -258,28 +270,39 @@ fn binning_pass_spans() {
     assert!(bins.memo.is_some());
     let height = i32::from(SIZE);
     let index = BandIndex::new(8, height);
+    // Without a list the pass leaves the scan of small boxes to the walk:
+    // the spans and the count are those of the footprint's bounds.
     let mut culled = 0;
-    for (tri, span) in scene
+    let mut drawable = Vec::new();
+    for (i, (tri, span)) in scene
         .mesh
         .triangles()
         .iter()
         .zip(bins.spans.chunks_exact(2))
+        .enumerate()
     {
         let [a, b, c] = tri.map(|i| frame.vertices()[usize::from(i)]);
         let screen = [a, b, c].map(|v| (i32::from(v.x), i32::from(v.y)));
-        match crate::raster::Footprint::new(screen, frame.viewport()) {
+        match crate::raster::Footprint::bounds(screen, frame.viewport()) {
             Some(f) => assert_eq!(span, [index.of(f.y_min), index.of(f.y_max)]),
             None => {
                 assert_eq!(span, [u8::MAX, 0]);
                 culled += 1;
             }
         }
+        if crate::raster::Footprint::new(screen, frame.viewport()).is_some() {
+            drawable.push(i);
+        }
     }
     assert!(culled > 0 && culled < n);
     assert_eq!(frame.stats().triangles_culled as usize, culled);
-    // With a drawable list as well: its entries are the triangles the pass
-    // did not cull, in mesh order, and chunk k's span is the union of its
-    // entries' bands.
+    assert!(
+        drawable.len() < n - culled,
+        "no small triangle misses its centres"
+    );
+    // With a drawable list as well: its entries are the triangles that pass
+    // the whole cull test, scan included, in mesh order, and chunk k's span
+    // is the union of its entries' bands.
     let spans: Vec<[u8; 2]> = bins.spans.chunks_exact(2).map(|s| [s[0], s[1]]).collect();
     let mut listed_bytes = vec![0u8; 2 * 3 + Bins::list_bytes(n) + Bins::memo_bytes(n)];
     let listed = frame.bin(&mut listed_bytes, 8).unwrap();
@@ -290,7 +313,6 @@ fn binning_pass_spans() {
         .chunks_exact(2)
         .map(|e| usize::from(u16::from_le_bytes([e[0], e[1]])))
         .collect();
-    let drawable: Vec<usize> = (0..n).filter(|&i| spans[i] != [u8::MAX, 0]).collect();
     assert_eq!(entries, drawable);
     assert_eq!(listed.chunk, n.div_ceil(3));
     for (chunk, span) in entries

@@ -13,7 +13,7 @@
 use crate::clip::{MAX_CLIPPED, clip_triangle};
 use crate::math::{Normal, Vec3};
 use crate::mesh::Triangle;
-use crate::raster::{Corners, RasterTriangle, ScreenVertex};
+use crate::raster::{Corners, Culled, RasterTriangle, ScreenVertex};
 use crate::target::OutputColor;
 use crate::transform::{Outcode, ProjectedVertex, Transform};
 
@@ -77,16 +77,23 @@ pub(super) struct Visited {
     pub tier: Option<Tier>,
     /// For a clipped triangle: whether this band is its home band.
     pub home: Option<bool>,
+    /// Culled by the set-up's scan of a small box's centres
+    /// ([`Culled::Centres`]), which a binning pass without a list leaves to
+    /// the walk: the walk counts it.
+    pub missed_centres: bool,
 }
 
 impl Visited {
-    /// An unclipped triangle that the set-up culled.
-    pub const CULLED: Self = Self {
-        rasterized: false,
-        clipped: false,
-        tier: None,
-        home: None,
-    };
+    /// An unclipped triangle that the set-up culled, for `why`.
+    pub const fn culled(why: Culled) -> Self {
+        Self {
+            rasterized: false,
+            clipped: false,
+            tier: None,
+            home: None,
+            missed_centres: matches!(why, Culled::Centres),
+        }
+    }
 }
 
 impl<C: OutputColor> Frame<'_, '_, C> {
@@ -148,8 +155,8 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             return self.visit_clipped(idx, normals, clip_bits, band, piece);
         }
         let corners = self.mesh_corners(idx);
-        if !raster.set_up(&corners, self.viewport, listed) {
-            return Visited::CULLED;
+        if let Err(why) = raster.set_up(&corners, self.viewport, listed) {
+            return Visited::culled(why);
         }
         let inv_w = corners.projected.map(|v| v.inv_w);
         let normals = corners.normals.map(|n| *n);
@@ -160,6 +167,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             clipped: false,
             tier: Some(classes.tier()),
             home: None,
+            missed_centres: false,
         }
     }
 
@@ -196,7 +204,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let mut rasterized = false;
         for i in 1..poly.len().saturating_sub(1) {
             let piece_vertices = [poly[0], poly[i], poly[i + 1]];
-            if let Some(raster) = RasterTriangle::new(&piece_vertices, self.viewport) {
+            if let Ok(raster) = RasterTriangle::new(&piece_vertices, self.viewport) {
                 rasterized = true;
                 piece(&raster, &classes);
             }
@@ -206,6 +214,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             clipped: true,
             tier: rasterized.then(|| classes.tier()),
             home: Some(home),
+            missed_centres: false,
         }
     }
 }

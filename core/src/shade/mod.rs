@@ -909,7 +909,7 @@ mod tests {
                 sv.swap(1, 2);
                 normals.swap(1, 2);
             }
-            let Some(raster) = RasterTriangle::new(&sv, viewport) else {
+            let Ok(raster) = RasterTriangle::new(&sv, viewport) else {
                 continue;
             };
             if raster.area2() >= crate::raster::EXACT_WEIGHTS_AREA2 {
