@@ -201,7 +201,7 @@ impl Bins<'_> {
 /// (for the drawable list, which then holds no triangle that draws
 /// nothing), else [`Footprint::bounds`] only, and the band walk's set-up
 /// scans and counts the rest: without a list the walk visits them anyway,
-/// and scanning in both places cost the demo scene 0.2% (M4F).
+/// and scanning in both places cost the demo scene 0.8% (M4F).
 #[inline(always)]
 fn bands_reached<const SCAN: bool>(
     tri: &Triangle,
