@@ -238,6 +238,14 @@ pub(super) fn rasterize<C: OutputColor>(
                 C::from_codes(halfway(shader.shade_lambert(n), t))
             }),
         }
+    } else if policy == SpecularPolicy::EarlyOut && classes.audit.is_none() && tint.is_none() {
+        // The Blinn tier of cutoff and adaptive frames, with no audit and
+        // no overlay, in its own copy, where the policy and the audit are
+        // constants that the shader's per-light loop folds.
+        let mask = classes.mask;
+        raster.rasterize(band, y0, rows, |n| {
+            C::from_codes(shader.shade(n, mask, SpecularPolicy::EarlyOut, None, &mut counts))
+        })
     } else {
         let tint = tint.map(|t| t.blinn.to_codes());
         raster.rasterize(band, y0, rows, |n| {
