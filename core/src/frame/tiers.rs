@@ -241,7 +241,10 @@ pub(super) fn rasterize<C: OutputColor>(
     } else if policy == SpecularPolicy::EarlyOut && classes.audit.is_none() && tint.is_none() {
         // The Blinn tier of cutoff and adaptive frames, with no audit and
         // no overlay, in its own copy, where the policy and the audit are
-        // constants that the shader's per-light loop folds.
+        // constants that the shader's per-light loop folds. Measured at
+        // 1031078 (`firmware/ablation.sh`, two build paths): adaptive per
+        // frame, demo M4F -2.3%, peer M4F -1.7%, v6-M -0.3% to -0.7%;
+        // cutoff gains more. The point-light loop done so cost +13%.
         let mask = classes.mask;
         raster.rasterize(band, y0, rows, |n| {
             C::from_codes(shader.shade(n, mask, SpecularPolicy::EarlyOut, None, &mut counts))
