@@ -183,13 +183,8 @@ impl Footprint {
     pub fn new(p: [(i32, i32); 3], viewport: Viewport) -> Option<Self> {
         let footprint = Self::bounds(p, viewport)?;
         if footprint.scanned() {
-            let (w, h) = (i32::from(viewport.width()), i32::from(viewport.height()));
-            let centre = (
-                SUBPIXELS * footprint.x_min + 8 - 8 * w,
-                SUBPIXELS * footprint.y_min + 8 - 8 * h,
-            );
-            let edges =
-                [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])].map(|(a, b)| Edge::new(a, b, centre));
+            let centre = footprint.first_centre(viewport);
+            let edges = directed_edges(p).map(|(a, b)| Edge::new(a, b, centre));
             let covered = footprint.covers_a_centre(
                 edges.map(|e| e.value),
                 edges.map(|e| e.step_x),
@@ -226,6 +221,18 @@ impl Footprint {
             y_min,
             y_max,
         })
+    }
+
+    /// The centre of the box's first pixel, `(x_min, y_min)`, in sub-pixels
+    /// from the viewport's centre: where the edge functions are evaluated
+    /// first (pixel `i`'s centre is at `16 i + 8 - 8 size`).
+    #[inline(always)]
+    fn first_centre(&self, viewport: Viewport) -> (i32, i32) {
+        let (w, h) = (i32::from(viewport.width()), i32::from(viewport.height()));
+        (
+            SUBPIXELS * self.x_min + 8 - 8 * w,
+            SUBPIXELS * self.y_min + 8 - 8 * h,
+        )
     }
 
     /// Whether [`Self::new`] tests the box's centres: the triangle and its
@@ -287,6 +294,13 @@ pub(crate) const SCANNED_CENTRES: i32 = 8;
 /// the demo scene, 96% against 42%. 2 pixels^2 caught fewer (89% on the
 /// peer scene) and cost more: peer adaptive 0.4% (M4F), 0.1% (v6-M).
 pub(crate) const SCANNED_AREA2: i32 = 3 * 256;
+
+/// The three directed edges of a triangle with vertices `p`, edge `k`
+/// opposite vertex `k`: `p1 -> p2`, `p2 -> p0`, `p0 -> p1`.
+#[inline(always)]
+fn directed_edges<T: Copy>(p: [T; 3]) -> [(T, T); 3] {
+    [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])]
+}
 
 /// The edge function of the directed edge `a -> b` at a pixel centre, with
 /// the fill-rule bias taken off, and its steps per pixel in x and y.
@@ -635,14 +649,9 @@ impl RasterTriangle {
         let [(x0, y0), (x1, y1), (x2, y2)] = p;
         let (dx1, dy1) = (x1 - x0, y1 - y0);
         let (dx2, dy2) = (x2 - x0, y2 - y0);
-        let (w, h) = (i32::from(viewport.width()), i32::from(viewport.height()));
-        let cx = SUBPIXELS * x_min + 8 - 8 * w;
-        let cy = SUBPIXELS * y_min + 8 - 8 * h;
+        let (cx, cy) = footprint.first_centre(viewport);
 
-        for (k, (a, b)) in [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])]
-            .into_iter()
-            .enumerate()
-        {
+        for (k, (a, b)) in directed_edges(p).into_iter().enumerate() {
             let edge = Edge::new(a, b, (cx, cy));
             self.unbias[k] = edge.unbias;
             self.e[k] = edge.value;
@@ -905,9 +914,16 @@ impl RasterTriangle {
 mod tests {
     use super::*;
 
+    /// The top-left rule written out: an edge `(dx, dy)` keeps the centres
+    /// exactly on it when it is a top edge (`dy = 0`, `dx < 0`) or a left
+    /// one (`dy > 0`).
+    fn is_top_left(dx: i32, dy: i32) -> bool {
+        (dy == 0 && dx < 0) || dy > 0
+    }
+
     #[test]
     fn fill_bias_is_the_top_left_rule() {
-        let rule = |dx: i32, dy: i32| i32::from(!((dy == 0 && dx < 0) || dy > 0));
+        let rule = |dx: i32, dy: i32| i32::from(!is_top_left(dx, dy));
         let edges = (-300..=300).chain([-32767, -32736, -16384, 16384, 32736, 32767]);
         for dx in edges.clone() {
             for dy in edges.clone() {
@@ -917,10 +933,9 @@ mod tests {
     }
 
     /// The pixel centres of a `size` x `size` viewport that the triangle
-    /// `p` covers, by the fill rule written out (as in
-    /// `fill_bias_is_the_top_left_rule`).
+    /// `p` covers, by the fill rule written out ([`is_top_left`]).
     fn covered_centres(p: [(i32, i32); 3], size: i32) -> usize {
-        let edges = [(p[1], p[2]), (p[2], p[0]), (p[0], p[1])];
+        let edges = directed_edges(p);
         let mut covered = 0;
         for j in 0..size {
             for i in 0..size {
@@ -928,7 +943,7 @@ mod tests {
                 covered += usize::from(edges.iter().all(|&(a, b)| {
                     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
                     let e = dy * (q.0 - a.0) - dx * (q.1 - a.1);
-                    e > 0 || (e == 0 && ((dy == 0 && dx < 0) || dy > 0))
+                    e > 0 || (e == 0 && is_top_left(dx, dy))
                 }));
             }
         }
