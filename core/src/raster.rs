@@ -110,6 +110,17 @@ impl Corners for [ScreenVertex; 3] {
 /// `[2^15, 2^16)`, never down, so a [`Blend`] steps along a row with no loss.
 pub(crate) const EXACT_WEIGHTS_AREA2: i32 = 1 << 16;
 
+/// Whether the walk finds each run's end before going along it with the
+/// varying's state alone, and the Phong tiers step the interpolated normal
+/// ([`SteppedNormal`], for triangles with exact weights) rather than
+/// evaluate it at each pixel. Not on ARMv6-M (recognised as in
+/// [`crate::math::wide`]), where the walk keeps the edge values in the
+/// pixel loop and evaluates the normal at each pixel: with eight low
+/// registers the three sums and their steps go through the stack, and
+/// there the split cost more than the nine single-cycle multiplies a pixel
+/// it saves (`firmware/README.md`).
+const SPLIT_RUNS: bool = !cfg!(all(target_arch = "arm", not(target_has_atomic = "32")));
+
 /// Bound on how far the renderer's per-pixel direction can be from the
 /// exact interpolated direction, as a chord: `2^-9`.
 ///
@@ -364,42 +375,96 @@ pub(crate) struct RasterTriangle {
     area_scale: AreaScale,
 }
 
-/// What the span walk interpolates: a value per covered pixel, from the
-/// edge values there, with a state carried along the row.
+/// What the span walk interpolates: a value per covered pixel, from a
+/// state started at a row's first covered pixel and stepped along its run.
 pub(crate) trait Varying {
-    /// Carried from pixel to pixel along a row.
+    /// Carried from pixel to pixel along a run.
     type State: Copy;
     /// What each pixel gets.
     type Value: Copy;
     /// The state at a row's first covered pixel, with edge values `e`.
     fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> Self::State;
-    /// The value at a covered pixel with edge values `e`.
-    fn value(&self, raster: &RasterTriangle, state: &Self::State, e: &[i32; 3]) -> Self::Value;
+    /// The value at the pixel whose state is `state`.
+    fn value(&self, raster: &RasterTriangle, state: &Self::State) -> Self::Value;
     /// The state one pixel to the right.
-    fn step(&self, state: &mut Self::State);
+    fn step(&self, raster: &RasterTriangle, state: &mut Self::State);
 }
 
 /// The perspective-correct interpolated normal (Q15), evaluated at each
-/// pixel from its edge values: nine 32-bit multiplies, which on a Cortex-M
-/// cost less than carrying three more sums through the shading code's
-/// registers.
+/// pixel from its edge values (the state): nine 32-bit multiplies. On
+/// ARMv6-M, for every triangle, where that costs less than carrying three
+/// more sums through the shading code's registers (see [`SPLIT_RUNS`]);
+/// elsewhere only for triangles whose weights are not exact.
 #[derive(Clone, Copy, Debug)]
 struct InterpolatedNormal;
 
 impl Varying for InterpolatedNormal {
-    type State = ();
+    /// The edge values at the pixel.
+    type State = [i32; 3];
     type Value = PixelNormal;
 
     #[inline(always)]
-    fn start(&self, _: &RasterTriangle, _: &[i32; 3]) {}
+    fn start(&self, _: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
+        *e
+    }
 
     #[inline(always)]
-    fn value(&self, raster: &RasterTriangle, _: &(), e: &[i32; 3]) -> PixelNormal {
+    fn value(&self, raster: &RasterTriangle, e: &[i32; 3]) -> PixelNormal {
         raster.normal_at(&raster.weights(e))
     }
 
     #[inline(always)]
-    fn step(&self, _: &mut ()) {}
+    fn step(&self, raster: &RasterTriangle, e: &mut [i32; 3]) {
+        raster.step_edges(e);
+    }
+}
+
+/// The interpolated normal of a triangle with exact weights (doubled area
+/// below [`EXACT_WEIGHTS_AREA2`]), stepped along a run: the sums
+/// `S_c = sum_k w_k N'_k[c]` of [`RasterTriangle::normal_at`] are exactly
+/// affine in screen space there (the weights are the edge values times a
+/// power of two), so the walk evaluates them at a run's first pixel and
+/// adds `dx` per pixel: three additions instead of nine multiplies, and
+/// the same integers. The additions wrap; at covered pixels each sum is
+/// exact modulo 2^32 of an in-range value, as the [`Blend`]'s.
+#[derive(Clone, Copy, Debug)]
+struct SteppedNormal {
+    /// `S` one pixel to the right minus `S`.
+    dx: [i32; 3],
+}
+
+impl SteppedNormal {
+    /// For `raster`, whose `weight_shr` must be 0.
+    #[inline(always)]
+    fn new(raster: &RasterTriangle) -> Self {
+        debug_assert_eq!(raster.weight_shr, 0);
+        let w = raster.e_dx.map(|d| d.wrapping_shl(raster.weight_shl));
+        Self {
+            dx: raster.normal_sums(&w),
+        }
+    }
+}
+
+impl Varying for SteppedNormal {
+    type State = [i32; 3];
+    type Value = PixelNormal;
+
+    #[inline(always)]
+    fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
+        raster.normal_sums(&raster.weights(e))
+    }
+
+    #[inline(always)]
+    fn value(&self, raster: &RasterTriangle, s: &[i32; 3]) -> PixelNormal {
+        PixelNormal::from_bits(s.map(|c| c >> raster.normal_shift))
+    }
+
+    #[inline(always)]
+    fn step(&self, _: &RasterTriangle, s: &mut [i32; 3]) {
+        for (sc, d) in s.iter_mut().zip(self.dx) {
+            *sc = sc.wrapping_add(d);
+        }
+    }
 }
 
 /// The Gouraud tier's colour codes: three per-vertex vectors `a_k` blended
@@ -446,12 +511,12 @@ impl Varying for Blend {
     }
 
     #[inline(always)]
-    fn value(&self, _: &RasterTriangle, s: &[i32; 3], _: &[i32; 3]) -> [i32; 3] {
+    fn value(&self, _: &RasterTriangle, s: &[i32; 3]) -> [i32; 3] {
         *s
     }
 
     #[inline(always)]
-    fn step(&self, s: &mut [i32; 3]) {
+    fn step(&self, _: &RasterTriangle, s: &mut [i32; 3]) {
         for (sc, d) in s.iter_mut().zip(self.dx) {
             *sc = sc.wrapping_add(d);
         }
@@ -496,14 +561,17 @@ impl PositionPlane {
 struct NormalAndPoint<'a>(&'a PositionPlane);
 
 impl Varying for NormalAndPoint<'_> {
-    type State = ();
+    /// The edge values at the pixel.
+    type State = [i32; 3];
     type Value = (PixelNormal, [i64; 3]);
 
     #[inline(always)]
-    fn start(&self, _: &RasterTriangle, _: &[i32; 3]) {}
+    fn start(&self, _: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
+        *e
+    }
 
     #[inline(always)]
-    fn value(&self, raster: &RasterTriangle, _: &(), e: &[i32; 3]) -> (PixelNormal, [i64; 3]) {
+    fn value(&self, raster: &RasterTriangle, e: &[i32; 3]) -> (PixelNormal, [i64; 3]) {
         let w = raster.weights(e);
         let n = raster.normal_at(&w);
         let [g0, g1, g2] = &self.0.g;
@@ -517,7 +585,9 @@ impl Varying for NormalAndPoint<'_> {
     }
 
     #[inline(always)]
-    fn step(&self, _: &mut ()) {}
+    fn step(&self, raster: &RasterTriangle, e: &mut [i32; 3]) {
+        raster.step_edges(e);
+    }
 }
 
 /// `v 2^PLANE_FRACTION / a` for a triangle's doubled area `a`, through one
@@ -745,10 +815,19 @@ impl RasterTriangle {
     /// module doc): `sum_k w_k N'_k >> normal_shift`, Q15, length at most 1.
     #[inline(always)]
     fn normal_at(&self, w: &[i32; 3]) -> PixelNormal {
+        PixelNormal::from_bits(self.normal_sums(w).map(|c| c >> self.normal_shift))
+    }
+
+    /// `sum_k w_k N'_k`, per component, wrapping (in range at a covered
+    /// pixel: below 2^31 in magnitude, see the module doc).
+    #[inline(always)]
+    fn normal_sums(&self, w: &[i32; 3]) -> [i32; 3] {
         let [n0, n1, n2] = &self.normals;
-        PixelNormal::from_bits(core::array::from_fn(|c| {
-            (w[0] * n0[c] + w[1] * n1[c] + w[2] * n2[c]) >> self.normal_shift
-        }))
+        core::array::from_fn(|c| {
+            w[0].wrapping_mul(n0[c])
+                .wrapping_add(w[1].wrapping_mul(n1[c]))
+                .wrapping_add(w[2].wrapping_mul(n2[c]))
+        })
     }
 
     /// The scaled barycentric weights at a covered pixel with (biased) edge
@@ -758,14 +837,27 @@ impl RasterTriangle {
         core::array::from_fn(|k| ((e[k] + self.unbias[k]) << self.weight_shl) >> self.weight_shr)
     }
 
+    /// The edge values one pixel to the right.
+    #[inline(always)]
+    fn step_edges(&self, e: &mut [i32; 3]) {
+        for (ek, dx) in e.iter_mut().zip(self.e_dx) {
+            *ek += dx;
+        }
+    }
+
     /// Walks the covered pixels of frame rows `y_from..=y_to` (clamped to
     /// the triangle), calling `pixel(x, y, z, v)` with the depth `z` and the
     /// value `v` of `varying` at each. This is the inner loop of the
     /// renderer. Along a row the covered pixels are one run (the triangle is
-    /// convex), so the walk steps only the edge functions up to the run,
-    /// jumps the depth there, starts the varying, and stops at the run's
-    /// end; per covered pixel it costs four additions and a sign test for the
-    /// edges and depth, plus the varying and `pixel`.
+    /// convex), so the walk steps the edge functions alone to the run's
+    /// start, starts the varying and the depth there, and then, with
+    /// [`SPLIT_RUNS`], steps the edges on to the run's end (three additions
+    /// and a sign test a pixel) and goes along the run with only the
+    /// varying's state and the depth, so that the shading code, which
+    /// needs most of the registers, does not carry the edge values. On
+    /// ARMv6-M it goes along the run testing the edges at each pixel, as
+    /// before the split (its varying's state is then the edge values
+    /// themselves, stepped alike; the v6-M builds' counts did not rise).
     #[inline(always)]
     fn walk_varying<V: Varying>(
         &self,
@@ -792,22 +884,31 @@ impl RasterTriangle {
             let mut e = e_row;
             let mut x = self.x_min;
             while x <= self.x_max && (e[0] | e[1] | e[2]) < 0 {
-                for (ek, dx) in e.iter_mut().zip(self.e_dx) {
-                    *ek += dx;
-                }
+                self.step_edges(&mut e);
                 x += 1;
             }
             let mut z = ((z_row >> PLANE_FRACTION) as i32)
                 .wrapping_add(z_step.wrapping_mul(x - self.x_min));
             let mut state = varying.start(self, &e);
-            while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
-                pixel(x, y, (z >> 14) as u16, varying.value(self, &state, &e));
-                for (ek, dx) in e.iter_mut().zip(self.e_dx) {
-                    *ek += dx;
+            if SPLIT_RUNS {
+                let run_start = x;
+                while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
+                    self.step_edges(&mut e);
+                    x += 1;
                 }
-                varying.step(&mut state);
-                z = z.wrapping_add(z_step);
-                x += 1;
+                for x in run_start..x {
+                    pixel(x, y, (z >> 14) as u16, varying.value(self, &state));
+                    varying.step(self, &mut state);
+                    z = z.wrapping_add(z_step);
+                }
+            } else {
+                while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
+                    pixel(x, y, (z >> 14) as u16, varying.value(self, &state));
+                    self.step_edges(&mut e);
+                    varying.step(self, &mut state);
+                    z = z.wrapping_add(z_step);
+                    x += 1;
+                }
             }
             for (ek, dy) in e_row.iter_mut().zip(self.e_dy) {
                 *ek += dy;
@@ -846,9 +947,14 @@ impl RasterTriangle {
         band: &mut BandBuffer<'_, C>,
         band_y0: i32,
         band_rows: i32,
-        shade: impl FnMut(PixelNormal) -> C,
+        mut shade: impl FnMut(PixelNormal) -> C,
     ) -> u32 {
-        self.rasterize_varying(band, band_y0, band_rows, &InterpolatedNormal, shade)
+        if SPLIT_RUNS && self.weight_shr == 0 {
+            let stepped = SteppedNormal::new(self);
+            self.rasterize_varying(band, band_y0, band_rows, &stepped, &mut shade)
+        } else {
+            self.rasterize_varying(band, band_y0, band_rows, &InterpolatedNormal, shade)
+        }
     }
 
     /// [`Self::rasterize`] with the Gouraud tier's colour blend (see
@@ -1001,6 +1107,55 @@ mod tests {
             "{culled_scanned} {kept_scanned}"
         );
         assert!(kept_empty > 0);
+    }
+
+    #[test]
+    fn stepped_normal_is_the_per_pixel_normal() {
+        // Random triangles of up to about 20 pixels across (about half of
+        // them below EXACT_WEIGHTS_AREA2) with random vertex normals and
+        // perspective weights: the walk with the stepped normal visits the
+        // same pixels with the same depth and the same normal, to the bit,
+        // as the walk that evaluates it at each pixel.
+        const SIZE: u16 = 40;
+        let viewport = Viewport::new(SIZE, SIZE).unwrap();
+        let mut seed = 0x9e37_79b9_u32;
+        let mut next = |m: i32| {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            ((seed >> 8) % m as u32) as i32
+        };
+        let (mut stepped, mut pixels) = (0, 0);
+        for _ in 0..20_000 {
+            let reach = 16 * (1 + next(24));
+            let (cx, cy) = (next(480) - 240, next(480) - 240);
+            let corners = [(); 3].map(|_| ScreenVertex {
+                x: cx + next(reach) - reach / 2,
+                y: cy + next(reach) - reach / 2,
+                depth: next(65536),
+                inv_w: 1 + next(65535),
+                normal: [(); 3].map(|_| next(32769) - 16384),
+            });
+            let Ok(raster) = RasterTriangle::new(&corners, viewport) else {
+                continue;
+            };
+            if raster.weight_shr != 0 {
+                continue;
+            }
+            stepped += 1;
+            let mut each = [(0, 0, 0, PixelNormal::default()); 1600];
+            let mut count = 0;
+            raster.walk_varying(0, 39, &InterpolatedNormal, |x, y, z, n| {
+                each[count] = (x, y, z, n);
+                count += 1;
+            });
+            let mut index = 0;
+            raster.walk_varying(0, 39, &SteppedNormal::new(&raster), |x, y, z, n| {
+                assert_eq!((x, y, z, n), each[index], "{corners:?}");
+                index += 1;
+            });
+            assert_eq!(index, count, "{corners:?}");
+            pixels += count;
+        }
+        assert!(stepped > 5_000 && pixels > 100_000, "{stepped} {pixels}");
     }
 
     #[test]
