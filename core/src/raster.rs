@@ -110,15 +110,15 @@ impl Corners for [ScreenVertex; 3] {
 /// `[2^15, 2^16)`, never down, so a [`Blend`] steps along a row with no loss.
 pub(crate) const EXACT_WEIGHTS_AREA2: i32 = 1 << 16;
 
-/// Whether the walk finds each run's end before going along it with the
-/// varying's state alone, and the Phong tiers step the interpolated normal
+/// Whether the Phong tiers step the interpolated normal along a run
 /// ([`SteppedNormal`], for triangles with exact weights) rather than
-/// evaluate it at each pixel. Not on ARMv6-M (recognised as in
-/// [`crate::math::wide`]), where the walk keeps the edge values in the
-/// pixel loop and evaluates the normal at each pixel: with eight low
+/// evaluate it at each pixel, and the walk finds the end of each run of a
+/// varying whose state holds no edge values (the stepped normal and the
+/// Gouraud [`Blend`]) before going along it ([`Varying::SPLIT`]). Not on
+/// ARMv6-M (recognised as in [`crate::math::wide`]): with eight low
 /// registers the three sums and their steps go through the stack, and
-/// there the split cost more than the nine single-cycle multiplies a pixel
-/// it saves (`firmware/README.md`).
+/// there the split and the stepping cost more than the nine single-cycle
+/// multiplies a pixel they save (`firmware/README.md`).
 const SPLIT_RUNS: bool = !cfg!(all(target_arch = "arm", not(target_has_atomic = "32")));
 
 /// Bound on how far the renderer's per-pixel direction can be from the
@@ -388,13 +388,18 @@ pub(crate) trait Varying {
     fn value(&self, raster: &RasterTriangle, state: &Self::State) -> Self::Value;
     /// The state one pixel to the right.
     fn step(&self, raster: &RasterTriangle, state: &mut Self::State);
+    /// Whether the walk finds each run's end before going along it with
+    /// this state alone (see [`RasterTriangle::walk_varying`]): for a
+    /// varying whose state does not hold the edge values.
+    const SPLIT: bool = false;
 }
 
 /// The perspective-correct interpolated normal (Q15), evaluated at each
-/// pixel from its edge values (the state): nine 32-bit multiplies. On
-/// ARMv6-M, for every triangle, where that costs less than carrying three
-/// more sums through the shading code's registers (see [`SPLIT_RUNS`]);
-/// elsewhere only for triangles whose weights are not exact.
+/// pixel from its edge values (the state, stepped with the walk's own):
+/// nine 32-bit multiplies. On ARMv6-M for every triangle, where that costs
+/// less than carrying three more sums through the shading code's registers
+/// (see [`SPLIT_RUNS`]); elsewhere for triangles whose weights are not
+/// exact.
 #[derive(Clone, Copy, Debug)]
 struct InterpolatedNormal;
 
@@ -448,6 +453,7 @@ impl SteppedNormal {
 impl Varying for SteppedNormal {
     type State = [i32; 3];
     type Value = PixelNormal;
+    const SPLIT: bool = SPLIT_RUNS;
 
     #[inline(always)]
     fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
@@ -504,6 +510,7 @@ impl Blend {
 impl Varying for Blend {
     type State = [i32; 3];
     type Value = [i32; 3];
+    const SPLIT: bool = SPLIT_RUNS;
 
     #[inline(always)]
     fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
@@ -850,14 +857,13 @@ impl RasterTriangle {
     /// value `v` of `varying` at each. This is the inner loop of the
     /// renderer. Along a row the covered pixels are one run (the triangle is
     /// convex), so the walk steps the edge functions alone to the run's
-    /// start, starts the varying and the depth there, and then, with
-    /// [`SPLIT_RUNS`], steps the edges on to the run's end (three additions
-    /// and a sign test a pixel) and goes along the run with only the
-    /// varying's state and the depth, so that the shading code, which
-    /// needs most of the registers, does not carry the edge values. On
-    /// ARMv6-M it goes along the run testing the edges at each pixel, as
-    /// before the split (its varying's state is then the edge values
-    /// themselves, stepped alike; the v6-M builds' counts did not rise).
+    /// start and starts the varying and the depth there. For a varying
+    /// that is [`Varying::SPLIT`] it then steps the edges on to the run's
+    /// end (three additions and a sign test a pixel) and goes along the
+    /// run with only the varying's state and the depth, so that the
+    /// shading code, which needs most of the registers, does not carry the
+    /// edge values; for the others it goes along the run testing the edges
+    /// at each pixel.
     #[inline(always)]
     fn walk_varying<V: Varying>(
         &self,
@@ -890,7 +896,7 @@ impl RasterTriangle {
             let mut z = ((z_row >> PLANE_FRACTION) as i32)
                 .wrapping_add(z_step.wrapping_mul(x - self.x_min));
             let mut state = varying.start(self, &e);
-            if SPLIT_RUNS {
+            if V::SPLIT {
                 let run_start = x;
                 while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
                     self.step_edges(&mut e);
