@@ -114,12 +114,15 @@ pub(crate) const EXACT_WEIGHTS_AREA2: i32 = 1 << 16;
 /// ([`SteppedNormal`], for triangles with exact weights) rather than
 /// evaluate it at each pixel, and the walk finds the end of each run of a
 /// varying whose state holds no edge values (the stepped normal and the
-/// Gouraud [`Blend`]) before going along it ([`Varying::SPLIT`]). Not on
-/// ARMv6-M (recognised as in [`crate::math::wide`]): with eight low
-/// registers the three sums and their steps go through the stack, and
-/// there the split and the stepping cost more than the nine single-cycle
-/// multiplies a pixel they save (`firmware/README.md`).
-const SPLIT_RUNS: bool = !cfg!(all(target_arch = "arm", not(target_has_atomic = "32")));
+/// Gouraud [`Blend`]) before going along it ([`Varying::SPLIT`]). Only on
+/// ARM cores with Thumb-2 (ARMv7-M and up: the ARM profiles with 32-bit
+/// atomics, as [`crate::math::wide`] tells them from ARMv6-M), where it
+/// was measured to pay (`firmware/README.md`). On ARMv6-M, with eight low
+/// registers, the three sums and their steps go through the stack, and
+/// the split and the stepping cost more than the nine single-cycle
+/// multiplies a pixel they save; on the x86-64 host (`BENCHMARKS.md`) they
+/// cost 1 to 2% more instructions in every mode.
+const SPLIT_RUNS: bool = cfg!(all(target_arch = "arm", target_has_atomic = "32"));
 
 /// Bound on how far the renderer's per-pixel direction can be from the
 /// exact interpolated direction, as a chord: `2^-9`.
@@ -396,10 +399,10 @@ pub(crate) trait Varying {
 
 /// The perspective-correct interpolated normal (Q15), evaluated at each
 /// pixel from its edge values (the state, stepped with the walk's own):
-/// nine 32-bit multiplies. On ARMv6-M for every triangle, where that costs
-/// less than carrying three more sums through the shading code's registers
-/// (see [`SPLIT_RUNS`]); elsewhere for triangles whose weights are not
-/// exact.
+/// nine 32-bit multiplies. For every triangle but on ARMv7-M and up, where
+/// that costs less than carrying three more sums through the shading
+/// code's registers (see [`SPLIT_RUNS`]); there for the triangles whose
+/// weights are not exact.
 #[derive(Clone, Copy, Debug)]
 struct InterpolatedNormal;
 
@@ -1115,6 +1118,34 @@ mod tests {
         assert!(kept_empty > 0);
     }
 
+    /// A varying walked with the split loop, whatever the target's
+    /// [`SPLIT_RUNS`].
+    struct Split<V>(V);
+
+    /// A varying walked with the fused loop.
+    struct Fused<V>(V);
+
+    macro_rules! walk_as {
+        ($wrapper:ident, $split:expr) => {
+            impl<V: Varying> Varying for $wrapper<V> {
+                type State = V::State;
+                type Value = V::Value;
+                const SPLIT: bool = $split;
+                fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> V::State {
+                    self.0.start(raster, e)
+                }
+                fn value(&self, raster: &RasterTriangle, state: &V::State) -> V::Value {
+                    self.0.value(raster, state)
+                }
+                fn step(&self, raster: &RasterTriangle, state: &mut V::State) {
+                    self.0.step(raster, state);
+                }
+            }
+        };
+    }
+    walk_as!(Split, true);
+    walk_as!(Fused, false);
+
     #[test]
     fn stepped_normal_is_the_per_pixel_normal() {
         // Random triangles of up to about 20 pixels across (about half of
@@ -1153,12 +1184,22 @@ mod tests {
                 each[count] = (x, y, z, n);
                 count += 1;
             });
-            let mut index = 0;
-            raster.walk_varying(0, 39, &SteppedNormal::new(&raster), |x, y, z, n| {
-                assert_eq!((x, y, z, n), each[index], "{corners:?}");
-                index += 1;
-            });
-            assert_eq!(index, count, "{corners:?}");
+            // Both walks of the stepped normal: the fused loop, and the
+            // split one that ARMv7-M takes, whatever the host.
+            let stepped = SteppedNormal::new(&raster);
+            for split in [false, true] {
+                let mut index = 0;
+                let mut check = |x, y, z, n| {
+                    assert_eq!((x, y, z, n), each[index], "{corners:?} split {split}");
+                    index += 1;
+                };
+                if split {
+                    raster.walk_varying(0, 39, &Split(stepped), &mut check);
+                } else {
+                    raster.walk_varying(0, 39, &Fused(stepped), &mut check);
+                }
+                assert_eq!(index, count, "{corners:?} split {split}");
+            }
             pixels += count;
         }
         assert!(stepped > 5_000 && pixels > 100_000, "{stepped} {pixels}");
