@@ -937,6 +937,45 @@ fn splice_readme(path: &str, section: &str) -> std::io::Result<()> {
     std::fs::write(path, format!("{}{section}{}", &text[..start], &text[end..]))
 }
 
+/// Section 4: the firmware's ablation table, each core commit of issue 8
+/// on the Cortex-M cores, copied from `firmware/README.md` ("Speed: the
+/// steps of issue 8"), where `firmware/ablation.sh` measures it and the
+/// text explains each row. Kept there, beside the firmware that measures
+/// it, and repeated here so that both documents give it.
+fn firmware_section() -> String {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/firmware/README.md");
+    let table = std::fs::read_to_string(path).ok().and_then(|text| {
+        let (_, steps) = text.split_once("### Speed: the steps of issue 8")?;
+        let rows: Vec<&str> = steps
+            .lines()
+            .skip_while(|l| !l.starts_with("| core commit |"))
+            .take_while(|l| l.starts_with('|'))
+            .collect();
+        (!rows.is_empty()).then(|| rows.join("\n"))
+    });
+    let mut s =
+        String::from("\n## 4. Firmware instructions, step by step (`firmware/ablation.sh`)\n\n");
+    match table {
+        Some(table) => {
+            s.push_str(
+                "Adaptive instructions per frame (cutoff in brackets), vertex pass and bands \
+                 without the display output, of each core commit of issue 8's speed work, \
+                 built with one firmware and run under QEMU with exact instruction counting: \
+                 the demo scene (teapot, n = 64, 240x240 in 15-row bands) on the Cortex-M4F \
+                 (mps2-an386) and the v6-M build (thumbv6m on mps2-an385), and the peer scene \
+                 (`../shared/meshes/teapot.obj`, mean of frames 8..39) on the M4F, the M3 \
+                 (thumbv7m) and the v6-M build. Copied from \
+                 [firmware/README.md](firmware/README.md#speed-the-steps-of-issue-8), which \
+                 says how each row was measured and what each step did.\n\n",
+            );
+            s.push_str(&table);
+            s.push('\n');
+        }
+        None => s.push_str("(`firmware/README.md` has no ablation table.)\n"),
+    }
+    s
+}
+
 /// Writes the whole report to `path` and, with `readme`, the README's
 /// benchmark section into that README, between its markers.
 pub fn write(
@@ -1030,6 +1069,7 @@ pub fn write(
          bench` (release, default target features).\n\n",
     );
     s.push_str(&times.text);
+    s.push_str(&firmware_section());
     s.push_str(&closing(rows, &ins, &section2, &times));
     if let Some(readme) = readme {
         splice_readme(readme, &readme_section(rows, &section2, &times))?;
