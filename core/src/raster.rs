@@ -1047,6 +1047,15 @@ mod tests {
         }
     }
 
+    /// A deterministic generator for the tests (a 32-bit LCG from `seed`):
+    /// `next(m)` is in `0..m`.
+    fn uniform(mut seed: u32) -> impl FnMut(i32) -> i32 {
+        move |m| {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            ((seed >> 8) % m as u32) as i32
+        }
+    }
+
     /// The pixel centres of a `size` x `size` viewport that the triangle
     /// `p` covers, by the fill rule written out ([`is_top_left`]).
     fn covered_centres(p: [(i32, i32); 3], size: i32) -> usize {
@@ -1069,11 +1078,7 @@ mod tests {
     fn footprint_culls_exactly_the_small_triangles_that_cover_no_centre() {
         const SIZE: u16 = 12;
         let viewport = Viewport::new(SIZE, SIZE).unwrap();
-        let mut seed = 0x2545_f491_u32;
-        let mut next = |m: i32| {
-            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            ((seed >> 8) % m as u32) as i32
-        };
+        let mut next = uniform(0x2545_f491);
         let (mut culled_scanned, mut kept_scanned, mut kept_empty) = (0, 0, 0);
         for round in 0..100_000 {
             // Vertices within 1 to 3 pixels of a point near the viewport.
@@ -1155,11 +1160,7 @@ mod tests {
         // as the walk that evaluates it at each pixel.
         const SIZE: u16 = 40;
         let viewport = Viewport::new(SIZE, SIZE).unwrap();
-        let mut seed = 0x9e37_79b9_u32;
-        let mut next = |m: i32| {
-            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
-            ((seed >> 8) % m as u32) as i32
-        };
+        let mut next = uniform(0x9e37_79b9);
         let (mut stepped, mut pixels) = (0, 0);
         for _ in 0..20_000 {
             let reach = 16 * (1 + next(24));
