@@ -1187,7 +1187,7 @@ mod tests {
             });
             // Both walks of the stepped normal: the fused loop, and the
             // split one that ARMv7-M takes, whatever the host.
-            let stepped = SteppedNormal::new(&raster);
+            let stepped_normal = SteppedNormal::new(&raster);
             for split in [false, true] {
                 let mut index = 0;
                 let mut check = |x, y, z, n| {
@@ -1195,9 +1195,9 @@ mod tests {
                     index += 1;
                 };
                 if split {
-                    raster.walk_varying(0, 39, &Split(stepped), &mut check);
+                    raster.walk_varying(0, 39, &Split(stepped_normal), &mut check);
                 } else {
-                    raster.walk_varying(0, 39, &Fused(stepped), &mut check);
+                    raster.walk_varying(0, 39, &Fused(stepped_normal), &mut check);
                 }
                 assert_eq!(index, count, "{corners:?} split {split}");
             }
