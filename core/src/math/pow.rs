@@ -30,20 +30,33 @@ pub const MAX_SHININESS: u16 = 2048;
 /// `(c / 2^30)^n * 2^30` for a cosine `c` in Q30 (values above 1.0 are
 /// treated as 1.0) and any `n` (0 gives 1.0). See the module doc for the
 /// error bound and monotonicity.
+///
+/// The squarings up to `n`'s lowest set bit run alone: there the product
+/// so far is 1.0, whose complement 0 would combine with `base` to `base`
+/// exactly, so that combine and those squarings' bit tests are skipped (the
+/// same integers; on the M4F 0.6% of the demo's adaptive frame and 1.8% of
+/// its blinn frame).
 #[inline]
 pub fn pow_q30(c: u32, n: u16) -> u32 {
+    if n == 0 {
+        return Q30_ONE;
+    }
     let mut base = Q30_ONE - c.min(Q30_ONE); // complement of c^(2^k)
-    let mut acc = 0u32; // complement of the product so far (1.0)
     let mut e = n;
-    loop {
+    // Up to n's lowest set bit the product so far is 1.0, whose complement
+    // 0 combines with `base` to `base` exactly: squarings alone.
+    while e & 1 == 0 {
+        base = square(base);
+        e >>= 1;
+    }
+    let mut acc = base; // complement of the product so far
+    e >>= 1;
+    while e != 0 {
+        base = square(base);
         if e & 1 != 0 {
             acc = combine(acc, base);
         }
         e >>= 1;
-        if e == 0 {
-            break;
-        }
-        base = square(base);
     }
     Q30_ONE - acc
 }
@@ -154,6 +167,42 @@ mod tests {
                 mul_q30_split(a, b),
                 ((u64::from(a) * u64::from(b)) >> 30) as u32
             );
+        }
+    }
+
+    /// The plain right-to-left powering, which combines at every set bit,
+    /// the first time with the complement 0 of 1.0: the integers
+    /// [`pow_q30`] must give.
+    fn pow_by_every_bit(c: u32, n: u16) -> u32 {
+        let mut base = Q30_ONE - c.min(Q30_ONE);
+        let mut acc = 0u32;
+        let mut e = n;
+        while e != 0 {
+            if e & 1 != 0 {
+                acc = combine(acc, base);
+            }
+            base = square(base);
+            e >>= 1;
+        }
+        Q30_ONE - acc
+    }
+
+    #[test]
+    fn skipping_the_first_combine_changes_no_value() {
+        let mut x = 0x2545_F491u32;
+        for n in 0..=MAX_SHININESS {
+            for _ in 0..64 {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                // Cosines near 1 (where the terms are large) and anywhere.
+                let c = if x & 1 == 0 {
+                    Q30_ONE - (x >> 12)
+                } else {
+                    x >> 2
+                };
+                assert_eq!(pow_q30(c, n), pow_by_every_bit(c, n), "n={n} c={c}");
+            }
         }
     }
 
