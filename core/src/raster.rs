@@ -427,16 +427,84 @@ impl Varying for InterpolatedNormal {
     }
 }
 
-/// The interpolated normal of a triangle with exact weights (doubled area
-/// below [`EXACT_WEIGHTS_AREA2`]), stepped along a run: the sums
-/// `S_c = sum_k w_k N'_k[c]` of [`RasterTriangle::normal_at`] are exactly
-/// affine in screen space there (the weights are the edge values times a
-/// power of two), so the walk evaluates them at a run's first pixel and
+/// `S = sum_k w_k v_k + bias` per component, for three per-vertex vectors
+/// `v_k`, as an affine function of two of a pixel's edge values: for a
+/// triangle with exact weights (doubled area below
+/// [`EXACT_WEIGHTS_AREA2`], `weight_shr` 0) the weights are `w_k = (e_k +
+/// u_k) 2^shl` with the fill-rule unbias `u_k`, and the unbiased edge values
+/// sum to `2 area` at every point, so `w_2 = A - w_0 - w_1` with `A = 2 area
+/// 2^shl`, and
+///
+/// ```text
+/// S = e_0 P + e_1 Q + R,   P = (v_0 - v_2) 2^shl,   Q = (v_1 - v_2) 2^shl,
+///                          R = u_0 P + u_1 Q + A v_2 + bias
+/// ```
+///
+/// six multiplies instead of the nine of `sum_k w_k v_k` and the three
+/// weights. (The edge values sum to a constant, as their terms in `x` and
+/// `y` cancel, and at vertex `k` only `E_k` is non-zero, `2 area`.) Every
+/// operation wraps, and the identity holds modulo 2^32: at a covered pixel,
+/// where `S` is in range, it is the same integer. A run's start, where the
+/// stepped normal and the Gouraud blend evaluate it, is once a row: on the
+/// M4F this took 1.0% off the demo's adaptive frame and 0.8% off the peer
+/// scene's.
+#[derive(Clone, Copy, Debug)]
+struct AffineSums {
+    p: [i32; 3],
+    q: [i32; 3],
+    r: [i32; 3],
+}
+
+impl AffineSums {
+    /// The sums of `raster` (whose `weight_shr` must be 0) over vertex
+    /// vectors `v`, plus `bias`.
+    #[inline(always)]
+    fn new(raster: &RasterTriangle, v: &[[i32; 3]; 3], bias: i32) -> Self {
+        debug_assert_eq!(raster.weight_shr, 0);
+        let shl = raster.weight_shl;
+        let [u0, u1, _] = raster.unbias;
+        let whole = raster.area2.wrapping_shl(shl);
+        let p: [i32; 3] = core::array::from_fn(|c| v[0][c].wrapping_sub(v[2][c]).wrapping_shl(shl));
+        let q: [i32; 3] = core::array::from_fn(|c| v[1][c].wrapping_sub(v[2][c]).wrapping_shl(shl));
+        let r = core::array::from_fn(|c| {
+            u0.wrapping_mul(p[c])
+                .wrapping_add(u1.wrapping_mul(q[c]))
+                .wrapping_add(whole.wrapping_mul(v[2][c]))
+                .wrapping_add(bias)
+        });
+        Self { p, q, r }
+    }
+
+    /// `S` at a pixel with (biased) edge values `e`.
+    #[inline(always)]
+    fn at(&self, e: &[i32; 3]) -> [i32; 3] {
+        core::array::from_fn(|c| {
+            e[0].wrapping_mul(self.p[c])
+                .wrapping_add(e[1].wrapping_mul(self.q[c]))
+                .wrapping_add(self.r[c])
+        })
+    }
+
+    /// What `S` gains when the edge values gain `d`.
+    #[inline(always)]
+    fn step(&self, d: &[i32; 3]) -> [i32; 3] {
+        core::array::from_fn(|c| {
+            d[0].wrapping_mul(self.p[c])
+                .wrapping_add(d[1].wrapping_mul(self.q[c]))
+        })
+    }
+}
+
+/// The interpolated normal of a triangle with exact weights, stepped along
+/// a run: the sums `S_c = sum_k w_k N'_k[c]` of
+/// [`RasterTriangle::normal_at`] are exactly affine in screen space there
+/// ([`AffineSums`]), so the walk evaluates them at a run's first pixel and
 /// adds `dx` per pixel: three additions instead of nine multiplies, and
 /// the same integers. The additions wrap; at covered pixels each sum is
 /// exact modulo 2^32 of an in-range value, as the [`Blend`]'s.
 #[derive(Clone, Copy, Debug)]
 struct SteppedNormal {
+    sums: AffineSums,
     /// `S` one pixel to the right minus `S`.
     dx: [i32; 3],
 }
@@ -445,10 +513,10 @@ impl SteppedNormal {
     /// For `raster`, whose `weight_shr` must be 0.
     #[inline(always)]
     fn new(raster: &RasterTriangle) -> Self {
-        debug_assert_eq!(raster.weight_shr, 0);
-        let w = raster.e_dx.map(|d| d.wrapping_shl(raster.weight_shl));
+        let sums = AffineSums::new(raster, &raster.normals, 0);
         Self {
-            dx: raster.normal_sums(&w),
+            sums,
+            dx: sums.step(&raster.e_dx),
         }
     }
 }
@@ -459,8 +527,8 @@ impl Varying for SteppedNormal {
     const SPLIT: bool = SPLIT_RUNS;
 
     #[inline(always)]
-    fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
-        raster.normal_sums(&raster.weights(e))
+    fn start(&self, _: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
+        self.sums.at(e)
     }
 
     #[inline(always)]
@@ -484,30 +552,18 @@ impl Varying for SteppedNormal {
 /// For a triangle of doubled area below [`EXACT_WEIGHTS_AREA2`]
 /// the weights are the edge functions times a power of two, exactly affine
 /// in screen space, so `S` steps along a row by the constant `dx` with no
-/// loss: the walk evaluates it once per row and adds `dx` per pixel (three
-/// additions), and gets the same integers as evaluating it at every pixel.
+/// loss: the walk evaluates it once per row, from two edge values
+/// ([`AffineSums`]), and adds `dx` per pixel (three additions), and gets
+/// the same integers as evaluating it at every pixel.
 /// The arithmetic wraps: past the ends of a covered run `S` extrapolates
 /// freely, and at covered pixels it is exact modulo 2^32 of an in-range
 /// value.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Blend {
-    a: [[i32; 3]; 3],
-    bias: i32,
+    /// `S` from two edge values.
+    sums: AffineSums,
+    /// `S` one pixel to the right minus `S`.
     dx: [i32; 3],
-}
-
-impl Blend {
-    /// `S` at a pixel with weights `w`.
-    #[inline(always)]
-    fn at(&self, w: &[i32; 3]) -> [i32; 3] {
-        let [a0, a1, a2] = &self.a;
-        core::array::from_fn(|c| {
-            w[0].wrapping_mul(a0[c])
-                .wrapping_add(w[1].wrapping_mul(a1[c]))
-                .wrapping_add(w[2].wrapping_mul(a2[c]))
-                .wrapping_add(self.bias)
-        })
-    }
 }
 
 impl Varying for Blend {
@@ -516,8 +572,8 @@ impl Varying for Blend {
     const SPLIT: bool = SPLIT_RUNS;
 
     #[inline(always)]
-    fn start(&self, raster: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
-        self.at(&raster.weights(e))
+    fn start(&self, _: &RasterTriangle, e: &[i32; 3]) -> [i32; 3] {
+        self.sums.at(e)
     }
 
     #[inline(always)]
@@ -811,14 +867,11 @@ impl RasterTriangle {
         debug_assert_eq!(self.area_scale.shift + PLANE_FRACTION + self.weight_shl, 46);
         let r = self.area_scale.r;
         let a = codes.map(|c| c.map(|v| (mul_i32(v, r) >> 46) as i32));
-        let mut blend = Blend {
-            a,
-            bias: 0,
-            dx: [0; 3],
-        };
-        blend.dx = blend.at(&self.e_dx.map(|d| d.wrapping_shl(self.weight_shl)));
-        blend.bias = 1 << (shift - 1);
-        blend
+        let sums = AffineSums::new(self, &a, 1 << (shift - 1));
+        Blend {
+            sums,
+            dx: sums.step(&self.e_dx),
+        }
     }
 
     /// The interpolated normal at a pixel with scaled weights `w` (see the
@@ -1152,12 +1205,70 @@ mod tests {
     walk_as!(Fused, false);
 
     #[test]
+    fn two_edge_values_give_the_three_weight_sums() {
+        // At every pixel centre of the box of random triangles with exact
+        // weights, and for random vertex vectors and biases, the sums from
+        // two edge values are those of the three weights, to the bit
+        // (modulo 2^32, as both wrap), and a step of the edge values moves
+        // them by `step`.
+        const SIZE: u16 = 40;
+        let viewport = Viewport::new(SIZE, SIZE).unwrap();
+        let mut next = uniform(0x2545_f491);
+        let mut checked = 0;
+        for _ in 0..5_000 {
+            let reach = 16 * (1 + next(24));
+            let corners = [(); 3].map(|_| ScreenVertex {
+                x: next(reach) - reach / 2,
+                y: next(reach) - reach / 2,
+                depth: next(65536),
+                inv_w: 1 + next(65535),
+                normal: [(); 3].map(|_| next(32769) - 16384),
+            });
+            let Ok(raster) = RasterTriangle::new(&corners, viewport) else {
+                continue;
+            };
+            if raster.weight_shr != 0 {
+                continue;
+            }
+            let v = [(); 3].map(|_| [(); 3].map(|_| next(1 << 20) - (1 << 19)));
+            let bias = next(1 << 16);
+            let sums = AffineSums::new(&raster, &v, bias);
+            let three = |e: &[i32; 3]| -> [i32; 3] {
+                let w = raster.weights(e);
+                core::array::from_fn(|c| {
+                    (0..3).fold(bias, |s, k| s.wrapping_add(w[k].wrapping_mul(v[k][c])))
+                })
+            };
+            let mut e_row = raster.e;
+            for _ in raster.y_min..=raster.y_max {
+                let mut e = e_row;
+                for _ in raster.x_min..=raster.x_max {
+                    let right = core::array::from_fn(|k| e[k] + raster.e_dx[k]);
+                    assert_eq!(sums.at(&e), three(&e), "{corners:?}");
+                    let stepped: [i32; 3] = core::array::from_fn(|c| {
+                        sums.at(&e)[c].wrapping_add(sums.step(&raster.e_dx)[c])
+                    });
+                    assert_eq!(stepped, three(&right), "{corners:?}");
+                    e = right;
+                    checked += 1;
+                }
+                for (ek, dy) in e_row.iter_mut().zip(raster.e_dy) {
+                    *ek += dy;
+                }
+            }
+        }
+        assert!(checked > 100_000, "{checked}");
+    }
+
+    #[test]
     fn stepped_normal_is_the_per_pixel_normal() {
         // Random triangles of up to about 20 pixels across (about half of
         // them below EXACT_WEIGHTS_AREA2) with random vertex normals and
-        // perspective weights: the walk with the stepped normal visits the
-        // same pixels with the same depth and the same normal, to the bit,
-        // as the walk that evaluates it at each pixel.
+        // perspective weights: the walk with the stepped normal (started
+        // at each run from two edge values) visits the same pixels with
+        // the same depth and the same normal, to the bit, as the walk that
+        // evaluates the weighted sum of the three vertex normals at each
+        // pixel.
         const SIZE: u16 = 40;
         let viewport = Viewport::new(SIZE, SIZE).unwrap();
         let mut next = uniform(0x9e37_79b9);
