@@ -13,7 +13,6 @@
 //! skips every chunk outside it with two compares. Band indices are bytes:
 //! a frame of more than [`MAX_BINNED_BANDS`] bands is drawn unbinned.
 
-use crate::math::wide::mul_u32;
 use crate::mesh::Triangle;
 use crate::raster::Footprint;
 use crate::stats::Stats;
@@ -83,7 +82,10 @@ impl BandRange {
 /// The band that holds a frame row, for bands of `rows` rows:
 /// `floor(row / rows) = (row M) >> 24` with `M = 2^24 / rows + 1`, exact for
 /// `row * rows < 2^24` (rows and row are below 2047), rows clamped to the
-/// frame.
+/// frame. For a frame of at most [`MAX_BINNED_BANDS`] bands (the binning
+/// pass's, the only user) `row < 250 rows`, so `row M < 250 (2^24 + rows)
+/// < 2^32`: a 32-bit multiply (the widening one is about 16 instructions
+/// on ARMv6-M).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) struct BandIndex {
     m: u32,
@@ -91,8 +93,10 @@ pub(super) struct BandIndex {
 }
 
 impl BandIndex {
-    /// Bands of `rows` rows (at least 1) in a frame `height` rows high.
+    /// Bands of `rows` rows (at least 1) in a frame `height` rows high,
+    /// at most [`MAX_BINNED_BANDS`] of them.
     pub fn new(rows: u32, height: i32) -> Self {
+        debug_assert!((height.max(0) as u32).div_ceil(rows) <= MAX_BINNED_BANDS);
         Self {
             m: (1u32 << 24) / rows + 1,
             height,
@@ -102,7 +106,7 @@ impl BandIndex {
     /// The band of frame row `row`, clamped to the frame.
     #[inline(always)]
     pub fn of(&self, row: i32) -> u8 {
-        (mul_u32(row.clamp(0, self.height - 1) as u32, self.m) >> 24) as u8
+        ((row.clamp(0, self.height - 1) as u32).wrapping_mul(self.m) >> 24) as u8
     }
 }
 
@@ -363,14 +367,15 @@ mod tests {
 
     #[test]
     fn band_index_is_floor_division() {
-        for height in [1, 7, 240, 320, 2046] {
-            for rows in [1u32, 3, 8, 12, 16, 240, 2046] {
+        for height in [1, 7, 240, 250, 251, 320, 2046] {
+            for rows in [1u32, 3, 8, 9, 12, 16, 240, 2046] {
+                if (height as u32).div_ceil(rows) > MAX_BINNED_BANDS {
+                    continue;
+                }
                 let index = BandIndex::new(rows, height);
                 for row in -3..height + 3 {
                     let expect = row.clamp(0, height - 1) as u32 / rows;
-                    if expect < 256 {
-                        assert_eq!(u32::from(index.of(row)), expect, "{row} / {rows}");
-                    }
+                    assert_eq!(u32::from(index.of(row)), expect, "{row} / {rows}");
                 }
             }
         }
