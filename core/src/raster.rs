@@ -980,6 +980,62 @@ impl RasterTriangle {
         }
     }
 
+    /// The row loop of [`Self::rasterize_runs`]: for each row of
+    /// `y_from..=y_to` (clamped to the triangle) with a covered pixel, steps
+    /// the edge functions alone from the box's left end to the row's first
+    /// covered pixel `x` and calls `row(y, x, e, z, z_step)` with the edge
+    /// values `e` there, the depth `z` there (Q14 fraction) and its step
+    /// per pixel. The same loop as [`Self::walk_varying`]'s, kept apart:
+    /// built on this one, `walk_varying` cost the M4F demo's adaptive frame
+    /// 0.6% (the Gouraud blend's loop) and the v6-M demo 0.9%.
+    #[inline(always)]
+    fn walk_rows(&self, y_from: i32, y_to: i32, mut row: impl FnMut(i32, i32, [i32; 3], i32, i32)) {
+        let y_from = self.y_min.max(y_from);
+        let y_to = self.y_max.min(y_to);
+        if self.x_min > self.x_max || y_from > y_to {
+            return;
+        }
+        let z_step = ((self.z_dx + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION) as i32;
+        let first = y_from - self.y_min;
+        let mut e_row: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * first);
+        // The plane advances exactly (integers) from row to row, so the depth
+        // at a pixel does not depend on the band the walk starts in.
+        let mut z_row = self.z.wrapping_add(mul_i64_i32_wrapping(self.z_dy, first));
+        // A `while` rather than a `RangeInclusive`, whose end flag costs a
+        // test a row.
+        let mut y = y_from;
+        while y <= y_to {
+            let mut e = e_row;
+            let mut x = self.x_min;
+            while x <= self.x_max && (e[0] | e[1] | e[2]) < 0 {
+                self.step_edges(&mut e);
+                x += 1;
+            }
+            if x <= self.x_max {
+                let z = ((z_row >> PLANE_FRACTION) as i32)
+                    .wrapping_add(z_step.wrapping_mul(x - self.x_min));
+                row(y, x, e, z, z_step);
+            }
+            for (ek, dy) in e_row.iter_mut().zip(self.e_dy) {
+                *ek += dy;
+            }
+            z_row = z_row.wrapping_add(self.z_dy);
+            y += 1;
+        }
+    }
+
+    /// The end (exclusive) of the run of covered pixels that starts at `x`
+    /// with edge values `e`: the edges stepped alone, three additions and a
+    /// sign test a pixel.
+    #[inline(always)]
+    fn run_end(&self, mut x: i32, mut e: [i32; 3]) -> i32 {
+        while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
+            self.step_edges(&mut e);
+            x += 1;
+        }
+        x
+    }
+
     /// [`Self::walk_varying`] with the interpolated normal (Q15):
     /// `pixel(x, y, z, n)`.
     #[inline(always)]
@@ -1013,7 +1069,7 @@ impl RasterTriangle {
     ) -> u32 {
         if SPLIT_RUNS && self.weight_shr == 0 {
             let stepped = SteppedNormal::new(self);
-            self.rasterize_varying(band, band_y0, band_rows, &stepped, &mut shade)
+            self.rasterize_runs(band, band_y0, band_rows, &stepped, &mut shade)
         } else {
             self.rasterize_varying(band, band_y0, band_rows, &InterpolatedNormal, shade)
         }
@@ -1073,6 +1129,52 @@ impl RasterTriangle {
                 shaded += 1;
             }
         });
+        shaded
+    }
+
+    /// [`Self::rasterize_varying`] for a varying whose state holds no edge
+    /// values (the stepped normal), by split runs ([`Self::run_end`]): each
+    /// run is one slice of the band's depths and one of its colours, so
+    /// one bounds check a run and two pointers stand for the pixel's index
+    /// and its check. On the M4F that took 0.6% off the demo's adaptive
+    /// frame and 0.5% off the peer scene's; the Gouraud blend, whose pixel
+    /// loop is short, was dearer so (demo +0.6%) and keeps the indexed one.
+    #[inline(always)]
+    fn rasterize_runs<C: Copy, V: Varying>(
+        &self,
+        band: &mut BandBuffer<'_, C>,
+        band_y0: i32,
+        band_rows: i32,
+        varying: &V,
+        mut shade: impl FnMut(V::Value) -> C,
+    ) -> u32 {
+        let width = band.width;
+        let mut shaded = 0;
+        let (colors, depths) = (&mut *band.color, &mut *band.depth);
+        self.walk_rows(
+            band_y0,
+            band_y0 + band_rows - 1,
+            |y, x, e, mut z, z_step| {
+                let first = (y - band_y0) as usize * width + x as usize;
+                let run = first..first + (self.run_end(x, e) - x) as usize;
+                let (Some(depths), Some(colors)) =
+                    (depths.get_mut(run.clone()), colors.get_mut(run))
+                else {
+                    return;
+                };
+                let mut state = varying.start(self, &e);
+                for (depth, color) in depths.iter_mut().zip(colors) {
+                    let z_pixel = (z >> 14) as u16;
+                    if z_pixel < *depth {
+                        *depth = z_pixel;
+                        *color = shade(varying.value(self, &state));
+                        shaded += 1;
+                    }
+                    varying.step(self, &mut state);
+                    z = z.wrapping_add(z_step);
+                }
+            },
+        );
         shaded
     }
 }
@@ -1258,6 +1360,68 @@ mod tests {
             }
         }
         assert!(checked > 100_000, "{checked}");
+    }
+
+    #[test]
+    fn rasterized_by_runs_as_by_pixels() {
+        // The stepped normal rasterized by split runs over the band's slices
+        // (the ARMv7-M path) writes the same depths and colours, and counts
+        // the same pixels, as the per-pixel indexed path, in bands that cut
+        // the triangles, over a depth buffer that already holds random
+        // depths (so the depth test both passes and fails).
+        const SIZE: u16 = 40;
+        let viewport = Viewport::new(SIZE, SIZE).unwrap();
+        let mut next = uniform(0x1234_5679);
+        let (mut drawn, mut pixels) = (0, 0);
+        for _ in 0..20_000 {
+            let reach = 16 * (1 + next(24));
+            let (cx, cy) = (next(480) - 240, next(480) - 240);
+            let corners = [(); 3].map(|_| ScreenVertex {
+                x: cx + next(reach) - reach / 2,
+                y: cy + next(reach) - reach / 2,
+                depth: next(65536),
+                inv_w: 1 + next(65535),
+                normal: [(); 3].map(|_| next(32769) - 16384),
+            });
+            let Ok(raster) = RasterTriangle::new(&corners, viewport) else {
+                continue;
+            };
+            if raster.weight_shr != 0 {
+                continue;
+            }
+            let (band_y0, band_rows) = (next(40), 1 + next(12));
+            let n = usize::from(SIZE) * band_rows as usize;
+            let mut depth = [0u16; 12 * SIZE as usize];
+            depth.iter_mut().for_each(|d| *d = next(65536) as u16);
+            let shade = |n: PixelNormal| {
+                let [x, y, z] = n.to_bits();
+                x.wrapping_mul(31)
+                    .wrapping_add(y)
+                    .wrapping_mul(31)
+                    .wrapping_add(z)
+            };
+            let stepped = SteppedNormal::new(&raster);
+            let mut by_runs = ([0i32; 12 * SIZE as usize], depth);
+            let mut by_pixels = by_runs;
+            let runs = raster.rasterize_runs(
+                &mut BandBuffer::new(&mut by_runs.0[..n], &mut by_runs.1[..n], SIZE).unwrap(),
+                band_y0,
+                band_rows,
+                &Split(stepped),
+                shade,
+            );
+            let each = raster.rasterize_varying(
+                &mut BandBuffer::new(&mut by_pixels.0[..n], &mut by_pixels.1[..n], SIZE).unwrap(),
+                band_y0,
+                band_rows,
+                &InterpolatedNormal,
+                shade,
+            );
+            assert_eq!((runs, &by_runs), (each, &by_pixels), "{corners:?}");
+            drawn += usize::from(each > 0);
+            pixels += each as usize;
+        }
+        assert!(drawn > 1_000 && pixels > 10_000, "{drawn} {pixels}");
     }
 
     #[test]
