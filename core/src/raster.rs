@@ -987,7 +987,7 @@ impl RasterTriangle {
     /// values `e` there, the depth `z` there (Q14 fraction) and its step
     /// per pixel. The same loop as [`Self::walk_varying`]'s, kept apart:
     /// built on this one, `walk_varying` cost the M4F demo's adaptive frame
-    /// 0.6% (the Gouraud blend's loop) and the v6-M demo 0.9%.
+    /// 1.7% and the v6-M demo's 0.9%.
     #[inline(always)]
     fn walk_rows(&self, y_from: i32, y_to: i32, mut row: impl FnMut(i32, i32, [i32; 3], i32, i32)) {
         let y_from = self.y_min.max(y_from);
@@ -1136,7 +1136,7 @@ impl RasterTriangle {
     /// values (the stepped normal), by split runs ([`Self::run_end`]): each
     /// run is one slice of the band's depths and one of its colours, so
     /// one bounds check a run and two pointers stand for the pixel's index
-    /// and its check. On the M4F that took 0.6% off the demo's adaptive
+    /// and its check. On the M4F that took 0.7% off the demo's adaptive
     /// frame and 0.5% off the peer scene's; the Gouraud blend, whose pixel
     /// loop is short, was dearer so (demo +0.6%) and keeps the indexed one.
     #[inline(always)]
