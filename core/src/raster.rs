@@ -1306,6 +1306,26 @@ mod tests {
     walk_as!(Split, true);
     walk_as!(Fused, false);
 
+    /// A random triangle of up to about 20 pixels across near the centre
+    /// of `viewport`, with random vertex normals and perspective weights,
+    /// if it is drawn and its weights are exact (about half of them).
+    fn exact_triangle(
+        next: &mut impl FnMut(i32) -> i32,
+        viewport: Viewport,
+    ) -> Option<([ScreenVertex; 3], RasterTriangle)> {
+        let reach = 16 * (1 + next(24));
+        let (cx, cy) = (next(480) - 240, next(480) - 240);
+        let corners = [(); 3].map(|_| ScreenVertex {
+            x: cx + next(reach) - reach / 2,
+            y: cy + next(reach) - reach / 2,
+            depth: next(65536),
+            inv_w: 1 + next(65535),
+            normal: [(); 3].map(|_| next(32769) - 16384),
+        });
+        let raster = RasterTriangle::new(&corners, viewport).ok()?;
+        (raster.weight_shr == 0).then_some((corners, raster))
+    }
+
     #[test]
     fn two_edge_values_give_the_three_weight_sums() {
         // At every pixel centre of the box of random triangles with exact
@@ -1374,21 +1394,9 @@ mod tests {
         let mut next = uniform(0x1234_5679);
         let (mut drawn, mut pixels) = (0, 0);
         for _ in 0..20_000 {
-            let reach = 16 * (1 + next(24));
-            let (cx, cy) = (next(480) - 240, next(480) - 240);
-            let corners = [(); 3].map(|_| ScreenVertex {
-                x: cx + next(reach) - reach / 2,
-                y: cy + next(reach) - reach / 2,
-                depth: next(65536),
-                inv_w: 1 + next(65535),
-                normal: [(); 3].map(|_| next(32769) - 16384),
-            });
-            let Ok(raster) = RasterTriangle::new(&corners, viewport) else {
+            let Some((corners, raster)) = exact_triangle(&mut next, viewport) else {
                 continue;
             };
-            if raster.weight_shr != 0 {
-                continue;
-            }
             let (band_y0, band_rows) = (next(40), 1 + next(12));
             let n = usize::from(SIZE) * band_rows as usize;
             let mut depth = [0u16; 12 * SIZE as usize];
@@ -1426,33 +1434,19 @@ mod tests {
 
     #[test]
     fn stepped_normal_is_the_per_pixel_normal() {
-        // Random triangles of up to about 20 pixels across (about half of
-        // them below EXACT_WEIGHTS_AREA2) with random vertex normals and
-        // perspective weights: the walk with the stepped normal (started
-        // at each run from two edge values) visits the same pixels with
-        // the same depth and the same normal, to the bit, as the walk that
-        // evaluates the weighted sum of the three vertex normals at each
-        // pixel.
+        // Random triangles with exact weights: the walk with the stepped
+        // normal (started at each run from two edge values) visits the
+        // same pixels with the same depth and the same normal, to the bit,
+        // as the walk that evaluates the weighted sum of the three vertex
+        // normals at each pixel.
         const SIZE: u16 = 40;
         let viewport = Viewport::new(SIZE, SIZE).unwrap();
         let mut next = uniform(0x9e37_79b9);
         let (mut stepped, mut pixels) = (0, 0);
         for _ in 0..20_000 {
-            let reach = 16 * (1 + next(24));
-            let (cx, cy) = (next(480) - 240, next(480) - 240);
-            let corners = [(); 3].map(|_| ScreenVertex {
-                x: cx + next(reach) - reach / 2,
-                y: cy + next(reach) - reach / 2,
-                depth: next(65536),
-                inv_w: 1 + next(65535),
-                normal: [(); 3].map(|_| next(32769) - 16384),
-            });
-            let Ok(raster) = RasterTriangle::new(&corners, viewport) else {
+            let Some((corners, raster)) = exact_triangle(&mut next, viewport) else {
                 continue;
             };
-            if raster.weight_shr != 0 {
-                continue;
-            }
             stepped += 1;
             let mut each = [(0, 0, 0, PixelNormal::default()); 1600];
             let mut count = 0;
