@@ -915,11 +915,11 @@ impl RasterTriangle {
     /// convex), so the walk steps the edge functions alone to the run's
     /// start and starts the varying and the depth there. For a varying
     /// that is [`Varying::SPLIT`] it then steps the edges on to the run's
-    /// end (three additions and a sign test a pixel) and goes along the
-    /// run with only the varying's state and the depth, so that the
-    /// shading code, which needs most of the registers, does not carry the
-    /// edge values; for the others it goes along the run testing the edges
-    /// at each pixel.
+    /// end ([`Self::run_end`]: three additions and a sign test a pixel) and
+    /// goes along the run with only the varying's state and the depth, so
+    /// that the shading code, which needs most of the registers, does not
+    /// carry the edge values; for the others it goes along the run testing
+    /// the edges at each pixel.
     #[inline(always)]
     fn walk_varying<V: Varying>(
         &self,
@@ -953,12 +953,7 @@ impl RasterTriangle {
                 .wrapping_add(z_step.wrapping_mul(x - self.x_min));
             let mut state = varying.start(self, &e);
             if V::SPLIT {
-                let run_start = x;
-                while x <= self.x_max && (e[0] | e[1] | e[2]) >= 0 {
-                    self.step_edges(&mut e);
-                    x += 1;
-                }
-                for x in run_start..x {
+                for x in x..self.run_end(x, e) {
                     pixel(x, y, (z >> 14) as u16, varying.value(self, &state));
                     varying.step(self, &mut state);
                     z = z.wrapping_add(z_step);
