@@ -982,7 +982,10 @@ impl RasterTriangle {
     /// values `e` there, the depth `z` there (Q14 fraction) and its step
     /// per pixel. The same loop as [`Self::walk_varying`]'s, kept apart:
     /// built on this one, `walk_varying` cost the M4F demo's adaptive frame
-    /// 1.7% and the v6-M demo's 0.9%.
+    /// 1.7% and the v6-M demo's 0.9%; sharing only the two loops' set-up
+    /// and row step (a cursor struct and four helpers) made both cheaper
+    /// (M4F demo -0.6%, v6-M -1.0%) but put the micro:bit's adaptive 0.06%
+    /// above its cutoff (11,770,688 against 11,763,250).
     #[inline(always)]
     fn walk_rows(&self, y_from: i32, y_to: i32, mut row: impl FnMut(i32, i32, [i32; 3], i32, i32)) {
         let y_from = self.y_min.max(y_from);
