@@ -104,8 +104,8 @@ fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i128 {
     let g = i128::from(GUARD) * (i128::from(c.w) << 8);
     let focal = i128::from(cam.focal_q8);
     match k {
-        0 => i128::from(i64::from(c.w) - cam.near),
-        1 => i128::from(cam.far - i64::from(c.w)),
+        0 => i128::from(i64::from(c.w) - i64::from(cam.near)),
+        1 => i128::from(i64::from(cam.far) - i64::from(c.w)),
         2 => g - focal * i128::from(c.x),
         3 => g + focal * i128::from(c.x),
         4 => g - focal * i128::from(c.y),

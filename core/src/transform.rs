@@ -102,9 +102,10 @@ pub struct Camera {
     /// `K = 8 f H` in Q8 (sub-pixels per view unit at depth 1, times 256),
     /// in `[2^7, 2^28)`.
     pub(crate) focal_q8: i64,
-    /// Near and far distances, 16.16 bits.
-    pub(crate) near: i64,
-    pub(crate) far: i64,
+    /// Near and far distances, 16.16 bits: `far <= 32767` units keeps both
+    /// below 2^31, so the vertex pass compares them in 32 bits.
+    pub(crate) near: i32,
+    pub(crate) far: i32,
     /// `65535 far / (far - near) = depth_scale / 2^(depth_shift - 30)`, with
     /// `depth_scale` in `[2^30, 2^31)` so the depth is one 32 x 32 multiply.
     pub(crate) depth_scale: i32,
@@ -162,8 +163,8 @@ impl Camera {
         Ok(Self {
             viewport,
             focal_q8: round(k * 256.0),
-            near,
-            far,
+            near: near as i32,
+            far: far as i32,
             depth_scale,
             depth_shift,
         })
@@ -176,12 +177,12 @@ impl Camera {
 
     /// Near clipping distance.
     pub fn near(&self) -> I16F16 {
-        I16F16::from_bits(self.near as i32)
+        I16F16::from_bits(self.near)
     }
 
     /// Far clipping distance.
     pub fn far(&self) -> I16F16 {
-        I16F16::from_bits(self.far as i32)
+        I16F16::from_bits(self.far)
     }
 }
 
@@ -699,19 +700,22 @@ impl Transform {
     /// depth    = 65535 far / (far - near) * (1 - near / w)
     /// ```
     pub(crate) fn project(&self, c: &ClipVertex, outcode: Outcode) -> ProjectedVertex {
-        let w = c.w.max(self.camera.near.max(1) as i32);
-        let rc = Reciprocal::new(w as u32);
+        let w = c.w.max(self.camera.near.max(1));
+        let rc = Reciprocal::new(w);
         let (x, y, _) = self.screen(c, rc);
-        self.project_with(x, y, rc, outcode)
+        // A clipped vertex is on or inside the guard planes up to rounding.
+        self.project_with(x.clamp(-GUARD, GUARD), y.clamp(-GUARD, GUARD), rc, outcode)
     }
 
-    /// [`Self::project`] with the screen position and the reciprocal of `w`
-    /// already at hand.
+    /// [`Self::project`] with the screen position (within `[-GUARD,
+    /// GUARD]`, so it fits an `i16`; the vertex pass's outcode says so with
+    /// no clamp) and the reciprocal of `w` already at hand.
     #[inline(always)]
     fn project_with(&self, x: i32, y: i32, rc: Reciprocal, outcode: Outcode) -> ProjectedVertex {
+        debug_assert!(x.abs() <= GUARD && y.abs() <= GUARD);
         let cam = &self.camera;
         // near / w <= 1 (w >= near) to within 2^-28: the ratio fits an i32.
-        let near_w = (rc.ratio(cam.near as i32, 30) as i32).min(1 << 30); // Q30
+        let near_w = (rc.ratio(cam.near, 30) as i32).min(1 << 30); // Q30
         let inv_w = (((mul_i32(near_w, 65535) + (1 << 29)) >> 30) as i32).clamp(1, 65535) as u16;
         // Kept within 1..=65534 so interpolation (exact to within a fraction
         // of a unit between the vertices) never leaves 0..=65535, and 65535
@@ -721,8 +725,8 @@ impl Transform {
         let depth = (shr_round_i64(mul_i32(cam.depth_scale, (1 << 30) - near_w), shift) as i32)
             .clamp(1, 65534) as u16;
         ProjectedVertex {
-            x: x.clamp(-GUARD, GUARD) as i16,
-            y: y.clamp(-GUARD, GUARD) as i16,
+            x: x as i16,
+            y: y as i16,
             depth,
             inv_w,
             outcode,
@@ -740,15 +744,15 @@ impl Transform {
             outcode,
             ..ProjectedVertex::default()
         };
-        if i64::from(c.w) < cam.near {
+        if c.w < cam.near {
             return flagged(Outcode::NEAR);
         }
-        let far = if i64::from(c.w) > cam.far {
+        let far = if c.w > cam.far {
             Outcode::FAR
         } else {
             Outcode::NONE
         };
-        let rc = Reciprocal::new(c.w as u32);
+        let rc = Reciprocal::new(c.w);
         let (x, y, sides) = self.screen(&c, rc);
         let code = sides | far;
         if code.intersects(Outcode::CLIP) {
@@ -833,7 +837,7 @@ mod tests {
                     y: (next() as i32) >> (next() % 31),
                     w,
                 };
-                let rc = Reciprocal::new(w as u32);
+                let rc = Reciprocal::new(w);
                 let kr = (i128::from(focal_q8) * i128::from(rc.mantissa())) >> t.k_shift;
                 let shift = rc.exponent() + 8 - t.k_shift;
                 let want = |v: i32| {
