@@ -423,6 +423,10 @@ pub(crate) struct Transform {
     /// `K` in Q8 shifted up into `[2^30, 2^31)`: `K 2^(31 - k_shift)`
     /// (`8 <= k_shift <= 28`).
     focal_top: u32,
+    /// The near distance (16.16 bits) shifted up into `[2^31, 2^32)`:
+    /// `near 2^near_lz`, `near_lz` its leading zeros.
+    near_top: u32,
+    near_lz: u32,
 }
 
 /// View coordinates in 32-bit products of 16-bit factors (one `MULS` each on
@@ -529,6 +533,7 @@ impl Transform {
         let s = i64::from(pose.scale.to_bits());
         let focal = camera.focal_q8.max(1);
         let k_shift = 64 - focal.leading_zeros();
+        let near_lz = (camera.near.max(1) as u32).leading_zeros();
         Self {
             m: pose
                 .rotation
@@ -540,6 +545,8 @@ impl Transform {
             camera: *camera,
             k_shift,
             focal_top: (focal << (31 - k_shift)) as u32,
+            near_top: (camera.near.max(1) as u32) << near_lz,
+            near_lz,
         }
     }
 
@@ -714,16 +721,32 @@ impl Transform {
     fn project_with(&self, x: i32, y: i32, rc: Reciprocal, outcode: Outcode) -> ProjectedVertex {
         debug_assert!(x.abs() <= GUARD && y.abs() <= GUARD);
         let cam = &self.camera;
+        // near / w in Q30, `rc.ratio(near, 30)` = floor(near r / 2^(e - 30)),
+        // with no 64-bit shift: near = near_top / 2^near_lz exactly, so it
+        // is floor(near_top r / 2^(32 + near_lz - s)) for s = 62 - e, the
+        // leading zeros of w; w >= near makes s <= near_lz, so that is the
+        // product's high word shifted right by near_lz - s.
+        let s = 62 - rc.exponent();
+        debug_assert!(s <= self.near_lz, "w below near");
+        let high = (mul_u32(self.near_top, rc.mantissa() as u32) >> 32) as u32;
         // near / w <= 1 (w >= near) to within 2^-28: the ratio fits an i32.
-        let near_w = (rc.ratio(cam.near, 30) as i32).min(1 << 30); // Q30
+        let near_w = ((high >> (self.near_lz - s)) as i32).min(1 << 30); // Q30
         let inv_w = (((mul_i32(near_w, 65535) + (1 << 29)) >> 30) as i32).clamp(1, 65535) as u16;
         // Kept within 1..=65534 so interpolation (exact to within a fraction
         // of a unit between the vertices) never leaves 0..=65535, and 65535
         // stays free for empty pixels.
         let shift = cam.depth_shift;
         // Below 65535 * 4096 / 4095 < 2^17 (far / near <= 4096): an i32.
-        let depth = (shr_round_i64(mul_i32(cam.depth_scale, (1 << 30) - near_w), shift) as i32)
-            .clamp(1, 65534) as u16;
+        // The product is in [0, 2^61); for shift >= 33 (every far / near
+        // above about 1.0001) it is rounded from its high word, as in
+        // `screen`.
+        let p = mul_i32(cam.depth_scale, (1 << 30) - near_w);
+        let depth = if shift >= 33 {
+            ((((p >> 32) as i32) >> (shift - 33)) + 1) >> 1
+        } else {
+            shr_round_i64(p, shift) as i32
+        };
+        let depth = depth.clamp(1, 65534) as u16;
         ProjectedVertex {
             x: x as i16,
             y: y as i16,
@@ -848,6 +871,45 @@ mod tests {
                 assert_eq!((sx, sy), (want(c.x), want(c.y)), "K {focal_q8} {c:?}");
             }
         }
+    }
+
+    /// The perspective weight and depth of `project_with` (high words, no
+    /// 64-bit shifts) against the wide formulas of its doc comment, for
+    /// `w` from near to far, near distances of many bit lengths, and depth
+    /// shifts both sides of 33 (a depth range of a few units in the last
+    /// place makes the shift small).
+    #[test]
+    fn weight_and_depth_round_as_the_wide_formula() {
+        let mut next = crate::math::xorshift64(0x9E37_79B9_7F4A_7C15);
+        let viewport = Viewport::new(240, 240).unwrap();
+        let ranges = [
+            (1.0 / 256.0, 16.0),
+            (0.5, 10.0),
+            (1.0, 1.00002),
+            (3.0, 3.0001),
+            (100.0, 32767.0),
+        ];
+        let mut shifts = [false; 2];
+        for (near, far) in ranges {
+            let camera = Camera::perspective(viewport, 60.0, near, far).unwrap();
+            shifts[usize::from(camera.depth_shift >= 33)] = true;
+            let t = Transform::new(&camera, &pose(3));
+            let span = (camera.far - camera.near) as u64 + 1;
+            for _ in 0..20_000 {
+                let w = camera.near + (next() % span) as i32;
+                let rc = Reciprocal::new(w);
+                let near_w = ((i128::from(camera.near) * i128::from(rc.mantissa()))
+                    >> (rc.exponent() - 30))
+                    .min(1 << 30);
+                let inv_w = ((near_w * 65535 + (1 << 29)) >> 30).clamp(1, 65535) as u16;
+                let shift = camera.depth_shift;
+                let product = i128::from(camera.depth_scale) * ((1 << 30) - near_w);
+                let depth = ((product + (1 << (shift - 1))) >> shift).clamp(1, 65534) as u16;
+                let v = t.project_with(0, 0, rc, Outcode::NONE);
+                assert_eq!((v.inv_w, v.depth), (inv_w, depth), "{near}..{far}, w {w}");
+            }
+        }
+        assert_eq!(shifts, [true; 2], "both sides of shift 33");
     }
 
     #[test]
