@@ -644,7 +644,7 @@ impl Varying for NormalAndPoint<'_> {
         let f = &self.0.f;
         // sum w_k < 2^16 and each factor below 2^15: both sums fit.
         let s = (w[0] * f[0] + w[1] * f[1] + w[2] * f[2]).max(1);
-        let r = Reciprocal::new(s);
+        let r = Reciprocal::new(s as u32);
         // p = q 2^15 / s: q / s = (sum w f P / 2^16) / (sum w f / 2).
         let p = core::array::from_fn(|c| r.ratio(w[0] * g0[c] + w[1] * g1[c] + w[2] * g2[c], 15));
         (n, p)
@@ -667,7 +667,7 @@ struct AreaScale {
 
 impl AreaScale {
     fn new(area2: i32) -> Self {
-        let rc = Reciprocal::new(area2);
+        let rc = Reciprocal::new(area2 as u32);
         Self {
             r: rc.mantissa(),
             shift: rc.exponent() - PLANE_FRACTION,

@@ -708,7 +708,7 @@ impl Transform {
     /// ```
     pub(crate) fn project(&self, c: &ClipVertex, outcode: Outcode) -> ProjectedVertex {
         let w = c.w.max(self.camera.near.max(1));
-        let rc = Reciprocal::new(w);
+        let rc = Reciprocal::new(w as u32);
         let (x, y, _) = self.screen(c, rc);
         // A clipped vertex is on or inside the guard planes up to rounding.
         self.project_with(x.clamp(-GUARD, GUARD), y.clamp(-GUARD, GUARD), rc, outcode)
@@ -775,7 +775,7 @@ impl Transform {
         } else {
             Outcode::NONE
         };
-        let rc = Reciprocal::new(c.w);
+        let rc = Reciprocal::new(c.w as u32);
         let (x, y, sides) = self.screen(&c, rc);
         let code = sides | far;
         if code.intersects(Outcode::CLIP) {
@@ -860,7 +860,7 @@ mod tests {
                     y: (next() as i32) >> (next() % 31),
                     w,
                 };
-                let rc = Reciprocal::new(w);
+                let rc = Reciprocal::new(w as u32);
                 let kr = (i128::from(focal_q8) * i128::from(rc.mantissa())) >> t.k_shift;
                 let shift = rc.exponent() + 8 - t.k_shift;
                 let want = |v: i32| {
@@ -897,7 +897,7 @@ mod tests {
             let span = (camera.far - camera.near) as u64 + 1;
             for _ in 0..20_000 {
                 let w = camera.near + (next() % span) as i32;
-                let rc = Reciprocal::new(w);
+                let rc = Reciprocal::new(w as u32);
                 let near_w = ((i128::from(camera.near) * i128::from(rc.mantissa()))
                     >> (rc.exponent() - 30))
                     .min(1 << 30);

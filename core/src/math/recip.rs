@@ -71,15 +71,15 @@ pub struct Reciprocal {
 }
 
 impl Reciprocal {
-    /// The reciprocal of `d` (`d >= 1`; below 1 is treated as 1). Signed,
-    /// so that the range `1..2^31` needs one clamp, which the compiler drops
-    /// where it knows `d >= 1`.
+    /// The reciprocal of `d` (`1 <= d < 2^31`; 0 is treated as 1).
     /// Inlined everywhere: once a vertex and once a triangle, and on ARMv6-M
     /// (where the compiler left it a call) inlining it saves 0.2-0.3% of a
-    /// frame.
+    /// frame. (Taking an `i32` with one `max(1)` in place of the clamp
+    /// saved the peer scene 0.1-0.2% but cost the floor scene 0.9% on the
+    /// M4F, measured at 05a2b50.)
     #[inline(always)]
-    pub fn new(d: i32) -> Self {
-        let d = d.max(1) as u32;
+    pub fn new(d: u32) -> Self {
+        let d = d.clamp(1, (1 << 31) - 1);
         let s = leading_zeros(d); // 1..=31
         let m = d << (s - 1);
         let q = quotient_2_pow_31(m >> 15); // in (2^15, 2^16]
@@ -132,7 +132,7 @@ mod tests {
         let mut a = 1u64;
         while a < 1 << 31 {
             for d in [a, a + 1, a * 3 / 2 + 7, (2 * a - 1).min((1 << 31) - 1)] {
-                let rc = Reciprocal::new(d as i32);
+                let rc = Reciprocal::new(d as u32);
                 let got = f64::from(rc.mantissa()) / 2f64.powi(rc.exponent() as i32);
                 let exact = 1.0 / d as f64;
                 assert!(

@@ -426,7 +426,7 @@ pub(crate) fn attenuation(d: u64, bc: [u64; 2]) -> u32 {
     let d = d.min(u64::from(u32::MAX));
     let lin = bc[0].saturating_mul(d) >> 16;
     let sq = bc[1].saturating_mul((d * d) >> 16) >> 16;
-    let den = (65536u64 + lin + sq).min((1 << 31) - 1) as i32;
+    let den = (65536u64 + lin + sq).min((1 << 31) - 1) as u32;
     (Reciprocal::new(den).ratio(1, 32) as u32).min(1 << 16)
 }
 
