@@ -206,8 +206,13 @@ impl Bins<'_> {
 /// nothing), else [`Footprint::bounds`] only, and the band walk's set-up
 /// scans and counts the rest: without a list the walk visits them anyway,
 /// and scanning in both places cost the demo scene 0.8% (M4F).
+///
+/// `OUTCODES`: test [`reach`] first. A frame with no vertex beyond the near
+/// or far plane or the guard band can skip it: no triangle needs clipping,
+/// and one that `reach` rejects (wholly beyond a viewport side) has an
+/// empty footprint, culled and counted the same.
 #[inline(always)]
-fn bands_reached<const SCAN: bool>(
+fn bands_reached<const SCAN: bool, const OUTCODES: bool>(
     tri: &Triangle,
     vertices: &[ProjectedVertex],
     viewport: Viewport,
@@ -215,13 +220,15 @@ fn bands_reached<const SCAN: bool>(
     index: BandIndex,
 ) -> Option<(u8, u8)> {
     let [a, b, c] = tri.map(|i| &vertices[usize::from(i)]);
-    match reach(a, b, c) {
-        Reach::Outside => {
-            stats.triangles_culled += 1;
-            return None;
+    if OUTCODES {
+        match reach(a, b, c) {
+            Reach::Outside => {
+                stats.triangles_culled += 1;
+                return None;
+            }
+            Reach::Clip(_) => return Some((0, u8::MAX - 1)),
+            Reach::Inside => {}
         }
-        Reach::Clip(_) => return Some((0, u8::MAX - 1)),
-        Reach::Inside => {}
     }
     let screen = [a, b, c].map(|v| (i32::from(v.x), i32::from(v.y)));
     let footprint = if SCAN {
@@ -240,9 +247,9 @@ fn bands_reached<const SCAN: bool>(
 /// back-facing triangles in `stats`, and stores in each pair of `spans` the
 /// first and last band that the other triangles of its `chunk` reach (see
 /// [`bands_reached`]), and `(255, 0)`, which no band is in, for a chunk
-/// with nothing to draw.
+/// with nothing to draw. `OUTCODES` as in [`bands_reached`].
 #[inline(always)]
-pub(super) fn bin(
+pub(super) fn bin<const OUTCODES: bool>(
     triangles: &[Triangle],
     vertices: &[ProjectedVertex],
     viewport: Viewport,
@@ -254,7 +261,9 @@ pub(super) fn bin(
     for (tris, span) in triangles.chunks(chunk).zip(spans.chunks_exact_mut(2)) {
         let (mut first, mut last) = (u8::MAX, 0u8);
         for tri in tris {
-            if let Some((lo, hi)) = bands_reached::<false>(tri, vertices, viewport, stats, index) {
+            if let Some((lo, hi)) =
+                bands_reached::<false, OUTCODES>(tri, vertices, viewport, stats, index)
+            {
                 (first, last) = (first.min(lo), last.max(hi));
             }
         }
@@ -268,7 +277,7 @@ pub(super) fn bin(
 /// spans are of chunks of `chunk` consecutive entries of that list.
 /// Returns the entries written and the spans filled.
 #[inline(always)]
-pub(super) fn bin_listed(
+pub(super) fn bin_listed<const OUTCODES: bool>(
     triangles: &[Triangle],
     vertices: &[ProjectedVertex],
     viewport: Viewport,
@@ -289,7 +298,8 @@ pub(super) fn bin_listed(
         *filled += 1;
     };
     for (i, tri) in triangles.iter().enumerate() {
-        let Some((lo, hi)) = bands_reached::<true>(tri, vertices, viewport, stats, index) else {
+        let Some((lo, hi)) = bands_reached::<true, OUTCODES>(tri, vertices, viewport, stats, index)
+        else {
             continue;
         };
         if let Some(entry) = list.get_mut(2 * listed..2 * listed + 2) {

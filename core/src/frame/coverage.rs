@@ -28,7 +28,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let mut result = Ok(());
         let mut scratch = RasterTriangle::EMPTY;
         for (index, tri) in self.mesh.triangles().iter().enumerate() {
-            let Locate::Visit { clip_bits, .. } = self.locate(tri, &range) else {
+            let Locate::Visit { clip_bits, .. } = self.locate(tri, &range, true) else {
                 continue;
             };
             self.visit(

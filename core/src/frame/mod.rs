@@ -214,13 +214,17 @@ impl RenderError<Infallible> {
     }
 }
 
-/// The vertex pass: each position projected into `out`. Out of line, so
-/// that its loop compiles the same whatever renders the frame.
+/// The vertex pass: each position projected into `out`; returns the union
+/// of their outcodes. Out of line, so that its loop compiles the same
+/// whatever renders the frame.
 #[inline(never)]
-fn vertex_pass(transform: &Transform, positions: &[Vec3], out: &mut [ProjectedVertex]) {
+fn vertex_pass(transform: &Transform, positions: &[Vec3], out: &mut [ProjectedVertex]) -> Outcode {
+    let mut any = Outcode::NONE;
     for (out, &p) in out.iter_mut().zip(positions) {
         *out = transform.project_vertex(p);
+        any |= out.outcode;
     }
+    any
 }
 
 /// A frame in progress: the vertex pass is done, bands can be rendered.
@@ -235,6 +239,11 @@ pub struct Frame<'m, 'v, C> {
     local_terms: &'m [crate::shade::local::LocalTerms],
     options: RenderOptions<C>,
     viewport: Viewport,
+    /// No vertex is beyond the near or far plane or the guard band, so no
+    /// triangle needs clipping, and one wholly beyond a viewport side has
+    /// an empty footprint: the binning pass and the listed walk then skip
+    /// the outcode tests, with the same outcome and the same counts.
+    unclipped: bool,
     stats: Stats,
 }
 
@@ -257,7 +266,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             }));
         }
         let transform = Transform::for_mesh(scene.camera, pose, &mesh);
-        vertex_pass(&transform, mesh.positions(), vertices);
+        let outcodes = vertex_pass(&transform, mesh.positions(), vertices);
         let vertices: &'v [ProjectedVertex] = vertices;
         let stats = Stats {
             triangles: mesh.triangle_count() as u32,
@@ -273,6 +282,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
             local_terms: scene.shading.local_terms(),
             options,
             viewport: scene.camera.viewport(),
+            unclipped: !outcodes.intersects(Outcode::CLIP),
             stats,
         })
     }
@@ -399,19 +409,24 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         let (vertices, viewport, stats) = (self.vertices, self.viewport, &mut self.stats);
         let (spans, list): (&[u8], _) = match list {
             Some(list) => {
-                let (entries, filled) = bands::bin_listed(
-                    triangles,
-                    vertices,
-                    viewport,
-                    stats,
-                    (spans, list),
-                    chunk,
-                    index,
-                );
+                let bins = (&mut *spans, &mut *list);
+                let (entries, filled) = if self.unclipped {
+                    bands::bin_listed::<false>(
+                        triangles, vertices, viewport, stats, bins, chunk, index,
+                    )
+                } else {
+                    bands::bin_listed::<true>(
+                        triangles, vertices, viewport, stats, bins, chunk, index,
+                    )
+                };
                 (&spans[..2 * filled], Some(&list[..2 * entries]))
             }
             None => {
-                bands::bin(triangles, vertices, viewport, stats, spans, chunk, index);
+                if self.unclipped {
+                    bands::bin::<false>(triangles, vertices, viewport, stats, spans, chunk, index);
+                } else {
+                    bands::bin::<true>(triangles, vertices, viewport, stats, spans, chunk, index);
+                }
                 (spans, None)
             }
         };
@@ -591,7 +606,12 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
         (band, raster): (&mut BandBuffer<'_, C>, &mut RasterTriangle),
         stats: &mut Stats,
     ) {
-        match self.locate(tri, range) {
+        // Where the frame clips nothing, `reach` can only reject a triangle
+        // wholly beyond a viewport side, which the set-up culls as well;
+        // binned, the pass counted it either way, so the walk skips the
+        // test (and a listed triangle is never such a one).
+        let outcodes = !(BINNED && self.unclipped);
+        match self.locate(tri, range, outcodes) {
             Locate::Skip => {}
             Locate::Reject { home } => {
                 stats.triangles_culled += u32::from(home && !BINNED);

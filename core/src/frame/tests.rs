@@ -141,9 +141,25 @@ fn every_way_of_drawing_agrees() {
         Fixture::torus(),
         Fixture::fine_torus(),
     ] {
-        // 3.3: in view; 2.5: clipped by the near plane, 5 by the far one.
-        for (frame, distance) in [(0, 3.3), (5, 2.5), (7, 5.0)] {
-            let pose = fx.pose(frame, distance);
+        // 3.3: in view; 2.5: clipped by the near plane, 5 by the far one;
+        // moved left, part of it beyond the viewport's left side, but
+        // nothing clipped.
+        for (frame, distance, dx) in [(0, 3.3, 0.0), (5, 2.5, 0.0), (7, 5.0, 0.0), (3, 3.3, -1.6)] {
+            let pose = placed(fx.pose(frame, distance), 1.0, dx, 0.0);
+            if dx != 0.0 {
+                // Triangles that `reach` rejects in a frame that clips
+                // nothing: the binned walks skip that test there.
+                let scene = fx.scene();
+                let mut vertices = vec![ProjectedVertex::default(); scene.mesh.vertex_count()];
+                let options = RenderOptions::new(Rgb565::BLACK);
+                let frame = Frame::new(&scene, &pose, options, &mut vertices).unwrap();
+                assert!(frame.unclipped);
+                let beyond = |t: &&crate::mesh::Triangle| {
+                    let [a, b, c] = t.map(|i| frame.vertices()[usize::from(i)].outcode);
+                    (a & b & c).intersects(Outcode::LEFT)
+                };
+                assert!(fx.mesh().triangles().iter().filter(beyond).count() > 0);
+            }
             for mode in MODES {
                 let options = RenderOptions::new(Rgb565::BLACK).with_mode(mode);
                 let whole = drawn(&fx, &pose, options, SIZE, |f, b, d| f.draw(b, d).unwrap());

@@ -101,18 +101,22 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     /// the outcodes and the vertical extent. This runs for every triangle in
     /// every band it may reach, so it is kept small: the set-up waits for
     /// [`Self::visit`], and the clipping for its out-of-line path.
+    /// `outcodes`: test [`reach`]; false only for a triangle known to be
+    /// inside (a listed one in a frame that clips nothing).
     #[inline(always)]
-    pub(super) fn locate(&self, tri: &Triangle, band: &BandRange) -> Locate {
+    pub(super) fn locate(&self, tri: &Triangle, band: &BandRange, outcodes: bool) -> Locate {
         let [a, b, c] = tri.map(|i| &self.vertices[usize::from(i)]);
-        match reach(a, b, c) {
-            Reach::Outside => return Locate::Reject { home: band.y0 == 0 },
-            Reach::Clip(clip_bits) => {
-                return Locate::Visit {
-                    home: false,
-                    clip_bits,
-                };
+        if outcodes {
+            match reach(a, b, c) {
+                Reach::Outside => return Locate::Reject { home: band.y0 == 0 },
+                Reach::Clip(clip_bits) => {
+                    return Locate::Visit {
+                        home: false,
+                        clip_bits,
+                    };
+                }
+                Reach::Inside => {}
             }
-            Reach::Inside => {}
         }
         let y_lo = i32::from(a.y.min(b.y).min(c.y));
         let y_hi = i32::from(a.y.max(b.y).max(c.y));
