@@ -19,7 +19,7 @@
 //! Both bounds are asserted by the tests below against f64 over every
 //! table bucket.
 
-use super::wide::{mul_i32, mul_u32, shr_round_i64};
+use super::wide::{mul_i32, mul_u32, shr_i64};
 
 /// `Y_k = 1 / sqrt(k / 256)` in Q30 for `k` in `64..=256`:
 /// `floor(sqrt(2^68 / k))`, within 1 LSB of exact, and exact at both ends.
@@ -107,10 +107,13 @@ impl InvLength {
     #[inline]
     pub fn cosine(self, dot: i32) -> i32 {
         // dot y / 2^(31 - j), with y halved to fit an i32 (y is even to
-        // within 2^-31, far below the refined error).
-        let shift = 30 - self.j;
-        let p = mul_i32(dot, (self.y >> 1) as i32);
-        shr_round_i64(p, shift) as i32
+        // within 2^-31, far below the refined error). j <= 10, so the
+        // shift is in 20..=30: masked to say so, it is a shift of the two
+        // words by less than 32 and the rounding term fits an i32 (as a
+        // general 64-bit shift, 20 instructions on the M4F).
+        let shift = (30 - self.j) & 31;
+        let half = 1i32 << ((shift - 1) & 31);
+        shr_i64(mul_i32(dot, (self.y >> 1) as i32) + i64::from(half), shift) as i32
     }
 
     /// The same cosine in Q16 from the top 15 bits of both factors, in one
@@ -166,6 +169,27 @@ mod tests {
         }
         assert!(worst_coarse < 2f64.powi(-14), "coarse {worst_coarse:e}");
         assert!(worst_refined < 2f64.powi(-26), "refined {worst_refined:e}");
+    }
+
+    /// `cosine`'s masked shift against the wide formula, for every `j`
+    /// that `coarse` gives (squared lengths from the smallest to the
+    /// largest) and dots of either sign up to `|n| 2^15`.
+    #[test]
+    fn cosine_rounds_as_the_wide_formula() {
+        let mut next = crate::math::xorshift64(0xD1B5_4A32_D192_ED03);
+        let mut js = [false; 11];
+        for _ in 0..200_000 {
+            let nn = ((next() >> 32) as u32 >> (next() % 23)).max(MIN_LENGTH_SQUARED);
+            let inv = InvLength::coarse(nn).unwrap().refined();
+            js[inv.j as usize] = true;
+            let reach = (f64::from(nn).sqrt() * 32768.0) as i64;
+            let dot = ((next() >> 1) as i64 % (2 * reach + 1) - reach) as i32;
+            let shift = 30 - inv.j;
+            let p = i128::from(dot) * i128::from(inv.y >> 1);
+            let want = (p + (1 << (shift - 1))) >> shift;
+            assert_eq!(i128::from(inv.cosine(dot)), want, "{nn} {dot}");
+        }
+        assert_eq!(js, [true; 11], "every j from 0 to 10");
     }
 
     #[test]
