@@ -666,6 +666,14 @@ struct AreaScale {
 }
 
 impl AreaScale {
+    /// Inlined on ARMv6-M (recognised as in [`crate::math::wide`]), where
+    /// the compiler left it and [`Self::scale`] calls: 0.9% of the v6-M
+    /// frame (demo and peer scene); inlined on the M4F as well they cost
+    /// its demo 0.1%.
+    #[cfg_attr(
+        all(target_arch = "arm", not(target_has_atomic = "32")),
+        inline(always)
+    )]
     fn new(area2: i32) -> Self {
         let rc = Reciprocal::new(area2 as u32);
         Self {
@@ -676,6 +684,10 @@ impl AreaScale {
 
     /// `v 2^PLANE_FRACTION / a`, floored, for `|v| < 2^47`: `v r` in two
     /// 32 x 32 products of its 24-bit halves (each below 2^55).
+    #[cfg_attr(
+        all(target_arch = "arm", not(target_has_atomic = "32")),
+        inline(always)
+    )]
     fn scale(self, v: i64) -> i64 {
         let (hi, lo) = ((v >> 24) as i32, (v & 0xFF_FFFF) as i32);
         let shift = self.shift;
