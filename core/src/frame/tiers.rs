@@ -232,10 +232,16 @@ pub(super) fn rasterize<C: OutputColor>(
     let shaded = if let Some((codes, shift)) = classes.gouraud {
         draw_gouraud(raster, codes, shift, tint, band, y0, rows, stats)
     } else if classes.mask == 0 && classes.audit.is_none() {
-        match tint.map(|t| t.lambert.to_codes()) {
-            None => raster.rasterize(band, y0, rows, |n| C::from_codes(shader.shade_lambert(n))),
-            Some(t) => raster.rasterize(band, y0, rows, |n| {
-                C::from_codes(halfway(shader.shade_lambert(n), t))
+        let lights = &shader.lights;
+        match (tint.map(|t| t.lambert.to_codes()), shader.one_light()) {
+            (None, Some(one)) => raster.rasterize(band, y0, rows, |n| {
+                C::from_codes(shader.shade_lambert(one, n))
+            }),
+            (None, None) => raster.rasterize(band, y0, rows, |n| {
+                C::from_codes(shader.shade_lambert(lights, n))
+            }),
+            (Some(t), _) => raster.rasterize(band, y0, rows, |n| {
+                C::from_codes(halfway(shader.shade_lambert(lights, n), t))
             }),
         }
     } else if policy == SpecularPolicy::EarlyOut && classes.audit.is_none() && tint.is_none() {
@@ -246,13 +252,20 @@ pub(super) fn rasterize<C: OutputColor>(
         // frame, demo M4F -2.3%, peer M4F -1.7%, v6-M -0.3% to -0.7%;
         // cutoff gains more. The point-light loop done so cost +13%.
         let mask = classes.mask;
-        raster.rasterize(band, y0, rows, |n| {
-            C::from_codes(shader.shade(n, mask, SpecularPolicy::EarlyOut, None, &mut counts))
-        })
+        let early_out = SpecularPolicy::EarlyOut;
+        match shader.one_light() {
+            Some(one) => raster.rasterize(band, y0, rows, |n| {
+                C::from_codes(shader.shade(one, n, mask, early_out, None, &mut counts))
+            }),
+            None => raster.rasterize(band, y0, rows, |n| {
+                C::from_codes(shader.shade(&shader.lights, n, mask, early_out, None, &mut counts))
+            }),
+        }
     } else {
         let tint = tint.map(|t| t.blinn.to_codes());
         raster.rasterize(band, y0, rows, |n| {
-            let codes = shader.shade(n, classes.mask, policy, classes.audit, &mut counts);
+            let lights = &shader.lights;
+            let codes = shader.shade(lights, n, classes.mask, policy, classes.audit, &mut counts);
             C::from_codes(match tint {
                 None => codes,
                 Some(t) => halfway(codes, t),

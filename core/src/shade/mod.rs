@@ -675,9 +675,24 @@ impl PixelShader {
     /// whose intensity saturates.
     #[inline(always)]
     fn vertex_codes(&self, normals: [Normal; 3], shift: u32) -> Option<([[i32; 3]; 3], u32)> {
+        match self.one_light() {
+            Some(one) => self.vertex_codes_over(one, normals, shift),
+            None => self.vertex_codes_over(&self.lights, normals, shift),
+        }
+    }
+
+    /// [`Self::vertex_codes`] with the frame's `lights` (see
+    /// [`Self::diffuse`]).
+    #[inline(always)]
+    fn vertex_codes_over(
+        &self,
+        lights: &[FrameLight],
+        normals: [Normal; 3],
+        shift: u32,
+    ) -> Option<([[i32; 3]; 3], u32)> {
         let n = normals.map(Normal::to_i32);
         let mut acc = [self.ambient; 3];
-        for light in &self.lights {
+        for light in lights {
             let d = n.map(|v| light.l.dot_q14(v)); // Q29
             let lit = u8::from(d[0] > 0) + u8::from(d[1] > 0) + u8::from(d[2] > 0);
             match lit {
@@ -714,8 +729,16 @@ impl PixelShader {
     /// and the first half of every other tier. Returns the intensities
     /// and the reciprocal length, `None` for a zero normal (which gets
     /// the ambient term only: the documented fallback).
+    ///
+    /// `lights` is the frame's [`Self::lights`], all of them: as a slice,
+    /// or, for a frame of one light, as an array of one, whose loops the
+    /// compiler unrolls ([`Self::one_light`]).
     #[inline(always)]
-    fn diffuse(&self, n: PixelNormal) -> ([Intensity; 3], Option<InvLength>) {
+    fn diffuse(
+        &self,
+        lights: &[FrameLight],
+        n: PixelNormal,
+    ) -> ([Intensity; 3], Option<InvLength>) {
         let mut acc = self.ambient;
         let nn = n.length_squared();
         let Some(inv) = InvLength::coarse(nn) else {
@@ -726,8 +749,8 @@ impl PixelShader {
         // at every pixel. Per frame, M4F -0.5 to -2.0% (demo), -0.2 to -1.7%
         // (peer) by build path; M3 -1.7 to -2.4%; v6-M 0; x86 host +1.2%.
         #[allow(clippy::needless_range_loop)]
-        for i in 0..self.lights.len() {
-            let light = &self.lights[i];
+        for i in 0..lights.len() {
+            let light = &lights[i];
             let cos_l = inv.cosine_q16(n.dot(light.l));
             if cos_l > 0 {
                 // Q16, at most 1.0 (the coarse cosine can round above it).
@@ -740,31 +763,41 @@ impl PixelShader {
         (acc, Some(inv))
     }
 
-    /// Shades a pixel of a triangle with no specular work (Lambert).
+    /// The frame's light as an array of one, if it has exactly one: the
+    /// `lights` to give [`Self::shade`] and [`Self::shade_lambert`], whose
+    /// loops over the lights then unroll.
     #[inline(always)]
-    pub fn shade_lambert(&self, n: PixelNormal) -> [u32; 3] {
-        self.to_codes(self.diffuse(n).0)
+    pub fn one_light(&self) -> Option<&[FrameLight; 1]> {
+        self.lights.as_slice().try_into().ok()
+    }
+
+    /// Shades a pixel of a triangle with no specular work (Lambert), with
+    /// the frame's `lights` (see [`Self::diffuse`]).
+    #[inline(always)]
+    pub fn shade_lambert(&self, lights: &[FrameLight], n: PixelNormal) -> [u32; 3] {
+        self.to_codes(self.diffuse(lights, n).0)
     }
 
     /// Shades one pixel with the interpolated normal `n` (a [`PixelNormal`]: not
     /// renormalised, length at most 1).
     /// Lights in `mask` get their specular term under `policy`; in audit mode
     /// (`audit_mask` given) significant terms of lights outside it are
-    /// counted.
+    /// counted. `lights`: the frame's (see [`Self::diffuse`]).
     #[inline(always)]
     pub fn shade(
         &self,
+        lights: &[FrameLight],
         n: PixelNormal,
         mask: u8,
         policy: SpecularPolicy,
         audit_mask: Option<u8>,
         counts: &mut PixelCounts,
     ) -> [u32; 3] {
-        let (mut acc, inv) = self.diffuse(n);
+        let (mut acc, inv) = self.diffuse(lights, n);
         let Some(inv) = inv else {
             return self.to_codes(acc);
         };
-        for (l, light) in self.lights.iter().enumerate() {
+        for (l, light) in lights.iter().enumerate() {
             if mask & (1 << l) == 0 {
                 continue;
             }
@@ -962,7 +995,7 @@ mod tests {
             };
             let mut index = 0;
             raster.walk(0, 63, |x, y, _, n| {
-                let acc = shader.diffuse(n).0;
+                let acc = shader.diffuse(&shader.lights, n).0;
                 let exact = exact_phong(x, y);
                 for ch in 0..3 {
                     let phong = f64::from(acc[ch].min(Intensity::FULL).to_bits() * C::MAX_CODE[ch])
@@ -981,6 +1014,49 @@ mod tests {
             assert_eq!(index, count);
         }
         (accepted, worst)
+    }
+
+    /// A frame of exactly one light gets the array of one, which shades
+    /// every pixel as the frame's slice does (both policies, lit, unlit
+    /// and zero normals); a frame of several gets none.
+    #[test]
+    fn one_light_shades_as_the_slice() {
+        let material = Material::new([0.9, 0.5, 0.2], 0.1, 0.7, 0.5, 64);
+        let mut lighting = Lighting::new([0.2; 3]);
+        for (k, d) in [[-1.0, 1.0, 1.0], [1.0, 0.2, 0.5], [0.0, -1.0, 0.3]]
+            .iter()
+            .enumerate()
+        {
+            lighting = lighting
+                .with_light(DirectionalLight::white(*d, 1.0))
+                .unwrap();
+            let shading = Shading::<Rgb565>::new(&material, &lighting, Budget::HALVES).unwrap();
+            let shader = shader_of(&shading);
+            let Some(one) = shader.one_light() else {
+                assert!(k > 0, "one light, no array of one");
+                continue;
+            };
+            assert_eq!(k, 0, "{} lights, an array of one", k + 1);
+            let mut rng = Rng(7);
+            let (mut a, mut b) = (PixelCounts::default(), PixelCounts::default());
+            for i in 0..20_000 {
+                let c = [0; 3].map(|_| rng.range(-23_000.0, 23_000.0) as i32);
+                let n = PixelNormal::from_bits(if i % 1000 == 0 { [0; 3] } else { c });
+                assert_eq!(
+                    shader.shade_lambert(one, n),
+                    shader.shade_lambert(&shader.lights, n)
+                );
+                for policy in [SpecularPolicy::Always, SpecularPolicy::EarlyOut] {
+                    assert_eq!(
+                        shader.shade(one, n, 1, policy, None, &mut a),
+                        shader.shade(&shader.lights, n, 1, policy, None, &mut b),
+                        "{n:?}"
+                    );
+                }
+            }
+            assert_eq!((a.evaluated, a.significant), (b.evaluated, b.significant));
+            assert!(a.evaluated > 0);
+        }
     }
 
     #[test]
