@@ -213,7 +213,11 @@ fn sure_blinn(shader: &PixelShader, live: u8, normals: &[Normal; 3]) -> u8 {
 
 /// Rasterizes one piece of a triangle into `band` and adds what it did to
 /// `stats`. The tiers get their own inner loops: Gouraud pixels step colour
-/// codes, Lambert pixels do no specular work at all.
+/// codes, Lambert pixels do no specular work at all. The Lambert and the
+/// early-out Blinn loops have a copy for a frame of one light
+/// ([`PixelShader::one_light`]), whose loops over the lights unroll: at
+/// 83e839b, adaptive -3.6% (demo M4F) and -2.8% (peer v6-M) a frame, cutoff
+/// up to -6.1%, for 8.5 KB of flash.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn rasterize<C: OutputColor>(
     shader: &PixelShader,
