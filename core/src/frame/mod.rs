@@ -241,8 +241,8 @@ pub struct Frame<'m, 'v, C> {
     viewport: Viewport,
     /// No vertex is beyond the near or far plane or the guard band, so no
     /// triangle needs clipping, and one wholly beyond a viewport side has
-    /// an empty footprint: the binning pass and the listed walk then skip
-    /// the outcode tests, with the same outcome and the same counts.
+    /// an empty footprint: the binning pass and the binned band walks then
+    /// skip the outcode tests, with the same outcome and the same counts.
     unclipped: bool,
     stats: Stats,
 }
