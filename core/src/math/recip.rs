@@ -39,10 +39,12 @@ fn quotient_2_pow_31(d: u32) -> u32 {
 ///
 /// The quotient falls by about 256 over a bucket of 128 divisors and its
 /// curvature moves the chord by less than 1, so interpolating between the
-/// bucket's ends (rounding the slope term down from the larger end) is at
-/// most 2 above the floor and never below it; a product compare per step
-/// then brings it down to the floor exactly (asserted over every `d` by the
-/// test below). Every product is below 2^32.
+/// bucket's ends (rounding the slope term down from the larger end and
+/// from quotients rounded up) is never below the floor and at most 3
+/// above it (3 for 43 of the 32,768 divisors, 0 for 2^15, 1 or 2 for the
+/// others); a product compare per step then brings it down to the floor
+/// exactly (both asserted over every `d` by the test below). Every
+/// product is below 2^32.
 #[inline]
 #[cfg(any(test, all(target_arch = "arm", not(target_has_atomic = "32"))))]
 fn quotient_by_table(d: u32) -> u32 {
@@ -122,9 +124,16 @@ mod tests {
 
     #[test]
     fn the_quotient_is_the_division_for_every_divisor() {
+        let mut steps = [0u32; 4];
         for d in 1u32 << 15..1 << 16 {
             assert_eq!(quotient_by_table(d), (1u32 << 31) / d, "{d}");
+            // The interpolated estimate the correction loop starts from.
+            let i = ((d >> 7) - 256) as usize;
+            let (hi, lo) = (QUOTIENTS[i], QUOTIENTS[i + 1]);
+            let estimate = hi - (((d & 127) * (hi - lo)) >> 7);
+            steps[(estimate - (1u32 << 31) / d) as usize] += 1;
         }
+        assert_eq!(steps, [1, 13_420, 19_304, 43], "steps of the correction");
     }
 
     #[test]
