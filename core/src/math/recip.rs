@@ -48,13 +48,21 @@ fn quotient_2_pow_31(d: u32) -> u32 {
 #[inline]
 #[cfg(any(test, all(target_arch = "arm", not(target_has_atomic = "32"))))]
 fn quotient_by_table(d: u32) -> u32 {
-    let i = ((d >> 7) - 256) as usize; // 0..=255
-    let (hi, lo) = (QUOTIENTS[i], QUOTIENTS[i + 1]);
-    let mut q = hi - (((d & 127) * (hi - lo)) >> 7);
+    let mut q = table_estimate(d);
     while q * d > 1 << 31 {
         q -= 1;
     }
     q
+}
+
+/// [`quotient_by_table`]'s start: the quotient interpolated between the
+/// ends of `d`'s bucket, 0 to 3 above `floor(2^31 / d)`.
+#[inline(always)]
+#[cfg(any(test, all(target_arch = "arm", not(target_has_atomic = "32"))))]
+fn table_estimate(d: u32) -> u32 {
+    let i = ((d >> 7) - 256) as usize; // 0..=255
+    let (hi, lo) = (QUOTIENTS[i], QUOTIENTS[i + 1]);
+    hi - (((d & 127) * (hi - lo)) >> 7)
 }
 
 /// `1 / d` for `d` in `1..2^31`, as `r / 2^(62 - s)` with `r` in
@@ -127,11 +135,7 @@ mod tests {
         let mut steps = [0u32; 4];
         for d in 1u32 << 15..1 << 16 {
             assert_eq!(quotient_by_table(d), (1u32 << 31) / d, "{d}");
-            // The interpolated estimate the correction loop starts from.
-            let i = ((d >> 7) - 256) as usize;
-            let (hi, lo) = (QUOTIENTS[i], QUOTIENTS[i + 1]);
-            let estimate = hi - (((d & 127) * (hi - lo)) >> 7);
-            steps[(estimate - (1u32 << 31) / d) as usize] += 1;
+            steps[(table_estimate(d) - (1u32 << 31) / d) as usize] += 1;
         }
         assert_eq!(steps, [1, 13_420, 19_304, 43], "steps of the correction");
     }
