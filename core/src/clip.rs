@@ -80,12 +80,15 @@ use crate::transform::{ClipVertex, GUARD, Outcode, Transform};
 /// Most vertices a triangle can have after clipping by six planes.
 pub(crate) const MAX_CLIPPED: usize = 9;
 
-#[derive(Clone, Copy, Debug)]
-struct Point {
+/// A polygon vertex while clipping. `P`: 3 to carry its model-space
+/// position, 0 not to (only local lighting reads it; without it a polygon
+/// takes 108 B less stack).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Point<const P: usize> {
     c: ClipVertex,
     normal: [i32; 3],
     /// Model space, 16.16 bits (for local lighting).
-    position: [i32; 3],
+    position: [i32; P],
 }
 
 /// The clip planes, in the order they are applied, with their outcode bits.
@@ -114,7 +117,9 @@ fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i128 {
 }
 
 /// `a + (b - a) num / den`, rounded half away from zero, for
-/// `0 <= num <= den`: between `a` and `b`, so it fits an `i32`.
+/// `0 <= num <= den`: between `a` and `b`, so it fits an `i32`. Out of
+/// line: inlined nine times, its `i128` temporaries took 1.2 KB of stack.
+#[inline(never)]
 fn lerp(a: i32, b: i32, num: i128, den: i128) -> i32 {
     let d = i128::from(i64::from(b) - i64::from(a)) * num;
     let q = if d >= 0 {
@@ -125,28 +130,116 @@ fn lerp(a: i32, b: i32, num: i128, den: i128) -> i32 {
     (i64::from(a) + q as i64) as i32
 }
 
+/// Sutherland-Hodgman against plane `k`, in place: `poly` (a convex
+/// polygon of at most `MAX_CLIPPED - 1` vertices) becomes its part inside
+/// the plane.
+///
+/// In place, because at most one edge of a convex polygon leaves the
+/// plane, and only such an edge emits two vertices: after edge `i` (from
+/// vertex `i` to `i + 1`) at most `i + 2` vertices are out, written over
+/// entries up to `i + 1`, all of which that edge has read. The last edge
+/// ends at the first vertex, kept from before any write. Out of line, so
+/// that one copy of the cut arithmetic is on the stack (unrolled over the
+/// six planes, with a polygon buffer each, the clipper took 2 KB).
+#[inline(never)]
+fn clip_by_plane<const P: usize>(t: &Transform, k: usize, poly: &mut Vec<Point<P>, MAX_CLIPPED>) {
+    let n = poly.len();
+    let Some(&first) = poly.first() else {
+        return;
+    };
+    let d_first = distance(t, k, &first.c);
+    let (mut a, mut da) = (first, d_first);
+    let mut out = 0;
+    let mut emit = |poly: &mut Vec<Point<P>, MAX_CLIPPED>, p: Point<P>| {
+        match poly.get_mut(out) {
+            Some(slot) => *slot = p,
+            // A convex polygon gains at most one vertex per plane, and it
+            // has at most MAX_CLIPPED - 1: cannot fail.
+            None => {
+                let _ = poly.push(p);
+            }
+        }
+        out += 1;
+    };
+    for i in 0..n {
+        let (b, db) = match poly.get(i + 1) {
+            Some(&b) => (b, distance(t, k, &b.c)),
+            None => (first, d_first),
+        };
+        if da >= 0 {
+            emit(poly, a);
+        }
+        if (da >= 0) != (db >= 0) {
+            let (inside, outside, d_in, d_out) = if da >= 0 {
+                (a, b, da, db)
+            } else {
+                (b, a, db, da)
+            };
+            let den = d_in - d_out;
+            let c = ClipVertex {
+                x: lerp(inside.c.x, outside.c.x, d_in, den),
+                y: lerp(inside.c.y, outside.c.y, d_in, den),
+                w: lerp(inside.c.w, outside.c.w, d_in, den),
+            };
+            let normal: [i32; 3] =
+                core::array::from_fn(|j| lerp(inside.normal[j], outside.normal[j], d_in, den));
+            let position: [i32; P] =
+                core::array::from_fn(|j| lerp(inside.position[j], outside.position[j], d_in, den));
+            emit(
+                poly,
+                Point {
+                    c,
+                    normal,
+                    position,
+                },
+            );
+        }
+        (a, da) = (b, db);
+    }
+    poly.truncate(out);
+}
+
 /// Clips a triangle (model-space positions, Q14 normals) against the planes
 /// in `clip_bits` (the OR of its vertices' outcodes; all six planes if it
 /// holds [`Outcode::NEAR`], see the module doc) and projects the result: a
 /// convex polygon of up to [`MAX_CLIPPED`] screen vertices in the
-/// triangle's winding, or fewer than three if nothing is left. With
-/// `model` given, the polygon's model-space positions (16.16 bits, for local
-/// lighting) are pushed to it, one per screen vertex.
+/// triangle's winding, or fewer than three if nothing is left.
 pub(crate) fn clip_triangle(
     t: &Transform,
     positions: [Vec3; 3],
     normals: [[i32; 3]; 3],
     clip_bits: Outcode,
-    mut model: Option<&mut Vec<[i32; 3], MAX_CLIPPED>>,
 ) -> Vec<ScreenVertex, MAX_CLIPPED> {
-    let mut poly: Vec<Point, MAX_CLIPPED> = Vec::new();
+    clip::<0>(t, positions, normals, clip_bits, None)
+}
+
+/// [`clip_triangle`], also pushing the polygon's model-space positions
+/// (16.16 bits, for local lighting) to `model`, one per screen vertex.
+pub(crate) fn clip_triangle_in_model(
+    t: &Transform,
+    positions: [Vec3; 3],
+    normals: [[i32; 3]; 3],
+    clip_bits: Outcode,
+    model: &mut Vec<[i32; 3], MAX_CLIPPED>,
+) -> Vec<ScreenVertex, MAX_CLIPPED> {
+    clip::<3>(t, positions, normals, clip_bits, Some(model))
+}
+
+/// [`clip_triangle`] with `P`-element positions carried along, pushed to
+/// `model` if given. Out of line: its polygon is not in its caller's frame
+/// while the caller draws the pieces.
+#[inline(never)]
+fn clip<const P: usize>(
+    t: &Transform,
+    positions: [Vec3; 3],
+    normals: [[i32; 3]; 3],
+    clip_bits: Outcode,
+    model: Option<&mut Vec<[i32; P], MAX_CLIPPED>>,
+) -> Vec<ScreenVertex, MAX_CLIPPED> {
+    let mut poly: Vec<Point<P>, MAX_CLIPPED> = Vec::new();
     for (p, n) in positions.into_iter().zip(normals) {
         // Capacity 9 > 3: cannot fail.
-        let _ = poly.push(Point {
-            c: t.clip_coords(p),
-            normal: n,
-            position: p.to_bits(),
-        });
+        let _ = poly.push(clip_point(t, p, n));
     }
     // Behind the near plane, a vertex's other bits mean nothing and the new
     // vertices on the near plane can be anywhere: clip against every plane.
@@ -156,49 +249,40 @@ pub(crate) fn clip_triangle(
         clip_bits
     };
     for (k, &bit) in PLANES.iter().enumerate() {
-        if !clip_bits.intersects(bit) || poly.len() < 3 {
-            continue;
+        if clip_bits.intersects(bit) && poly.len() >= 3 {
+            clip_by_plane(t, k, &mut poly);
         }
-        let mut out: Vec<Point, MAX_CLIPPED> = Vec::new();
-        for i in 0..poly.len() {
-            let a = poly[i];
-            let b = poly[(i + 1) % poly.len()];
-            let (da, db) = (distance(t, k, &a.c), distance(t, k, &b.c));
-            if da >= 0 {
-                let _ = out.push(a);
-            }
-            if (da >= 0) != (db >= 0) {
-                let (inside, outside, d_in, d_out) = if da >= 0 {
-                    (a, b, da, db)
-                } else {
-                    (b, a, db, da)
-                };
-                let den = d_in - d_out;
-                let c = ClipVertex {
-                    x: lerp(inside.c.x, outside.c.x, d_in, den),
-                    y: lerp(inside.c.y, outside.c.y, d_in, den),
-                    w: lerp(inside.c.w, outside.c.w, d_in, den),
-                };
-                let normal: [i32; 3] =
-                    core::array::from_fn(|j| lerp(inside.normal[j], outside.normal[j], d_in, den));
-                let position: [i32; 3] = core::array::from_fn(|j| {
-                    lerp(inside.position[j], outside.position[j], d_in, den)
-                });
-                // A convex polygon gains at most one vertex per plane.
-                let _ = out.push(Point {
-                    c,
-                    normal,
-                    position,
-                });
-            }
-        }
-        poly = out;
     }
-    let mut screen = Vec::new();
     if poly.len() < 3 {
-        return screen;
+        return Vec::new();
     }
-    for p in &poly {
+    project_polygon(t, &poly, model)
+}
+
+/// A vertex of the triangle to clip: in clip space, with its normal and
+/// model-space position. Out of line, as [`clip_by_plane`] is: inlined
+/// three times, the transform's temporaries took 370 B of stack.
+#[inline(never)]
+fn clip_point<const P: usize>(t: &Transform, p: Vec3, normal: [i32; 3]) -> Point<P> {
+    let bits = p.to_bits();
+    Point {
+        c: t.clip_coords(p),
+        normal,
+        position: core::array::from_fn(|j| bits[j]),
+    }
+}
+
+/// The screen vertices of a clipped polygon (and, with `model` given, its
+/// model-space positions). Out of line, as [`clip_by_plane`] is: the
+/// projection's temporaries and the planes' are not on the stack at once.
+#[inline(never)]
+fn project_polygon<const P: usize>(
+    t: &Transform,
+    poly: &Vec<Point<P>, MAX_CLIPPED>,
+    mut model: Option<&mut Vec<[i32; P], MAX_CLIPPED>>,
+) -> Vec<ScreenVertex, MAX_CLIPPED> {
+    let mut screen = Vec::new();
+    for p in poly {
         let v = t.project(&p.c, Outcode::NONE);
         let _ = screen.push(ScreenVertex {
             x: i32::from(v.x),
@@ -212,4 +296,114 @@ pub(crate) fn clip_triangle(
         }
     }
     screen
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Viewport;
+    use crate::math::{I16F16, trig::Angle};
+    use crate::transform::{Camera, Pose};
+
+    /// Sutherland-Hodgman into a second buffer, the textbook way: what
+    /// [`clip_by_plane`] does in place.
+    fn clip_by_plane_into<const P: usize>(
+        t: &Transform,
+        k: usize,
+        poly: &Vec<Point<P>, MAX_CLIPPED>,
+    ) -> Vec<Point<P>, MAX_CLIPPED> {
+        let mut out = Vec::new();
+        for i in 0..poly.len() {
+            let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
+            let (da, db) = (distance(t, k, &a.c), distance(t, k, &b.c));
+            if da >= 0 {
+                out.push(a).unwrap();
+            }
+            if (da >= 0) != (db >= 0) {
+                let (inside, outside, d_in, d_out) = if da >= 0 {
+                    (a, b, da, db)
+                } else {
+                    (b, a, db, da)
+                };
+                let den = d_in - d_out;
+                let cut = |p: i32, q: i32| lerp(p, q, d_in, den);
+                out.push(Point {
+                    c: ClipVertex {
+                        x: cut(inside.c.x, outside.c.x),
+                        y: cut(inside.c.y, outside.c.y),
+                        w: cut(inside.c.w, outside.c.w),
+                    },
+                    normal: core::array::from_fn(|j| cut(inside.normal[j], outside.normal[j])),
+                    position: core::array::from_fn(|j| {
+                        cut(inside.position[j], outside.position[j])
+                    }),
+                })
+                .unwrap();
+            }
+        }
+        out
+    }
+
+    /// The in-place clip gives the textbook clip's polygon exactly, plane
+    /// after plane, on triangles that straddle every plane in turn (the
+    /// near and far planes and both sides of the guard band), with and
+    /// without positions.
+    #[test]
+    fn clipping_in_place_matches_clipping_into_a_second_polygon() {
+        let viewport = Viewport::new(240, 240).unwrap();
+        let camera = Camera::perspective(viewport, 60.0, 0.5, 10.0).unwrap();
+        let pose = Pose::turntable(
+            Vec3::ZERO,
+            I16F16::ONE,
+            Angle::ZERO,
+            Angle::ZERO,
+            I16F16::from_num(3),
+        );
+        let t = Transform::new(&camera, &pose);
+        let mut next = crate::math::xorshift64(0x9E37_79B9_7F4A_7C15);
+        let mut grown = 0;
+        for _ in 0..20_000 {
+            // w from behind the camera to beyond the far plane, x and y up
+            // to 40 times w: far outside the guard band.
+            let mut vertex = || {
+                let w = (next() % (12 << 16)) as i32 - (1 << 16);
+                let side = |r: u64| ((r % 81) as i32 - 40) * (w.abs().max(1 << 12) / 2);
+                Point::<3> {
+                    c: ClipVertex {
+                        x: side(next()),
+                        y: side(next()),
+                        w,
+                    },
+                    normal: [next() as i16, next() as i16, next() as i16].map(i32::from),
+                    position: [next() as i16, next() as i16, next() as i16].map(i32::from),
+                }
+            };
+            let mut poly: Vec<Point<3>, MAX_CLIPPED> = Vec::new();
+            for _ in 0..3 {
+                poly.push(vertex()).unwrap();
+            }
+            let mut flat: Vec<Point<0>, MAX_CLIPPED> = poly
+                .iter()
+                .map(|p| Point {
+                    c: p.c,
+                    normal: p.normal,
+                    position: [],
+                })
+                .collect();
+            for k in 0..PLANES.len() {
+                if poly.len() < 3 {
+                    break;
+                }
+                let want = clip_by_plane_into(&t, k, &poly);
+                let want_flat = clip_by_plane_into(&t, k, &flat);
+                grown += usize::from(want.len() > poly.len());
+                clip_by_plane(&t, k, &mut poly);
+                clip_by_plane(&t, k, &mut flat);
+                assert_eq!(poly, want, "plane {k}");
+                assert_eq!(flat, want_flat, "plane {k}");
+            }
+        }
+        // The case the in-place order exists for: a plane adding a vertex.
+        assert!(grown > 1000, "{grown} polygons grew");
+    }
 }

@@ -8,7 +8,7 @@
 //! not touched.
 
 use crate::classify::{Test, TriangleNormals};
-use crate::clip::{MAX_CLIPPED, clip_triangle};
+use crate::clip::{MAX_CLIPPED, clip_triangle_in_model};
 use crate::math::{Normal, Vec3};
 use crate::mesh::Triangle;
 use crate::raster::{PositionPlane, RasterTriangle, direction_error_holds};
@@ -69,12 +69,12 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         };
         if !clip_bits.is_none() {
             let mut model = heapless::Vec::<[i32; 3], MAX_CLIPPED>::new();
-            let poly = clip_triangle(
+            let poly = clip_triangle_in_model(
                 &self.transform,
                 positions,
                 normals.map(Normal::to_i32),
                 clip_bits,
-                Some(&mut model),
+                &mut model,
             );
             let home = match poly.iter().map(|v| v.y).min() {
                 Some(y) if poly.len() >= 3 => band.is_home(y),

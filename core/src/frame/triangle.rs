@@ -10,12 +10,13 @@
 //! [`Footprint`](crate::raster::Footprint) is empty: back-facing, zero area,
 //! between rows or columns of pixel centres, or small and covering none.
 
-use crate::clip::{MAX_CLIPPED, clip_triangle};
-use crate::math::{Normal, Vec3};
+use crate::Viewport;
+use crate::clip::clip_triangle;
+use crate::math::Normal;
 use crate::mesh::Triangle;
 use crate::raster::{Corners, Culled, RasterTriangle, ScreenVertex};
 use crate::target::OutputColor;
-use crate::transform::{Outcode, ProjectedVertex, Transform};
+use crate::transform::{Outcode, ProjectedVertex};
 
 use super::Frame;
 use super::bands::BandRange;
@@ -156,7 +157,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let idx = tri.map(usize::from);
         if !clip_bits.is_none() {
             let normals = idx.map(|i| self.mesh.normals()[i]);
-            return self.visit_clipped(idx, normals, clip_bits, band, piece);
+            return self.visit_clipped(idx, normals, clip_bits, band, raster, piece);
         }
         let corners = self.mesh_corners(idx);
         if let Err(why) = raster.set_up(&corners, self.viewport, listed) {
@@ -186,8 +187,10 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     }
 
     /// The rare path of [`Self::visit`]: a triangle crossing the near or far
-    /// plane or the guard band. Out of line, so that its polygon buffers are
-    /// not in the stack frame of every visit.
+    /// plane or the guard band. Out of line, so that its polygon is not in
+    /// the stack frame of every visit; the clipping and the drawing of the
+    /// pieces are out of line again, so that their working memory is never
+    /// on the stack at once (on a 16 KB part that decides the band height).
     #[inline(never)]
     fn visit_clipped(
         &self,
@@ -195,10 +198,31 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         normals: [Normal; 3],
         clip_bits: Outcode,
         band: &BandRange,
+        raster: &mut RasterTriangle,
         piece: &mut dyn FnMut(&RasterTriangle, &Classes),
     ) -> Visited {
         let positions = idx.map(|i| self.mesh.positions()[i]);
-        let poly = clipped_polygon(&self.transform, positions, normals, clip_bits);
+        let poly = clip_triangle(
+            &self.transform,
+            positions,
+            normals.map(Normal::to_i32),
+            clip_bits,
+        );
+        self.draw_polygon(&poly, normals, band, raster, piece)
+    }
+
+    /// Draws the clipped polygon `poly` of a triangle with vertex normals
+    /// `normals` as a fan of pieces, each set up in `raster` (the walk's
+    /// scratch) and drawn through `piece`.
+    #[inline(never)]
+    fn draw_polygon(
+        &self,
+        poly: &[ScreenVertex],
+        normals: [Normal; 3],
+        band: &BandRange,
+        raster: &mut RasterTriangle,
+        piece: &mut dyn FnMut(&RasterTriangle, &Classes),
+    ) -> Visited {
         let home = match poly.iter().map(|v| v.y).min() {
             Some(y) if poly.len() >= 3 => band.is_home(y),
             _ => band.y0 == 0,
@@ -207,10 +231,9 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let classes = self.classify(normals, None, 0, None);
         let mut rasterized = false;
         for i in 1..poly.len().saturating_sub(1) {
-            let piece_vertices = [poly[0], poly[i], poly[i + 1]];
-            if let Ok(raster) = RasterTriangle::new(&piece_vertices, self.viewport) {
+            if set_up_piece(raster, [poly[0], poly[i], poly[i + 1]], self.viewport) {
                 rasterized = true;
-                piece(&raster, &classes);
+                piece(raster, &classes);
             }
         }
         Visited {
@@ -223,23 +246,16 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     }
 }
 
-/// The clipped polygon of a triangle: [`clip_triangle`] in a frame of its
-/// own, so that its working polygons are off the stack again before the
-/// pieces are rasterized (on a 16 KB part that decides the band height).
+/// Sets up one piece of a clipped polygon in `raster`: `true` unless it is
+/// culled. Out of line, so that the set-up's temporaries are off the stack
+/// again while the piece is drawn.
 #[inline(never)]
-fn clipped_polygon(
-    transform: &Transform,
-    positions: [Vec3; 3],
-    normals: [Normal; 3],
-    clip_bits: Outcode,
-) -> heapless::Vec<ScreenVertex, MAX_CLIPPED> {
-    clip_triangle(
-        transform,
-        positions,
-        normals.map(Normal::to_i32),
-        clip_bits,
-        None,
-    )
+fn set_up_piece(
+    raster: &mut RasterTriangle,
+    corners: [ScreenVertex; 3],
+    viewport: Viewport,
+) -> bool {
+    raster.set_up(&corners, viewport, false).is_ok()
 }
 
 /// An unclipped mesh triangle's corners, read in place by the set-up: its
