@@ -525,7 +525,7 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
     /// The triangles of `bins`' chunks that reach `range`; `BINNED`: the
     /// binning pass ran and counted the rejected and the unclipped
     /// back-facing ones.
-    #[inline(always)]
+    #[inline(never)]
     fn walk_chunks<const BINNED: bool>(
         &mut self,
         band: &mut BandBuffer<'_, C>,

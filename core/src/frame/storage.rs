@@ -199,8 +199,13 @@ impl<'a, C: OutputColor> RenderBuffers<'a, C> {
             .reborrow()
             .into_parts(width)
             .map_err(RenderError::Buffer)?;
-        let mut frame =
-            Frame::new(scene, pose, options, vertices).map_err(RenderError::<Infallible>::widen)?;
+        // Borrowed in place: moved out of the `Result`, the frame (about
+        // 1.1 KB) was on the stack twice.
+        let mut made = Frame::new(scene, pose, options, vertices);
+        let frame = match &mut made {
+            Ok(frame) => frame,
+            Err(e) => return Err(RenderError::<Infallible>::widen(*e)),
+        };
         vertex_pass();
         if bins.is_empty() {
             frame.draw(&mut band, target)

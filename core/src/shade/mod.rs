@@ -581,6 +581,7 @@ impl PixelShader {
     /// model space and the half vector `H = normalize(L + V)` towards the
     /// viewer `V` (a light exactly opposite the viewer, `L = -V`, has no half
     /// vector and never a highlight).
+    #[inline(never)]
     pub(crate) fn for_frame<C: OutputColor>(shading: &Shading<C>, pose: &Pose) -> Self {
         let viewer = pose.viewer_in_model().unwrap_or(Direction::ZERO);
         let mut lights = Vec::<FrameLight, MAX_LIGHTS>::new();
