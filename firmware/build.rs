@@ -33,6 +33,11 @@ use scenes::FirmwareScene;
 /// `expected-crc.txt`.
 const MODES: [&str; 4] = ["blinn", "lambert", "cutoff", "adaptive"];
 
+/// The name in `expected-crc.txt` of the clipping check: one adaptive frame
+/// with the mesh cut by the near plane (`View::clipped_pose`), after the
+/// modes. Its CRC is the last of `EXPECTED_CRC`.
+const CLIPPED: &str = "clipped";
+
 /// A machine: its feature, its QEMU name, its memory map and its own scene
 /// (the one it renders without the `peer` or `floor` feature).
 struct Machine {
@@ -170,6 +175,7 @@ fn main() {
     let expected = fs::read_to_string("expected-crc.txt").expect("read expected-crc.txt");
     let crcs: Vec<u32> = MODES
         .iter()
+        .chain([&CLIPPED])
         .map(|mode| {
             scenes::expected_crc(&expected, scene.name, mode).unwrap_or_else(|| {
                 panic!(
@@ -289,8 +295,11 @@ fn scene_source(
         "pub const FLOOR_VERTICES: usize = {};",
         floor.map_or(0, |f| f.positions.len())
     );
-    let _ = writeln!(w, "/// Expected CRC of each mode, in the order of `MODES`.");
-    let _ = writeln!(w, "pub const EXPECTED_CRC: [u32; 4] = {:#010x?};", crcs);
+    let _ = writeln!(
+        w,
+        "/// Expected CRC of each mode, in the order of `MODES`, then of the clipping check."
+    );
+    let _ = writeln!(w, "pub const EXPECTED_CRC: [u32; 5] = {:#010x?};", crcs);
     let _ = writeln!(w);
     s.push_str(&glisten_mesh::rust::rust_source(
         mesh,

@@ -118,8 +118,9 @@ run() {
         -icount shift=0,align=off,sleep=off -kernel "$elf" >"$log" 2>&1
 }
 
-# check LOG: the CRC of every mode line against expected-crc.txt, and the
-# firmware's own verdict. Prints what is wrong; returns non-zero if anything is.
+# check LOG: the CRC of every mode line and of the clipping check against
+# expected-crc.txt, and the firmware's own verdict. Prints what is wrong;
+# returns non-zero if anything is.
 check() {
     local log=$1 scene bad=0 lines=0 mode crc expected
     scene=$(sed -n 's/.*: scene \([^ ]*\) .*/\1/p' "$log" | head -n 1)
@@ -131,9 +132,10 @@ check() {
             echo "  $scene $mode: firmware $crc, host ${expected:-none}"
             bad=1
         fi
-    done < <(sed -n 's/^mode=\([a-z]*\) crc=\(0x[0-9a-f]*\) .*/\1 \2/p' "$log")
-    if [ "$lines" -ne 4 ]; then
-        echo "  expected 4 mode lines, got $lines"
+    done < <(sed -n 's/^\(mode=\)\{0,1\}\([a-z]*\) crc=\(0x[0-9a-f]*\) .*/\2 \3/p' "$log")
+    # Four modes, then the clipping check (`clipped crc=...`).
+    if [ "$lines" -ne 5 ]; then
+        echo "  expected 4 mode lines and the clipping check, got $lines lines"
         bad=1
     fi
     grep -q '^all CRCs match the host$' "$log" || bad=1

@@ -1,8 +1,10 @@
 //! The CRCs the firmware must print, computed on the host.
 //!
 //! Renders each scene of `firmware/scenes.rs` (the same file the firmware's
-//! build script bakes into flash) in each firmware mode with the same setup
-//! code (`firmware/src/view.rs`), checksums the frame with the firmware's
+//! build script bakes into flash) in each firmware mode, and its clipping
+//! check (`clipped`: an adaptive frame with the mesh cut by the near plane,
+//! `View::clipped_pose`), with the same setup code
+//! (`firmware/src/view.rs`), checksums the frame with the firmware's
 //! own display (`firmware/src/crc.rs`), and asserts the values in
 //! `firmware/expected-crc.txt`, which the firmware embeds and `firmware/run.sh`
 //! compares with what QEMU prints. The core is integer arithmetic, so the
@@ -95,10 +97,12 @@ fn load(spec: &FirmwareScene) -> Meshes {
 /// firmware renders it: the mesh alone with `render`, or the mesh and then
 /// the floor with `render_objects`. `audit`: run blinn mode's audit of the
 /// classifier too (`RenderOptions::audit`; the firmware does not).
+/// `clipped`: the firmware's clipping check instead (`View::clipped_pose`).
 fn render_to<D: DrawTarget<Color = Rgb565>>(
     spec: &FirmwareScene,
     data: &Meshes,
     (mode, audit): (ShadingMode, bool),
+    clipped: bool,
     band_rows: usize,
     bins: Option<usize>,
     target: &mut D,
@@ -112,7 +116,12 @@ where
     let lighting = spec.view.lighting();
     let shading = Shading::<Rgb565>::new(&spec.view.material(), &lighting, Budget::default())
         .expect("shading");
-    let pose = spec.view.pose(&mesh, spec.frame, spec.frames);
+    let pose = if clipped {
+        spec.view
+            .clipped_pose(&mesh, spec.frame, spec.frames, &camera)
+    } else {
+        spec.view.pose(&mesh, spec.frame, spec.frames)
+    };
     let [r, g, b] = spec.background;
     let mut options = RenderOptions::new(Rgb565::new(r, g, b)).with_mode(mode);
     options.audit = audit;
@@ -166,7 +175,15 @@ fn render(
     bins: Option<usize>,
 ) -> (u32, u32) {
     let mut display = CrcDisplay::new(Size::new(spec.width.into(), spec.height.into()));
-    let stats = render_to(spec, data, (mode, false), band_rows, bins, &mut display);
+    let stats = render_to(
+        spec,
+        data,
+        (mode, false),
+        false,
+        band_rows,
+        bins,
+        &mut display,
+    );
     (
         display.frame_crc().expect("whole frame written"),
         stats.pixels_shaded,
@@ -231,6 +248,37 @@ fn check_crcs(shared: bool) {
                     mode.name()
                 ));
             }
+        }
+        // The firmware's clipping check, after the modes.
+        let mut display = CrcDisplay::new(Size::new(spec.width.into(), spec.height.into()));
+        let bins = data.firmware_bins(&spec);
+        let (mode, name) = (ShadingMode::Adaptive, "clipped");
+        let stats = render_to(
+            &spec,
+            &data,
+            (mode, false),
+            true,
+            spec.band_rows,
+            bins,
+            &mut display,
+        );
+        assert!(
+            stats.triangles_clipped > 0,
+            "{}: the clipping check clips nothing: {stats:?}",
+            spec.name
+        );
+        let crc = display.frame_crc().expect("whole frame written");
+        println!(
+            "{} {name} {crc:#010x} ({} triangles clipped)",
+            spec.name, stats.triangles_clipped
+        );
+        lines.push(format!("{} {name} {crc:#010x}", spec.name));
+        let expected = scenes::expected_crc(&text, spec.name, name);
+        if expected != Some(crc) {
+            wrong.push(format!(
+                "{} {name}: host {crc:#010x}, expected-crc.txt {expected:#010x?}",
+                spec.name
+            ));
         }
     }
     if bless {
@@ -374,6 +422,7 @@ fn floor_scene_adaptive_is_within_1_lsb_of_blinn() {
             &spec,
             &data,
             (ShadingMode::Blinn, true),
+            false,
             spec.band_rows,
             bins,
             &mut blinn,
@@ -390,6 +439,7 @@ fn floor_scene_adaptive_is_within_1_lsb_of_blinn() {
                 &spec,
                 &data,
                 (mode, false),
+                false,
                 spec.band_rows,
                 bins,
                 &mut image,

@@ -7,9 +7,14 @@
 //! that only checksums the pixels ([`crc::CrcDisplay`]), and prints one line
 //! per mode with the CRC of the first frame, and the renderer's counters and
 //! the instructions a frame took, both as means over the frames (see
-//! [`clock`] for how SysTick counts instructions under QEMU). Exits through
-//! semihosting with status 0 if every CRC is the one the host computes
-//! (`expected-crc.txt`), 1 otherwise, and 1 on a panic.
+//! [`clock`] for how SysTick counts instructions under QEMU). Then the
+//! clipping check: one adaptive frame with the mesh cut by the near plane
+//! ([`view::View::clipped_pose`]; the scenes' own frames clip nothing but
+//! the floor), whose line gives its CRC and the triangles it clipped, so
+//! that the clipper runs on every core and the stack figure that follows
+//! covers it. Exits through semihosting with status 0 if every CRC is the
+//! one the host computes (`expected-crc.txt`), 1 otherwise, and 1 on a
+//! panic.
 //!
 //! With the `floor` feature the scene has a second object, the floor
 //! ([`baked::floor`]), drawn after the mesh with its own material and pose
@@ -47,7 +52,7 @@ use cortex_m_semihosting::hprintln;
 use embedded_graphics::pixelcolor::Rgb565;
 use embedded_graphics::prelude::{DrawTarget, OriginDimensions, Pixel, Size};
 use embedded_graphics::primitives::Rectangle;
-use glisten::setup::Budget;
+use glisten::setup::{Budget, Material, SetupError};
 use glisten::transform::ProjectedVertex;
 use glisten::{Mesh, RenderOptions, RenderStorage, Scene, Shading, ShadingMode, Stats, Viewport};
 #[cfg(feature = "floor")]
@@ -55,6 +60,7 @@ use glisten::{Object, Pose};
 
 use clock::Clock;
 use crc::CrcDisplay;
+use view::View;
 
 /// The modes rendered, in order (the order of [`baked::EXPECTED_CRC`]).
 const MODES: [ShadingMode; 4] = [
@@ -127,8 +133,12 @@ fn fail(what: impl Debug) -> bool {
     false
 }
 
-/// Renders every mode; `true` if every CRC is as expected.
-fn run(clock: &Clock, storage: &mut Storage) -> bool {
+/// Prints the header lines and calibrates the clock; `true` if the
+/// instruction count conversion holds. Out of line, as the other printing
+/// is, so that its formatting is not in the stack frame beneath the
+/// renderer's.
+#[inline(never)]
+fn header(clock: &Clock) -> bool {
     let (executed, measured) = clock::calibrate(clock, CALIBRATION_LOOPS);
     let (num, den) = clock::INSTRUCTIONS_PER_TICK;
     hprintln!(
@@ -152,11 +162,16 @@ fn run(clock: &Clock, storage: &mut Storage) -> bool {
         measured
     );
     // Within 0.01% plus the call and the readings around it.
-    let mut ok = measured.abs_diff(executed) <= executed / 10_000 + 200;
+    let ok = measured.abs_diff(executed) <= executed / 10_000 + 200;
     if !ok {
         hprintln!("error: the instruction count conversion is off");
     }
+    ok
+}
 
+/// Renders every mode; `true` if every CRC is as expected.
+fn run(clock: &Clock, storage: &mut Storage) -> bool {
+    let mut ok = header(clock);
     let Some(viewport) = Viewport::new(baked::WIDTH, baked::HEIGHT) else {
         return fail("viewport");
     };
@@ -165,25 +180,26 @@ fn run(clock: &Clock, storage: &mut Storage) -> bool {
         Ok(c) => c,
         Err(e) => return fail(e),
     };
-    let lighting = view.lighting();
-    let shading = match Shading::<Rgb565>::new(&view.material(), &lighting, Budget::default()) {
+    // Borrowed in place: moved out of the `Result`, it was on the stack
+    // twice.
+    let made = make_shading(view, &view.material());
+    let shading = match &made {
         Ok(s) => s,
         Err(e) => return fail(e),
     };
     let scene = Scene {
         mesh: MESH,
-        shading: &shading,
+        shading,
         camera: &camera,
     };
     #[cfg(feature = "floor")]
-    let floor_shading =
-        match Shading::<Rgb565>::new(&view::FLOOR_FLOOR_MATERIAL, &lighting, Budget::default()) {
-            Ok(s) => s,
-            Err(e) => return fail(e),
-        };
+    let floor_made = make_shading(view, &view::FLOOR_FLOOR_MATERIAL);
     #[cfg(feature = "floor")]
     let floor = Floor {
-        shading: &floor_shading,
+        shading: match &floor_made {
+            Ok(s) => s,
+            Err(e) => return fail(e),
+        },
         pose: view::floor_pose(),
     };
     #[cfg(not(feature = "floor"))]
@@ -207,6 +223,26 @@ fn run(clock: &Clock, storage: &mut Storage) -> bool {
         let matches = crc == expected;
         ok &= matches;
         report(mode, crc, matches, &stats, &cost, baked::FRAME_COUNT);
+    }
+
+    // The clipping check, after the measured frames: one adaptive frame with
+    // the mesh cut by the near plane (`View::clipped_pose`), so that the
+    // clipper runs on this core, its pixels are checked against the host's,
+    // and the stack figure below covers it.
+    let pose = view.clipped_pose(&MESH, baked::FRAME, baked::FRAMES, &camera);
+    match render(clock, &scene, &floor, &pose, ShadingMode::Adaptive, storage) {
+        Ok((crc, stats, _)) => {
+            let matches = crc == baked::EXPECTED_CRC[MODES.len()] && stats.triangles_clipped > 0;
+            ok &= matches;
+            hprintln!(
+                "clipped crc={:#010x} {} triangles clipped={} rasterized={}",
+                crc,
+                if matches { "ok" } else { "MISMATCH" },
+                stats.triangles_clipped,
+                stats.triangles_rasterized
+            );
+        }
+        Err(()) => return false,
     }
 
     // The stack grows down into RAM left free by the statics; the paint
@@ -235,6 +271,14 @@ fn run(clock: &Clock, storage: &mut Storage) -> bool {
         }
     );
     ok
+}
+
+/// The shading of `material` under `view`'s lights. Out of line, so that
+/// the lighting it is made from (368 B) is not in the stack frame of
+/// [`run`], beneath the renderer's.
+#[inline(never)]
+fn make_shading(view: View, material: &Material) -> Result<Shading<Rgb565>, SetupError> {
+    Shading::new(material, &view.lighting(), Budget::default())
 }
 
 /// The floor drawn after the mesh: its shading and pose.

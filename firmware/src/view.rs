@@ -154,6 +154,16 @@ impl View {
         }
     }
 
+    /// The pose of the clipping check: frame `frame`'s pose with the mesh's
+    /// pivot half its unit radius beyond `camera`'s near plane, so that
+    /// the near plane cuts off its front (none of a scene's own frames clips
+    /// the mesh; the floor scene's floor is clipped in every frame).
+    pub fn clipped_pose(self, mesh: &Mesh<'_>, frame: u32, frames: u32, camera: &Camera) -> Pose {
+        let mut pose = self.pose(mesh, frame, frames);
+        pose.position.z = -(camera.near() + I16F16::from_num(0.5));
+        pose
+    }
+
     /// The pose of frame `frame` of a turntable of `frames` frames per turn.
     pub fn pose(self, mesh: &Mesh<'_>, frame: u32, frames: u32) -> Pose {
         match self {
