@@ -254,15 +254,17 @@ pub const SCENES: [FirmwareScene; 4] = [MAIN, MICROBIT, PEER, FLOOR];
 pub const MICROBIT: FirmwareScene = FirmwareScene {
     name: "teapot5-240",
     mesh: MeshKind::Teapot { subdivisions: 5 },
-    // One row (960 B) and 256 bytes of chunks (13 triangles each), with the
-    // 390-byte classification memo (adaptive 13.68 M to 12.45 M at
-    // 6a1c648: each triangle classified once, not in every row): with
-    // two rows the stack overflowed the 16 KB by a few hundred bytes since
-    // the Gouraud tier and the multi-frame firmware. (256 bytes beat 512:
-    // with many bands, checking half as many chunks per band saves more
-    // than the finer chunks skip; at commit ff0e801, 12.29M against 12.42M
-    // instructions per adaptive frame.)
-    band_rows: 1,
+    // Two rows (1,920 B) and 256 bytes of chunks (13 triangles each), with
+    // the 390-byte classification memo (adaptive 13.68 M to 12.45 M at
+    // 6a1c648: each triangle classified once, not in every row). Two rows
+    // fit again once the clipper's and the frame's stack copies went
+    // (measured with the firmware's clipping check, which the stack figure
+    // covers): 26% fewer instructions than one row in every mode. (256
+    // bytes beat 512 at one row: with many bands, checking half as many
+    // chunks per band saves more than the finer chunks skip; at commit
+    // ff0e801, 12.29M against 12.42M instructions per adaptive frame. At two
+    // rows 128 bytes cost 2.6% more and 384 bytes 0.2% more.)
+    band_rows: 2,
     binned: true,
     bin_bytes: 256,
     ..MAIN
