@@ -42,17 +42,19 @@ fn quotient_2_pow_31(d: u32) -> u32 {
 /// bucket's ends (rounding the slope term down from the larger end and
 /// from quotients rounded up) is never below the floor and at most 3
 /// above it (3 for 43 of the 32,768 divisors, 0 for 2^15, 1 or 2 for the
-/// others); a product compare per step then brings it down to the floor
-/// exactly (both asserted over every `d` by the test below). Every
-/// product is below 2^32.
+/// others); one product then brings it down to the floor exactly (both
+/// asserted over every `d` by the test below): with `p = q d`, the floor
+/// is `q - k` for `k` the number of `j` in `0..3` with `p - j d > 2^31`.
+/// Three compares, with no branch (a loop of product compares, unrolled
+/// by the compiler, took about 12 instructions more a call on ARMv6-M).
+/// `p < 2^31 + 4 d < 2^32`, and `p - 2 d > 2^31 - 3 d > 0`.
 #[inline]
 #[cfg(any(test, all(target_arch = "arm", not(target_has_atomic = "32"))))]
 fn quotient_by_table(d: u32) -> u32 {
-    let mut q = table_estimate(d);
-    while q * d > 1 << 31 {
-        q -= 1;
-    }
-    q
+    let q = table_estimate(d);
+    let p = q * d;
+    let over = |excess: u32| u32::from(excess > 1 << 31);
+    q - over(p) - over(p - d) - over(p - 2 * d)
 }
 
 /// [`quotient_by_table`]'s start: the quotient interpolated between the
