@@ -306,7 +306,8 @@ mod tests {
     use crate::transform::{Camera, Pose};
 
     /// Sutherland-Hodgman into a second buffer, the textbook way: what
-    /// [`clip_by_plane`] does in place.
+    /// [`clip_by_plane`] does in place. It restates the cut, so that it
+    /// shares only `distance` and `lerp` with the code it checks.
     fn clip_by_plane_into<const P: usize>(
         t: &Transform,
         k: usize,
