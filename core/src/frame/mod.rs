@@ -524,7 +524,11 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
 
     /// The triangles of `bins`' chunks that reach `range`; `BINNED`: the
     /// binning pass ran and counted the rejected and the unclipped
-    /// back-facing ones.
+    /// back-facing ones. Out of line, as [`Self::walk_listed`] is: inlined,
+    /// both copies kept their locals in the renderer's stack frame (on
+    /// ARMv6-M, with the frame borrowed in place, the firmware's `render`
+    /// frame went from 2,752 to 1,752 B), and the call per band costs
+    /// nothing measurable (ac196d8).
     #[inline(never)]
     fn walk_chunks<const BINNED: bool>(
         &mut self,

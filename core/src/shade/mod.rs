@@ -580,7 +580,9 @@ impl PixelShader {
     /// The shader of one frame of `shading` at `pose`: for each light, `L` in
     /// model space and the half vector `H = normalize(L + V)` towards the
     /// viewer `V` (a light exactly opposite the viewer, `L = -V`, has no half
-    /// vector and never a highlight).
+    /// vector and never a highlight). Out of line, once a frame: the light
+    /// list it builds before moving it into the shader is then off the
+    /// stack again before the bands.
     #[inline(never)]
     pub(crate) fn for_frame<C: OutputColor>(shading: &Shading<C>, pose: &Pose) -> Self {
         let viewer = pose.viewer_in_model().unwrap_or(Direction::ZERO);
