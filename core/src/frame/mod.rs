@@ -527,8 +527,10 @@ impl<'m, 'v, C: OutputColor> Frame<'m, 'v, C> {
     /// back-facing ones. Out of line, as [`Self::walk_listed`] is: inlined,
     /// both copies kept their locals in the renderer's stack frame (on
     /// ARMv6-M, with the frame borrowed in place, the firmware's `render`
-    /// frame went from 2,752 to 1,752 B), and the call per band costs
-    /// nothing measurable (ac196d8).
+    /// frame went from 2,752 to 1,752 B); with it, ac196d8 moved the
+    /// firmware builds by -2.0% (the micro:bit, then in 1-row bands) to
+    /// +0.2% (peer M4F) a frame, and the x86 host's rows by +0.01% to
+    /// +0.07%.
     #[inline(never)]
     fn walk_chunks<const BINNED: bool>(
         &mut self,

@@ -102,8 +102,9 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     /// the outcodes and the vertical extent. This runs for every triangle in
     /// every band it may reach, so it is kept small: the set-up waits for
     /// [`Self::visit`], and the clipping for its out-of-line path.
-    /// `outcodes`: test [`reach`]; false only for a triangle known to be
-    /// inside (a listed one in a frame that clips nothing).
+    /// `outcodes`: test [`reach`]; false only in a frame that clips nothing
+    /// and whose binning pass has counted what `reach` would reject (see
+    /// [`Frame::unclipped`](super::Frame)).
     #[inline(always)]
     pub(super) fn locate(&self, tri: &Triangle, band: &BandRange, outcodes: bool) -> Locate {
         let [a, b, c] = tri.map(|i| &self.vertices[usize::from(i)]);
