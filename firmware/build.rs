@@ -33,10 +33,6 @@ use scenes::FirmwareScene;
 /// `expected-crc.txt`.
 const MODES: [&str; 4] = ["blinn", "lambert", "cutoff", "adaptive"];
 
-/// The name in `expected-crc.txt` of the clipping check: one adaptive frame
-/// with the mesh cut by the near plane (`View::clipped_pose`), after the
-/// modes. Its CRC is the last of `EXPECTED_CRC`.
-const CLIPPED: &str = "clipped";
 
 /// A machine: its feature, its QEMU name, its memory map and its own scene
 /// (the one it renders without the `peer` or `floor` feature).
@@ -175,7 +171,7 @@ fn main() {
     let expected = fs::read_to_string("expected-crc.txt").expect("read expected-crc.txt");
     let crcs: Vec<u32> = MODES
         .iter()
-        .chain([&CLIPPED])
+        .chain([&scenes::CLIPPED])
         .map(|mode| {
             scenes::expected_crc(&expected, scene.name, mode).unwrap_or_else(|| {
                 panic!(

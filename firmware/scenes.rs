@@ -270,6 +270,11 @@ pub const MICROBIT: FirmwareScene = FirmwareScene {
     ..MAIN
 };
 
+/// The name that stands for a mode in `expected-crc.txt` for the clipping
+/// check: one adaptive frame with the mesh cut by the near plane
+/// (`View::clipped_pose`), which the firmware renders after the modes.
+pub const CLIPPED: &str = "clipped";
+
 /// The CRC of `scene` in `mode` in the text of `expected-crc.txt` (lines of
 /// `scene mode 0xCRC`; `#` starts a comment).
 pub fn expected_crc(text: &str, scene: &str, mode: &str) -> Option<u32> {

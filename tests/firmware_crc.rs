@@ -252,7 +252,7 @@ fn check_crcs(shared: bool) {
         // The firmware's clipping check, after the modes.
         let mut display = CrcDisplay::new(Size::new(spec.width.into(), spec.height.into()));
         let bins = data.firmware_bins(&spec);
-        let (mode, name) = (ShadingMode::Adaptive, "clipped");
+        let (mode, name) = (ShadingMode::Adaptive, scenes::CLIPPED);
         let stats = render_to(
             &spec,
             &data,
