@@ -5,7 +5,7 @@
 //! division would, then one Newton step the full precision.
 
 use super::clz::leading_zeros;
-use super::wide::{mul_i32, mul_u32, shr_i64};
+use super::wide::{mul_i32, shr_i64};
 
 /// `ceil(2^31 / (2^15 + 128 i))` for `i` in `0..=256`: the quotient at the
 /// start of each of the 256 buckets of `[2^15, 2^16]`.
@@ -67,6 +67,21 @@ fn table_estimate(d: u32) -> u32 {
     hi - (((d & 127) * (hi - lo)) >> 7)
 }
 
+/// The Newton step's residual `floor((2^61 - m r0) / 2^16)` for `r0 = q
+/// 2^15`, that is `floor((2^46 - m q) / 2)`, with `m` in `[2^30, 2^31)` and
+/// `q = floor(2^31 / h)` for `h = m >> 15`, in one 32-bit multiply.
+///
+/// `q h` is in `(2^31 - h, 2^31]` and `m` in `[2^15 h, 2^15 (h + 1))`, so
+/// `m q > 2^15 (2^31 - h) > 2^46 - 2^31` and `m q < 2^46 + 2^15 q <= 2^46
+/// + 2^31`: `|2^46 - m q| < 2^31` and the residual is in `[-2^30, 2^30)`.
+/// It is therefore its residue modulo 2^31 with bit 30 as the sign, and
+/// that residue is the low word of `2^46 - m q` (that of `-m q`) halved:
+/// the word's arithmetic shift right by one.
+#[inline(always)]
+fn newton_residual(m: u32, q: u32) -> i32 {
+    (m.wrapping_mul(q).wrapping_neg() as i32) >> 1
+}
+
 /// `1 / d` for `d` in `1..2^31`, as `r / 2^(62 - s)` with `r` in
 /// `(2^30, 2^31)` and `s` the leading zeros of `d`.
 ///
@@ -95,13 +110,12 @@ impl Reciprocal {
         let s = leading_zeros(d); // 1..=31
         let m = d << (s - 1);
         let q = quotient_2_pow_31(m >> 15); // in (2^15, 2^16]
-        // e = 2^61 - m r0 with r0 = q 2^15: |e| < 2^47.
-        let e = (1i64 << 61) - (mul_u32(m, q) << 15) as i64;
-        // r0 (e >> 16) / 2^45 = q (e >> 16) / 2^30, with |e >> 16| < 2^31:
-        // below 2^17 in magnitude, and r0 in (2^30, 2^31], so the sum
-        // (within 2^-28 of 2^61 / m, in (2^30 - 4, 2^31]) is a u32.
+        let residual = newton_residual(m, q);
+        // r0 residual / 2^45 = q residual / 2^30 for r0 = q 2^15: at most
+        // 2^16 in magnitude, and r0 in (2^30, 2^31], so the sum (within
+        // 2^-28 of 2^61 / m, in (2^30 - 4, 2^31]) is a u32.
         let r0 = q << 15;
-        let correction = (mul_i32(q as i32, (e >> 16) as i32) >> 30) as i32;
+        let correction = (mul_i32(q as i32, residual) >> 30) as i32;
         let r = r0.wrapping_add_signed(correction);
         Self {
             r: r.clamp(1 << 30, i32::MAX as u32) as i32,
@@ -140,6 +154,41 @@ mod tests {
             steps[(table_estimate(d) - (1u32 << 31) / d) as usize] += 1;
         }
         assert_eq!(steps, [1, 13_420, 19_304, 43], "steps of the correction");
+    }
+
+    /// [`Reciprocal::new`] as it was with 64-bit products: the residual
+    /// `(2^61 - m q 2^15) >> 16` and the correction `(q residual) >> 30`.
+    fn reciprocal_by_wide_products(d: u32) -> Reciprocal {
+        let d = d.clamp(1, (1 << 31) - 1);
+        let s = d.leading_zeros();
+        let m = d << (s - 1);
+        let q = (1u32 << 31) / (m >> 15);
+        let e = (1i64 << 61) - (i64::from(m) * i64::from(q) << 15);
+        let correction = (i64::from(q) * (e >> 16)) >> 30;
+        let r = (i64::from(q << 15) + correction).clamp(1 << 30, i64::from(i32::MAX));
+        Reciprocal { r: r as i32, s }
+    }
+
+    /// The residual's one 32-bit product against the 64-bit formula for
+    /// every bucket `h` at both ends of its mantissas (where `|2^46 - m
+    /// q|` is largest), and the reciprocal against the 64-bit one for every
+    /// bit length and a million random divisors.
+    #[test]
+    fn the_narrow_newton_step_is_the_wide_one() {
+        for h in 1u32 << 15..1 << 16 {
+            let q = (1u32 << 31) / h;
+            for l in [0, 1, 1 << 14, (1 << 15) - 2, (1 << 15) - 1] {
+                let m = h << 15 | l;
+                let wide = ((1i64 << 61) - (i64::from(m) * i64::from(q) << 15)) >> 16;
+                assert_eq!(i64::from(newton_residual(m, q)), wide, "{m}");
+            }
+        }
+        let mut next = crate::math::xorshift64(0x2545_F491_4F6C_DD1D);
+        let edges = (0..32).flat_map(|b| [1u32 << b, (1u32 << b).wrapping_sub(1), (1 << b) + 1]);
+        let random = (0..1_000_000).map(|_| (next() >> 33) as u32 >> (next() % 31));
+        for d in edges.chain(random).chain([0, u32::MAX]) {
+            assert_eq!(Reciprocal::new(d), reciprocal_by_wide_products(d), "{d}");
+        }
     }
 
     #[test]
