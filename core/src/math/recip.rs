@@ -82,6 +82,35 @@ fn newton_residual(m: u32, q: u32) -> i32 {
     (m.wrapping_mul(q).wrapping_neg() as i32) >> 1
 }
 
+/// The Newton step's correction `floor(q e / 2^30)` for `q` in `(2^15,
+/// 2^16]` and the residual `e` in `[-2^30, 2^30)` (at most 2^16 in
+/// magnitude): on ARMv6-M by [`newton_correction_split`], elsewhere the
+/// widening multiply and shift, which are shorter there (the split form
+/// cost the M4F 0.1-0.25% of a frame). The same result everywhere.
+#[inline(always)]
+fn newton_correction(q: u32, residual: i32) -> i32 {
+    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+    {
+        newton_correction_split(q, residual)
+    }
+    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+    {
+        (mul_i32(q as i32, residual) >> 30) as i32
+    }
+}
+
+/// [`newton_correction`] in two 32-bit products where a 32 x 32 -> 64
+/// multiply takes four: with `e = 2^16 a + b` (`a` signed, in `[-2^14,
+/// 2^14)`; `b` in `0..2^16`), `q e = 2^16 q a + q b` with `|q a| <= 2^30`
+/// and `q b < 2^32`, and `floor(q e / 2^30) = floor((q a + floor(q b /
+/// 2^16)) / 2^14)`, whose sum is below `2^30 + 2^16` in magnitude.
+#[inline(always)]
+#[cfg(any(test, all(target_arch = "arm", not(target_has_atomic = "32"))))]
+fn newton_correction_split(q: u32, residual: i32) -> i32 {
+    let (high, low) = (residual >> 16, residual as u32 & 0xFFFF);
+    (q as i32 * high + ((q * low) >> 16) as i32) >> 14
+}
+
 /// `1 / d` for `d` in `1..2^31`, as `r / 2^(62 - s)` with `r` in
 /// `(2^30, 2^31)` and `s` the leading zeros of `d`.
 ///
@@ -115,7 +144,7 @@ impl Reciprocal {
         // 2^16 in magnitude, and r0 in (2^30, 2^31], so the sum (within
         // 2^-28 of 2^61 / m, in (2^30 - 4, 2^31]) is a u32.
         let r0 = q << 15;
-        let correction = (mul_i32(q as i32, residual) >> 30) as i32;
+        let correction = newton_correction(q, residual);
         let r = r0.wrapping_add_signed(correction);
         Self {
             r: r.clamp(1 << 30, i32::MAX as u32) as i32,
@@ -171,8 +200,10 @@ mod tests {
 
     /// The residual's one 32-bit product against the 64-bit formula for
     /// every bucket `h` at both ends of its mantissas (where `|2^46 - m
-    /// q|` is largest), and the reciprocal against the 64-bit one for every
-    /// bit length and a million random divisors.
+    /// q|` is largest), the split correction against the 64-bit one for
+    /// every quotient and residuals at the ends of their range and halves,
+    /// and the reciprocal against the 64-bit one for every bit length and
+    /// a million random divisors.
     #[test]
     fn the_narrow_newton_step_is_the_wide_one() {
         for h in 1u32 << 15..1 << 16 {
@@ -184,6 +215,21 @@ mod tests {
             }
         }
         let mut next = crate::math::xorshift64(0x2545_F491_4F6C_DD1D);
+        // Edges of both halves of the residual: a wrong sign extension of
+        // the high half or a carry lost from the low one fails here.
+        let mut residuals = [0i32; 74];
+        let edges = [-1 << 30, (-1 << 30) + 1, -0x1_0000, -0xFFFF, -1, 0, 1];
+        let edges = edges.into_iter().chain([0xFFFF, 0x1_0000, (1 << 30) - 1]);
+        let random = core::iter::repeat_with(|| ((next() >> 32) as i32) >> 1);
+        for (slot, e) in residuals.iter_mut().zip(edges.chain(random)) {
+            *slot = e;
+        }
+        for q in (1u32 << 15) + 1..=1 << 16 {
+            for &e in &residuals {
+                let wide = (i64::from(q) * i64::from(e)) >> 30;
+                assert_eq!(i64::from(newton_correction_split(q, e)), wide, "{q} {e}");
+            }
+        }
         let edges = (0..32).flat_map(|b| [1u32 << b, (1u32 << b).wrapping_sub(1), (1 << b) + 1]);
         let random = (0..1_000_000).map(|_| (next() >> 33) as u32 >> (next() % 31));
         for d in edges.chain(random).chain([0, u32::MAX]) {
