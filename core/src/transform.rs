@@ -731,7 +731,7 @@ impl Transform {
         let high = (mul_u32(self.near_top, rc.mantissa() as u32) >> 32) as u32;
         // near / w <= 1 (w >= near) to within 2^-28: the ratio fits an i32.
         let near_w = ((high >> (self.near_lz - s)) as i32).min(1 << 30); // Q30
-        let inv_w = (((mul_i32(near_w, 65535) + (1 << 29)) >> 30) as i32).clamp(1, 65535) as u16;
+        let inv_w = perspective_weight(near_w);
         // Kept within 1..=65534 so interpolation (exact to within a fraction
         // of a unit between the vertices) never leaves 0..=65535, and 65535
         // stays free for empty pixels.
@@ -789,6 +789,22 @@ impl Transform {
     pub(crate) fn camera(&self) -> &Camera {
         &self.camera
     }
+}
+
+/// The perspective weight `65535 near / w` from `near_w = near / w` in
+/// Q30 (`0 <= near_w <= 2^30`), rounded to nearest and kept at least 1:
+/// `round(65535 near_w / 2^30)` in 32-bit arithmetic. `65535 near_w / 2^16
+/// = near_w - near_w / 2^16`, whose floor is `near_w + floor(-near_w /
+/// 2^16)`, the arithmetic shift; and rounding that floor to `2^14` is
+/// rounding the exact value (for an integer `c`, `floor((x + c) / 2^14) =
+/// floor((floor(x) + c) / 2^14)`). It is at most `(2^30 - 2^14 + 2^13) >>
+/// 14 = 65535`, so a `u16`. Six instructions on a Cortex-M0, 21 fewer a
+/// vertex than the 32 x 32 -> 64 product and 64-bit rounding (measured
+/// on the peer scene); fewer on the M4F too.
+#[inline(always)]
+fn perspective_weight(near_w: i32) -> u16 {
+    let weight_q14 = near_w + (-near_w >> 16); // floor(65535 near_w / 2^16)
+    ((weight_q14 + (1 << 13)) >> 14).max(1) as u16
 }
 
 /// `ceil(sqrt(v))`.
@@ -910,6 +926,23 @@ mod tests {
             }
         }
         assert_eq!(shifts, [true; 2], "both sides of shift 33");
+    }
+
+    /// The perspective weight's 32-bit form against the 64-bit rounding,
+    /// at its ends and either side of every rounding boundary (`65535
+    /// near_w = (k + 1/2) 2^30`): a wrong rounding constant or a floor
+    /// taken the wrong way fails at some boundary.
+    #[test]
+    fn perspective_weight_rounds_as_the_wide_formula() {
+        let wide = |n: i32| ((i64::from(n) * 65535 + (1 << 29)) >> 30).clamp(1, 65535) as u16;
+        let boundaries = (0..65535u64).map(|k| ((2 * k + 1) << 29).div_ceil(65535) as i32);
+        for n0 in boundaries.chain([0, 1 << 14, 1 << 16, (1 << 30) - 1]) {
+            for n in [n0 - 1, n0, n0 + 1] {
+                let n = n.clamp(0, 1 << 30);
+                assert_eq!(perspective_weight(n), wide(n), "{n}");
+            }
+        }
+        assert_eq!(perspective_weight(1 << 30), 65535);
     }
 
     #[test]
