@@ -40,7 +40,7 @@ use micromath::F32Ext;
 use crate::SetupError;
 use crate::math::float::round;
 use crate::math::recip::Reciprocal;
-use crate::math::wide::{mul_i32, mul_u32, shr_round_i64};
+use crate::math::wide::{mul_i32, mul_u31_high, mul_u31_shr31, mul_u32, shr_round_i64};
 use crate::math::{Direction, I16F16, Rotation, Vec3, trig::Angle};
 use crate::mesh::{MAX_COORDINATE, Mesh};
 
@@ -645,16 +645,17 @@ impl Transform {
     ///
     /// Both shifts are found without a 64-bit shift by a variable amount in
     /// the usual case. `kr` is `(K 2^(31 - k_shift) r) >> 31`, the same
-    /// integer. For the product `p = v.x kr` (`|p| < 2^62`) and `shift >= 33`
-    /// (every `w` above `2^(30 - k_shift)`, which the viewing distances
-    /// of a mesh in 16.16 units are), rounding to nearest is `((p >>
+    /// integer, from two factors below 2^31 (`mul_u31_shr31`). For the
+    /// product `p = v.x kr` (`|p| < 2^62`) and `shift >= 33` (every `w`
+    /// above `2^(30 - k_shift)`, which the viewing distances of a mesh in
+    /// 16.16 units are), rounding to nearest is `((p >>
     /// (shift - 1)) + 1) >> 1`, and `p >> (shift - 1)` is the product's high
     /// word shifted by `shift - 33`: 32-bit work, below 2^30, which needs no
     /// saturation.
     #[inline(always)]
     fn screen(&self, c: &ClipVertex, rc: Reciprocal) -> (i32, i32, Outcode) {
         let vp = self.camera.viewport;
-        let kr = (mul_u32(self.focal_top, rc.mantissa() as u32) >> 31) as i32;
+        let kr = mul_u31_shr31(self.focal_top, rc.mantissa() as u32) as i32;
         let shift = rc.exponent() + 8 - self.k_shift;
         // At most 61 + 8 - 8 - 33 = 28: K >= 2^7 in Q8 makes k_shift >= 8.
         let high_shift = shift.wrapping_sub(33); // read only when shift >= 33
@@ -739,12 +740,13 @@ impl Transform {
         // Below 65535 * 4096 / 4095 < 2^17 (far / near <= 4096): an i32.
         // The product is in [0, 2^61); for shift >= 33 (every far / near
         // above about 1.0001) it is rounded from its high word, as in
-        // `screen`.
-        let p = mul_i32(cam.depth_scale, (1 << 30) - near_w);
+        // `screen`, and both factors are below 2^31 for `mul_u31_high`.
+        let (scale, unit_depth) = (cam.depth_scale, (1 << 30) - near_w); // 1 - near / w
         let depth = if shift >= 33 {
-            ((((p >> 32) as i32) >> (shift - 33)) + 1) >> 1
+            let high = mul_u31_high(scale as u32, unit_depth as u32) as i32;
+            ((high >> (shift - 33)) + 1) >> 1
         } else {
-            shr_round_i64(p, shift) as i32
+            shr_round_i64(mul_i32(scale, unit_depth), shift) as i32
         };
         let depth = depth.clamp(1, 65534) as u16;
         ProjectedVertex {

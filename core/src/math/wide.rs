@@ -5,6 +5,9 @@
 //! There these functions build the product from four 16 x 16 partial
 //! products inline (about 16 instructions); everywhere else (Cortex-M3 and
 //! up with `UMULL`, x86, RISC-V with M) they are the plain widening multiply.
+//! Where both factors are below 2^31 and only the top of the product is
+//! wanted ([`mul_u31_high`], [`mul_u31_shr31`]) the partial products sum
+//! in one word, with no carries.
 //! ARMv6-M is recognised as the ARM profile without 32-bit atomics. Both
 //! forms give the exact product, so results are the same on every target.
 
@@ -32,6 +35,64 @@ pub fn mul_u32(a: u32, b: u32) -> u64 {
     {
         u64::from(a) * u64::from(b)
     }
+}
+
+/// `floor(a b / 2^32)`, the high word of the product, for `a, b < 2^31`:
+/// on ARMv6-M [`mul_u31_high_split`] (no carries between the partial
+/// products), elsewhere the widening multiply. The same result everywhere.
+#[inline(always)]
+pub fn mul_u31_high(a: u32, b: u32) -> u32 {
+    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+    {
+        mul_u31_high_split(a, b)
+    }
+    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+    {
+        (mul_u32(a, b) >> 32) as u32
+    }
+}
+
+/// `floor(a b / 2^31)` for `a, b < 2^31` (below 2^31): on ARMv6-M
+/// [`mul_u31_shr31_split`], elsewhere the widening multiply and shift. The
+/// same result everywhere.
+#[inline(always)]
+pub fn mul_u31_shr31(a: u32, b: u32) -> u32 {
+    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+    {
+        mul_u31_shr31_split(a, b)
+    }
+    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+    {
+        (mul_u32(a, b) >> 31) as u32
+    }
+}
+
+/// For `a, b < 2^31` with `a = ah 2^16 + al` and `b = bh 2^16 + bl` (`ah,
+/// bh < 2^15`; `al, bl < 2^16`): `ah bh` and `floor(a b / 2^16) - 2^16 ah
+/// bh = ah bl + al bh + floor(al bl / 2^16)`, which is at most `2 (2^15 -
+/// 1) (2^16 - 1) + 2^16 - 2 < 2^32 - 2^17`: one word, with no carry to
+/// propagate (for a 32-bit operand the sum can pass 2^32).
+#[inline(always)]
+fn u31_partial_products(a: u32, b: u32) -> (u32, u32) {
+    let (ah, al) = (a >> 16, a & 0xFFFF);
+    let (bh, bl) = (b >> 16, b & 0xFFFF);
+    (ah * bh, ah * bl + al * bh + ((al * bl) >> 16))
+}
+
+/// [`mul_u31_high`] from [`u31_partial_products`]: `ah bh + floor(mid /
+/// 2^16)`.
+#[inline(always)]
+pub fn mul_u31_high_split(a: u32, b: u32) -> u32 {
+    let (high, mid) = u31_partial_products(a, b);
+    high + (mid >> 16)
+}
+
+/// [`mul_u31_shr31`] from [`u31_partial_products`]: `2 ah bh + floor(mid /
+/// 2^15)`, where `2 ah bh < 2^31` and `mid >> 15 < 2^17`.
+#[inline(always)]
+pub fn mul_u31_shr31_split(a: u32, b: u32) -> u32 {
+    let (high, mid) = u31_partial_products(a, b);
+    2 * high + (mid >> 15)
 }
 
 /// `v >> shift` (arithmetic, `shift < 64`). On ARMv6-M a 64-bit shift by a
@@ -186,6 +247,38 @@ mod tests {
                 u64::from(ua) * u64::from(ub),
                 "{ua} {ub}"
             );
+        }
+    }
+
+    /// The two 31-bit products against the 64-bit ones at the largest
+    /// halves (where the middle sum is nearest 2^32: a carry assumed away
+    /// wrongly fails there), the ends of the range and a million random
+    /// pairs.
+    #[test]
+    fn u31_products_are_exact() {
+        let mut next = crate::math::xorshift64(0x2545_F491_4F6C_DD1D);
+        let edges = [
+            0u32,
+            1,
+            0xFFFF,
+            0x1_0000,
+            0x4000_0000,
+            0x7FFF_0000,
+            0x7FFF_FFFF,
+        ];
+        let check = |a: u32, b: u32| {
+            let wide = u64::from(a) * u64::from(b);
+            assert_eq!(u64::from(mul_u31_high_split(a, b)), wide >> 32, "{a} {b}");
+            assert_eq!(u64::from(mul_u31_shr31_split(a, b)), wide >> 31, "{a} {b}");
+        };
+        for a in edges {
+            for b in edges {
+                check(a, b);
+            }
+        }
+        for _ in 0..1_000_000 {
+            let v = next();
+            check(v as u32 >> 1, (v >> 33) as u32);
         }
     }
 }
