@@ -40,7 +40,7 @@ use micromath::F32Ext;
 use crate::SetupError;
 use crate::math::float::round;
 use crate::math::recip::Reciprocal;
-use crate::math::wide::{mul_i32, mul_u31_high, mul_u31_shr31, mul_u32, shr_round_i64};
+use crate::math::wide::{mul_even_u32_high, mul_i32, mul_u31_high, mul_u31_shr31, shr_round_i64};
 use crate::math::{Direction, I16F16, Rotation, Vec3, trig::Angle};
 use crate::mesh::{MAX_COORDINATE, Mesh};
 
@@ -424,7 +424,8 @@ pub(crate) struct Transform {
     /// (`8 <= k_shift <= 28`).
     focal_top: u32,
     /// The near distance (16.16 bits) shifted up into `[2^31, 2^32)`:
-    /// `near 2^near_lz`, `near_lz` its leading zeros.
+    /// `near 2^near_lz`, `near_lz` its leading zeros (at least 1: `near <
+    /// 2^31`, so it is even).
     near_top: u32,
     near_lz: u32,
 }
@@ -729,7 +730,7 @@ impl Transform {
         // product's high word shifted right by near_lz - s.
         let s = 62 - rc.exponent();
         debug_assert!(s <= self.near_lz, "w below near");
-        let high = (mul_u32(self.near_top, rc.mantissa() as u32) >> 32) as u32;
+        let high = mul_even_u32_high(self.near_top, rc.mantissa() as u32);
         // near / w <= 1 (w >= near) to within 2^-28: the ratio fits an i32.
         let near_w = ((high >> (self.near_lz - s)) as i32).min(1 << 30); // Q30
         let inv_w = perspective_weight(near_w);

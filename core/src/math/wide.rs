@@ -67,6 +67,23 @@ pub fn mul_u31_shr31(a: u32, b: u32) -> u32 {
     }
 }
 
+/// `floor(a b / 2^32)`, the high word of the product, for an even `a` and
+/// `b < 2^31`: on ARMv6-M `floor((a / 2) b / 2^31)` by
+/// [`mul_u31_shr31_split`], elsewhere the widening multiply, which there
+/// needs no shift. The same result everywhere.
+#[inline(always)]
+pub fn mul_even_u32_high(a: u32, b: u32) -> u32 {
+    debug_assert!(a % 2 == 0 && b < 1 << 31);
+    #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
+    {
+        mul_u31_shr31_split(a >> 1, b)
+    }
+    #[cfg(not(all(target_arch = "arm", not(target_has_atomic = "32"))))]
+    {
+        (mul_u32(a, b) >> 32) as u32
+    }
+}
+
 /// For `a, b < 2^31` with `a = ah 2^16 + al` and `b = bh 2^16 + bl` (`ah,
 /// bh < 2^15`; `al, bl < 2^16`): `ah bh` and `floor(a b / 2^16) - 2^16 ah
 /// bh = ah bl + al bh + floor(al bl / 2^16)`, which is at most `2 (2^15 -
@@ -279,6 +296,10 @@ mod tests {
         for _ in 0..1_000_000 {
             let v = next();
             check(v as u32 >> 1, (v >> 33) as u32);
+            // mul_even_u32_high's ARMv6-M form, for an even 32-bit word.
+            let (even, b) = (v as u32 & !1, (v >> 33) as u32);
+            let wide = u64::from(even) * u64::from(b);
+            assert_eq!(u64::from(mul_u31_shr31_split(even >> 1, b)), wide >> 32);
         }
     }
 }
