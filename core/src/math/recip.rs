@@ -141,13 +141,19 @@ impl Reciprocal {
         let q = quotient_2_pow_31(m >> 15); // in (2^15, 2^16]
         let residual = newton_residual(m, q);
         // r0 residual / 2^45 = q residual / 2^30 for r0 = q 2^15: at most
-        // 2^16 in magnitude, and r0 in (2^30, 2^31], so the sum (within
-        // 2^-28 of 2^61 / m, in (2^30 - 4, 2^31]) is a u32.
+        // 2^16 in magnitude, and r0 in (2^30, 2^31], so the sum is a u32.
+        // With y = 2^61 / m the exact Newton step gives 2 r0 - r0^2 / y =
+        // y - (y - r0)^2 / y, and the two floors take less than 1 + 2^-15
+        // off it, so y - 6 < r <= y: |y - r0| < 2^16 (2^46 / m and q are
+        // both in (2^31 / h - 2, 2^31 / h]) and y > 2^30. So r < 2^31 but
+        // for m = 2^30 (r = y = 2^31), and r >= 2^30 wherever y >= 2^30 + 6,
+        // every m up to 2^31 - 12; the test checks the top bucket, so only
+        // the upper bound needs a clamp.
         let r0 = q << 15;
         let correction = newton_correction(q, residual);
         let r = r0.wrapping_add_signed(correction);
         Self {
-            r: r.clamp(1 << 30, i32::MAX as u32) as i32,
+            r: r.min(i32::MAX as u32) as i32,
             s,
         }
     }
@@ -202,8 +208,9 @@ mod tests {
     /// every bucket `h` at both ends of its mantissas (where `|2^46 - m
     /// q|` is largest), the split correction against the 64-bit one for
     /// every quotient and residuals at the ends of their range and halves,
-    /// and the reciprocal against the 64-bit one for every bit length and
-    /// a million random divisors.
+    /// and the reciprocal against the 64-bit one (which clamped it to
+    /// `[2^30, 2^31)`) for the top bucket, every bit length and a million
+    /// random divisors.
     #[test]
     fn the_narrow_newton_step_is_the_wide_one() {
         for h in 1u32 << 15..1 << 16 {
@@ -229,6 +236,11 @@ mod tests {
                 let wide = (i64::from(q) * i64::from(e)) >> 30;
                 assert_eq!(i64::from(newton_correction_split(q, e)), wide, "{q} {e}");
             }
+        }
+        // Every mantissa of the top bucket: nearest 2^30 from above, where
+        // the reciprocal needs no lower clamp (see `Reciprocal::new`).
+        for d in (1u32 << 31) - (1 << 15)..1 << 31 {
+            assert_eq!(Reciprocal::new(d), reciprocal_by_wide_products(d), "{d}");
         }
         let edges = (0..32).flat_map(|b| [1u32 << b, (1u32 << b).wrapping_sub(1), (1 << b) + 1]);
         let random = (0..1_000_000).map(|_| (next() >> 33) as u32 >> (next() % 31));
