@@ -62,7 +62,9 @@ fn quotient_by_table(d: u32) -> u32 {
 #[inline(always)]
 #[cfg(any(test, all(target_arch = "arm", not(target_has_atomic = "32"))))]
 fn table_estimate(d: u32) -> u32 {
-    let i = ((d >> 7) - 256) as usize; // 0..=255
+    // (d >> 7) - 256 for d in [2^15, 2^16), taken as its low byte: then
+    // no index is out of bounds, with no check.
+    let i = usize::from((d >> 7) as u8);
     let (hi, lo) = (QUOTIENTS[i], QUOTIENTS[i + 1]);
     hi - (((d & 127) * (hi - lo)) >> 7)
 }
