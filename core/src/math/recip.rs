@@ -74,8 +74,9 @@ fn table_estimate(d: u32) -> u32 {
 /// `q = floor(2^31 / h)` for `h = m >> 15`, in one 32-bit multiply.
 ///
 /// `q h` is in `(2^31 - h, 2^31]` and `m` in `[2^15 h, 2^15 (h + 1))`, so
-/// `m q > 2^15 (2^31 - h) > 2^46 - 2^31` and `m q < 2^46 + 2^15 q <= 2^46
-/// + 2^31`: `|2^46 - m q| < 2^31` and the residual is in `[-2^30, 2^30)`.
+/// `m q > 2^15 (2^31 - h) > 2^46 - 2^31` and `m q < 2^46 + 2^15 q <=
+/// 2^46 + 2^31`: `|2^46 - m q| < 2^31` and the residual is in `[-2^30,
+/// 2^30)`.
 /// It is therefore its residue modulo 2^31 with bit 30 as the sign, and
 /// that residue is the low word of `2^46 - m q` (that of `-m q`) halved:
 /// the word's arithmetic shift right by one.
@@ -200,7 +201,7 @@ mod tests {
         let s = d.leading_zeros();
         let m = d << (s - 1);
         let q = (1u32 << 31) / (m >> 15);
-        let e = (1i64 << 61) - (i64::from(m) * i64::from(q) << 15);
+        let e = (1i64 << 61) - ((i64::from(m) * i64::from(q)) << 15);
         let correction = (i64::from(q) * (e >> 16)) >> 30;
         let r = (i64::from(q << 15) + correction).clamp(1 << 30, i64::from(i32::MAX));
         Reciprocal { r: r as i32, s }
@@ -219,7 +220,7 @@ mod tests {
             let q = (1u32 << 31) / h;
             for l in [0, 1, 1 << 14, (1 << 15) - 2, (1 << 15) - 1] {
                 let m = h << 15 | l;
-                let wide = ((1i64 << 61) - (i64::from(m) * i64::from(q) << 15)) >> 16;
+                let wide = ((1i64 << 61) - ((i64::from(m) * i64::from(q)) << 15)) >> 16;
                 assert_eq!(i64::from(newton_residual(m, q)), wide, "{m}");
             }
         }

@@ -73,7 +73,7 @@ pub fn mul_u31_shr31(a: u32, b: u32) -> u32 {
 /// needs no shift. The same result everywhere.
 #[inline(always)]
 pub fn mul_even_u32_high(a: u32, b: u32) -> u32 {
-    debug_assert!(a % 2 == 0 && b < 1 << 31);
+    debug_assert!(a.is_multiple_of(2) && b < 1 << 31);
     #[cfg(all(target_arch = "arm", not(target_has_atomic = "32")))]
     {
         mul_u31_shr31_split(a >> 1, b)
@@ -86,9 +86,9 @@ pub fn mul_even_u32_high(a: u32, b: u32) -> u32 {
 
 /// For `a, b < 2^31` with `a = ah 2^16 + al` and `b = bh 2^16 + bl` (`ah,
 /// bh < 2^15`; `al, bl < 2^16`): `ah bh` and `floor(a b / 2^16) - 2^16 ah
-/// bh = ah bl + al bh + floor(al bl / 2^16)`, which is at most `2 (2^15 -
-/// 1) (2^16 - 1) + 2^16 - 2 < 2^32 - 2^17`: one word, with no carry to
-/// propagate (for a 32-bit operand the sum can pass 2^32).
+/// bh = ah bl + al bh + floor(al bl / 2^16)`, which is at most
+/// `2 (2^15 - 1) (2^16 - 1) + 2^16 - 2 < 2^32 - 2^17`: one word, with no
+/// carry to propagate (for a 32-bit operand the sum can pass 2^32).
 #[inline(always)]
 fn u31_partial_products(a: u32, b: u32) -> (u32, u32) {
     let (ah, al) = (a >> 16, a & 0xFFFF);
