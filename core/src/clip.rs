@@ -36,7 +36,8 @@
 //!
 //! **The cut.** An edge crossing a plane is cut at
 //! `p = p_in + (p_out - p_in) d_in / (d_in - d_out)`, always from the inside
-//! vertex, in exact `i128` products rounded once. On the near and far planes
+//! vertex, the exact quotient rounded once (one division a cut, none a
+//! coordinate: [`Cut`]). On the near and far planes
 //! `d` is `w` less a constant, so `(w_out - w_in) d_in / (d_in - d_out)` is
 //! exactly `-d_in` and the new `w` is exactly `near` or `far`; on a guard
 //! plane each coordinate is within half a 16.16 unit of the exact cut, so
@@ -74,6 +75,7 @@
 use heapless::Vec;
 
 use crate::math::Vec3;
+use crate::math::wide::mul_u32;
 use crate::raster::ScreenVertex;
 use crate::transform::{ClipVertex, GUARD, Outcode, Transform};
 
@@ -116,18 +118,74 @@ fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i128 {
     }
 }
 
-/// `a + (b - a) num / den`, rounded half away from zero, for
-/// `0 <= num <= den`: between `a` and `b`, so it fits an `i32`. Out of
-/// line: inlined nine times, its `i128` temporaries took 1.2 KB of stack.
-#[inline(never)]
-fn lerp(a: i32, b: i32, num: i128, den: i128) -> i32 {
-    let d = i128::from(i64::from(b) - i64::from(a)) * num;
-    let q = if d >= 0 {
-        (d + den / 2) / den
-    } else {
-        -((-d + den / 2) / den)
-    };
-    (i64::from(a) + q as i64) as i32
+/// The cut of one edge by a plane: the point at `num / den` of the way
+/// from the inside vertex (`num = d_in`, `den = d_in - d_out`, so `0 <= num
+/// < den`), for each coordinate of the new vertex ([`Self::lerp`]).
+///
+/// Every distance is below 2^55 (the guard planes' `G w 2^8` with `|w| <
+/// 2^31` is below 2^53, and `K x` below 2^51), so `num` and `den` fit a
+/// `u64` with room to spare.
+#[derive(Clone, Copy, Debug)]
+struct Cut {
+    num: u64,
+    den: u64,
+    /// `floor(den / 2)`, the rounding term.
+    half: u64,
+    /// `floor(num 2^32 / den)`, below 2^32 as `num < den`.
+    fraction: u32,
+}
+
+impl Cut {
+    /// The cut of an edge whose inside end is `d_in >= 0` from the plane and
+    /// its outside end `d_out < 0`: the one division of the cut. Out of
+    /// line, as [`Self::lerp`] is.
+    #[inline(never)]
+    fn new(d_in: i128, d_out: i128) -> Self {
+        debug_assert!(d_in >= 0 && d_out < 0 && d_in - d_out < 1 << 56);
+        let (num, den) = (d_in as u64, (d_in - d_out) as u64);
+        Self {
+            num,
+            den,
+            half: den / 2,
+            fraction: ((u128::from(num) << 32) / u128::from(den)) as u32,
+        }
+    }
+
+    /// `a + (b - a) num / den`, the quotient rounded half away from zero:
+    /// `sign(b - a) Q`, `Q = floor((|b - a| num + floor(den / 2)) / den)`.
+    /// Between `a` and `b`, so it fits an `i32`.
+    ///
+    /// With no division: `g = floor(|b - a| fraction / 2^32)` is at most
+    /// `|b - a| num / den` (the fraction is floored) and more than it less
+    /// 1 (`|b - a| < 2^32`), and the rounding term adds less than 1, so `Q`
+    /// is `g`, `g + 1` or `g + 2`. The remainder `|b - a| num + floor(den /
+    /// 2) - g den` is then in `[0, 3 den)`, below 2^58, so it is exact
+    /// modulo 2^64: three 32 x 32 products ([`mul_u32`]) and 32-bit ones
+    /// give it, and two compares with `den` give `Q`. Each of the nine
+    /// coordinates of a new vertex had its own 128-bit division before: on
+    /// the floor scene's M4F frame, 652 instructions a coordinate, 13% of
+    /// the frame.
+    #[inline(never)]
+    fn lerp(&self, a: i32, b: i32) -> i32 {
+        let diff = i64::from(b) - i64::from(a);
+        let mag = diff.unsigned_abs() as u32; // below 2^32
+        let mut q = (mul_u32(mag, self.fraction) >> 32) as u32; // g <= Q <= mag
+        // x * y modulo 2^64, for a 32-bit x.
+        let times = |x: u32, y: u64| {
+            mul_u32(x, y as u32).wrapping_add(u64::from(x.wrapping_mul((y >> 32) as u32)) << 32)
+        };
+        let mut rest = times(mag, self.num)
+            .wrapping_add(self.half)
+            .wrapping_sub(times(q, self.den));
+        for _ in 0..2 {
+            if rest >= self.den {
+                rest -= self.den;
+                q += 1;
+            }
+        }
+        let q = i64::from(q);
+        (i64::from(a) + if diff < 0 { -q } else { q }) as i32
+    }
 }
 
 /// Sutherland-Hodgman against plane `k`, in place: `poly` (a convex
@@ -175,16 +233,16 @@ fn clip_by_plane<const P: usize>(t: &Transform, k: usize, poly: &mut Vec<Point<P
             } else {
                 (b, a, db, da)
             };
-            let den = d_in - d_out;
+            let cut = Cut::new(d_in, d_out);
             let c = ClipVertex {
-                x: lerp(inside.c.x, outside.c.x, d_in, den),
-                y: lerp(inside.c.y, outside.c.y, d_in, den),
-                w: lerp(inside.c.w, outside.c.w, d_in, den),
+                x: cut.lerp(inside.c.x, outside.c.x),
+                y: cut.lerp(inside.c.y, outside.c.y),
+                w: cut.lerp(inside.c.w, outside.c.w),
             };
             let normal: [i32; 3] =
-                core::array::from_fn(|j| lerp(inside.normal[j], outside.normal[j], d_in, den));
+                core::array::from_fn(|j| cut.lerp(inside.normal[j], outside.normal[j]));
             let position: [i32; P] =
-                core::array::from_fn(|j| lerp(inside.position[j], outside.position[j], d_in, den));
+                core::array::from_fn(|j| cut.lerp(inside.position[j], outside.position[j]));
             emit(
                 poly,
                 Point {
@@ -305,9 +363,68 @@ mod tests {
     use crate::math::{I16F16, trig::Angle};
     use crate::transform::{Camera, Pose};
 
+    /// `a + (b - a) num / den`, rounded half away from zero, by one 128-bit
+    /// division: the cut as [`Cut::lerp`] must give it.
+    fn lerp_by_division(a: i32, b: i32, num: i128, den: i128) -> i32 {
+        let d = i128::from(i64::from(b) - i64::from(a)) * num;
+        let q = if d >= 0 {
+            (d + den / 2) / den
+        } else {
+            -((-d + den / 2) / den)
+        };
+        (i64::from(a) + q as i64) as i32
+    }
+
+    /// The cut without a division per coordinate is the division's, over
+    /// the distances' whole range (below 2^55), the ends of the `i32`
+    /// range and the ties of the rounding. A mutant that corrects the
+    /// first guess once instead of twice fails it.
+    #[test]
+    fn the_cut_is_the_division() {
+        let mut next = crate::math::xorshift64(0x2545_F491_4F6C_DD1D);
+        let ends = [i32::MIN, i32::MIN + 1, -1, 0, 1, i32::MAX - 1, i32::MAX];
+        let check = |a: i32, b: i32, d_in: i128, d_out: i128| {
+            let want = lerp_by_division(a, b, d_in, d_in - d_out);
+            assert_eq!(
+                Cut::new(d_in, d_out).lerp(a, b),
+                want,
+                "{a} {b} {d_in} {d_out}"
+            );
+        };
+        for &a in &ends {
+            for &b in &ends {
+                for (d_in, d_out) in [
+                    (0, -1),
+                    (1, -1),
+                    (1, -2),
+                    (3, -1),
+                    (1 << 54, -1),
+                    (1, -(1 << 54)),
+                ] {
+                    check(a, b, d_in, d_out);
+                }
+            }
+        }
+        for _ in 0..1_000_000 {
+            let (r, s) = (next(), next());
+            let bits = 1 + (r % 55) as u32;
+            let d_in = i128::from(s >> (64 - bits));
+            let d_out = -1 - i128::from(next() >> (64 - 1 - (r >> 8) % 55));
+            check(next() as i32, next() as i32, d_in, d_out);
+            // Small distances, where the rounding's ties are frequent.
+            check(
+                next() as i32 % 1000,
+                next() as i32 % 1000,
+                (r % 8) as i128,
+                -1 - (s % 8) as i128,
+            );
+        }
+    }
+
     /// Sutherland-Hodgman into a second buffer, the textbook way: what
-    /// [`clip_by_plane`] does in place. It restates the cut, so that it
-    /// shares only `distance` and `lerp` with the code it checks.
+    /// [`clip_by_plane`] does in place. It restates the cut, by the
+    /// division, so that it shares only `distance` with the code it
+    /// checks.
     fn clip_by_plane_into<const P: usize>(
         t: &Transform,
         k: usize,
@@ -327,7 +444,7 @@ mod tests {
                     (b, a, db, da)
                 };
                 let den = d_in - d_out;
-                let cut = |p: i32, q: i32| lerp(p, q, d_in, den);
+                let cut = |p: i32, q: i32| lerp_by_division(p, q, d_in, den);
                 out.push(Point {
                     c: ClipVertex {
                         x: cut(inside.c.x, outside.c.x),
