@@ -137,17 +137,29 @@ struct Cut {
 
 impl Cut {
     /// The cut of an edge whose inside end is `d_in >= 0` from the plane and
-    /// its outside end `d_out < 0`: the one division of the cut. Out of
-    /// line, as [`Self::lerp`] is.
+    /// its outside end `d_out < 0`. The fraction is the cut's one
+    /// division, done as 32 steps of binary long division (a shift, a
+    /// compare and a subtraction each): as a 128-bit division it took 2,233
+    /// instructions a cut on the M4F. Out of line, as [`Self::lerp`] is.
     #[inline(never)]
     fn new(d_in: i128, d_out: i128) -> Self {
         debug_assert!(d_in >= 0 && d_out < 0 && d_in - d_out < 1 << 56);
         let (num, den) = (d_in as u64, (d_in - d_out) as u64);
+        // Each step keeps `rest < den`, so `2 rest < 2^57` fits.
+        let (mut rest, mut fraction) = (num, 0u32);
+        for _ in 0..32 {
+            rest <<= 1;
+            fraction <<= 1;
+            if rest >= den {
+                rest -= den;
+                fraction |= 1;
+            }
+        }
         Self {
             num,
             den,
             half: den / 2,
-            fraction: ((u128::from(num) << 32) / u128::from(den)) as u32,
+            fraction,
         }
     }
 
@@ -375,7 +387,8 @@ mod tests {
         (i64::from(a) + q as i64) as i32
     }
 
-    /// The cut without a division per coordinate is the division's, over
+    /// The cut's fraction is the division's, and its coordinates without a
+    /// division are the division's, over
     /// the distances' whole range (below 2^55), the ends of the `i32`
     /// range and the ties of the rounding. A mutant that corrects the
     /// first guess once instead of twice fails it.
@@ -384,12 +397,11 @@ mod tests {
         let mut next = crate::math::xorshift64(0x2545_F491_4F6C_DD1D);
         let ends = [i32::MIN, i32::MIN + 1, -1, 0, 1, i32::MAX - 1, i32::MAX];
         let check = |a: i32, b: i32, d_in: i128, d_out: i128| {
+            let cut = Cut::new(d_in, d_out);
+            let fraction = (d_in << 32) / (d_in - d_out);
+            assert_eq!(i128::from(cut.fraction), fraction, "{d_in} {d_out}");
             let want = lerp_by_division(a, b, d_in, d_in - d_out);
-            assert_eq!(
-                Cut::new(d_in, d_out).lerp(a, b),
-                want,
-                "{a} {b} {d_in} {d_out}"
-            );
+            assert_eq!(cut.lerp(a, b), want, "{a} {b} {d_in} {d_out}");
         };
         for &a in &ends {
             for &b in &ends {
