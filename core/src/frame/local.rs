@@ -46,8 +46,11 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let idx = tri.map(usize::from);
         let normals = idx.map(|i| self.mesh.normals()[i]);
         let positions = idx.map(|i| self.mesh.positions()[i]);
-        let lit = TriangleLocal::new(&self.shader, local, self.local_terms, positions);
-        let draw = |raster: &RasterTriangle,
+        // The triangle's local terms, built only once it is known to be
+        // drawn (clipped, or past the set-up's cull).
+        let lit = || TriangleLocal::new(&self.shader, local, self.local_terms, positions);
+        let draw = |lit: &TriangleLocal,
+                    raster: &RasterTriangle,
                     classes: Classes,
                     plane: &PositionPlane,
                     stats: &mut Stats,
@@ -56,7 +59,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 &self.shader,
                 local,
                 self.local_terms,
-                &lit,
+                lit,
                 &self.options,
                 stats,
                 raster,
@@ -68,6 +71,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             );
         };
         if !clip_bits.is_none() {
+            let lit = lit();
             let mut model = heapless::Vec::<[i32; 3], MAX_CLIPPED>::new();
             let poly = clip_triangle_in_model(
                 &self.transform,
@@ -90,7 +94,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                     });
                     let plane = PositionPlane::new(p, piece.map(|v| v.inv_w));
                     rasterized = true;
-                    draw(&raster, classes, &plane, stats, buffer);
+                    draw(&lit, &raster, classes, &plane, stats, buffer);
                 }
             }
             return Visited {
@@ -107,6 +111,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             Ok(raster) => raster,
             Err(why) => return Visited::culled(why),
         };
+        let lit = lit();
         let inv_w = pv.map(|v| v.inv_w);
         let classes = self.classify_local(
             normals,
@@ -120,7 +125,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             positions.map(|p| lit.units_of(p)),
             pv.map(|v| i32::from(v.inv_w)),
         );
-        draw(&raster, classes, &plane, stats, buffer);
+        draw(&lit, &raster, classes, &plane, stats, buffer);
         Visited {
             rasterized: true,
             clipped: false,
