@@ -32,7 +32,7 @@ cache="$here/.cache/npm"
 # Frames to check: frame 0 (mipidsi), then one core and two in turn. At most
 # the number of frames expected-crc.txt has (turntable.rs: HOST_FRAMES).
 FRAMES=${FRAMES:-5}
-host_frames=$(grep -c '^teapot' "$here/expected-crc.txt")
+host_frames=$(grep -c '^[^#]* turntable[0-9]* ' "$here/expected-crc.txt")
 if [ "$FRAMES" -gt "$host_frames" ]; then
     echo "FRAMES=$FRAMES: expected-crc.txt has CRCs for $host_frames frames" >&2
     exit 2

@@ -21,3 +21,14 @@ pub const BAND_ROWS: usize = 8;
 /// (`Bins::memo_bytes`, 2 bits a triangle), so that a triangle that spans
 /// several bands is classified once a frame.
 pub const CHUNK_BYTES: usize = 512;
+
+/// The clipping check's turntable pose, before the mesh is moved (pose 0,
+/// the frame the firmware's demo scene renders, so its pixels are the
+/// firmware's `teapot-240 clipped` frame too).
+pub const CLIPPED_POSE: u32 = 0;
+
+/// How far beyond the camera's near plane the clipping check puts the
+/// mesh's pivot, 16.16 bits: 0.5, half the unit radius the demo pose fits
+/// the mesh to, so that the near plane cuts off its front (the firmware's
+/// `View::clipped_pose`). No turntable frame clips anything.
+pub const CLIPPED_BEYOND_NEAR_BITS: i32 = 1 << 15;

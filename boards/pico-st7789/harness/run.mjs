@@ -38,11 +38,16 @@ const DC_PIN = 16;
 /** Give up after this many emulated cycles without a frame line. */
 const STALL_CYCLES = 200_000_000;
 
-// --- the host's CRCs: lines `teapot-240 turntable36 FRAME 0xCRC` ---------
+// --- the host's CRCs: lines `teapot-240 turntable36 POSE 0xCRC`, keyed by
+// the pose, and the clipping check's `teapot-240 clipped POSE 0xCRC`, keyed
+// by its name -------------------------------------------------------------
+const CLIPPED = 'clipped';
 const expected = new Map();
 for (const line of readFileSync(expectedPath, 'utf8').split('\n')) {
   const words = line.split('#')[0].trim().split(/\s+/);
-  if (words.length === 4) expected.set(Number(words[2]), Number.parseInt(words[3], 16));
+  if (words.length !== 4) continue;
+  const key = words[1] === CLIPPED ? CLIPPED : Number(words[2]);
+  expected.set(key, Number.parseInt(words[3], 16));
 }
 
 // --- CRC-32/ISO-HDLC ------------------------------------------------------
