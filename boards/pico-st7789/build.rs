@@ -41,6 +41,11 @@ fn main() {
     let _ = writeln!(w, "pub const HEIGHT: u16 = {};", spec.height);
     let _ = writeln!(w, "/// Background colour, Rgb565 channel codes.");
     let _ = writeln!(w, "pub const BACKGROUND: [u8; 3] = {:?};", spec.background);
+    let _ = writeln!(
+        w,
+        "/// The clipping check's name, as in `expected-crc.txt` (`scenes::CLIPPED`)."
+    );
+    let _ = writeln!(w, "pub const CLIPPED: &str = {:?};", scenes::CLIPPED);
     let _ = writeln!(w, "/// Mesh vertices.");
     let _ = writeln!(w, "pub const VERTICES: usize = {};", mesh.positions.len());
     let _ = writeln!(w);

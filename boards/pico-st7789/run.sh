@@ -15,15 +15,17 @@
 #    `emulator` build (rp2040js has one core: core 1's bands run on core 0,
 #    timed apart). The harness boots the board image up to its first
 #    two-core frame (frames 0 and 1), then the emulator build for FRAMES
-#    frames.
+#    frames; after frame 2 that draws the clipping check (the mesh cut by
+#    the near plane, on the two-core path) and then measures its stack.
 # 4. harness/run.mjs boots it, rebuilds each frame from the SPI0 stream
 #    (ST7789 CASET/RASET/RAMWR, pixel bytes; written by the CPU through
 #    mipidsi for frame 0, by DMA after), checks each against expected-crc.txt
-#    and counts the emulator's cycles; prints the firmware's per-core cycles
-#    beside them.
+#    (the clipping check also for clipping something) and counts the
+#    emulator's cycles; prints the firmware's per-core cycles beside them.
 #
 # Exits non-zero if a build fails, a frame is incomplete or differs from the
-# host, the firmware panics or stalls, or it exceeds the 64 KB RAM budget.
+# host, the clipping check is missing or clips nothing, the firmware panics
+# or stalls, or it exceeds the 64 KB RAM budget.
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -115,16 +117,22 @@ fi
 
 step "summary (cycles per frame; fps at 133 MHz = 133e6 / cycles)"
 stack_used=$(sed -n 's/.*memory: .* used \([0-9]*\) B.*/\1/p' "$log")
-awk -v stack="${stack_used:-0}" -v bflash="$board_flash" -v bram="$board_ram" '
+band_path=$(sed -n 's/.*memory: .*, \([0-9]*\) B of them beneath the band call.*/\1/p' "$log")
+if ! grep -q '^RESULT emulator frame=clipped .*crc=ok' "$log"; then
+    echo "FAILED: the emulator build drew no clipping check" >&2
+    exit 1
+fi
+awk -v stack="${stack_used:-0}" -v band="${band_path:-0}" -v bflash="$board_flash" -v bram="$board_ram" '
     /^RESULT/ {
         for (i = 3; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
         c0 = f["firmware_core0"]; c1 = f["firmware_core1"]
         frame = (c1 == "-" || c1 + 0 < c0 + 0) ? c0 : c1
-        printf "%-8s frame %s %-19s core0 %9d  core1 %9s  frame %9d cycles  %5.2f fps  (emulator, between log lines: %d)\n",
+        printf "%-8s frame %-7s %-19s core0 %9d  core1 %9s  frame %9d cycles  %5.2f fps  (emulator, between log lines: %d)\n",
             $2, f["frame"], f["path"], c0, c1, frame, 133e6 / frame, f["emulator_between_lines"]
     }
     END {
         printf "RAM (board image): %d B static + %d B of core 0 stack used = %d B (goal: under 65,536)\n", bram, stack, bram + stack
+        printf "band path, clipping included: %d B of that stack beneath the band call (core 1 needs it beneath its share; README.md)\n", band
         printf "flash (board image): %d B\n", bflash
         if (stack == 0 || bram + stack >= 65536) exit 1
     }' "$log"

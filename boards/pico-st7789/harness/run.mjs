@@ -17,7 +17,10 @@
 // - rebuilds each frame, checks that each of its 240x240 pixels was written
 //   exactly once, and compares its CRC-32 (ISO-HDLC, over the pixels as
 //   big-endian Rgb565, the one tests/firmware_crc.rs and tests/board_crc.rs
-//   use) with the host's from EXPECTED-CRC.txt;
+//   use) with the host's from EXPECTED-CRC.txt: a `frame=` line's by its
+//   pose, the clipping check's (its `clipped pose=` line, which must report
+//   clipped triangles) by the name `clipped`; and checks that the firmware
+//   measures its stack (its `memory:` line) only after the clipping check;
 // - counts the emulator's cycles between the firmware's frame lines on
 //   UART0, and prints them beside the firmware's own (SysTick) figures.
 //
@@ -186,10 +189,13 @@ spi.onTransmit = (value) => {
 // --- UART0: the firmware's log, and the frame checks -------------------------
 let line = '';
 let framesSeen = 0;
+let clippedSeen = 0;
 let lastFrameCycles = 0;
 let dmaAtLastFrame = 0;
 const results = [];
-function checkFrame(text) {
+// `clipping`: the clipping check's line (its CRC under CLIPPED), else a
+// turntable frame's (its CRC under its pose).
+function checkFrame(text, clipping) {
   const fields = Object.fromEntries(
     text
       .split(/\s+/)
@@ -197,6 +203,7 @@ function checkFrame(text) {
       .map((w) => w.split('=')),
   );
   const pose = Number(fields.pose);
+  const key = clipping ? CLIPPED : pose;
   const pixels = new Uint8Array(WIDTH * HEIGHT * 2);
   let missing = 0;
   let twice = 0;
@@ -212,15 +219,17 @@ function checkFrame(text) {
   }
   panel.writes.fill(0);
   const crc = crc32(pixels);
-  const want = expected.get(pose);
+  const want = expected.get(key);
   const viaDma = dmaBytes - dmaAtLastFrame;
   dmaAtLastFrame = dmaBytes;
   const emulated = cycles - lastFrameCycles;
   lastFrameCycles = cycles;
   let verdict;
   if (missing || twice) verdict = `INCOMPLETE (${missing} pixels not written, ${twice} more than once)`;
-  else if (want === undefined) verdict = 'unchecked (no host CRC for this pose)';
-  else verdict = crc === want ? 'ok' : `MISMATCH (host 0x${want.toString(16).padStart(8, '0')})`;
+  else if (want === undefined) verdict = `unchecked (no host CRC for ${clipping ? 'the clipping check' : 'this pose'})`;
+  else if (crc !== want) verdict = `MISMATCH (host 0x${want.toString(16).padStart(8, '0')})`;
+  else if (clipping && !(Number(fields.clipped) > 0)) verdict = 'CLIPS NOTHING (clipped=0)';
+  else verdict = 'ok';
   // The DMA paths must have sent every pixel byte through DMA; the
   // mipidsi frame none.
   const dmaWanted = String(fields.path).startsWith('dma') ? WIDTH * HEIGHT * 2 : 0;
@@ -228,9 +237,10 @@ function checkFrame(text) {
     verdict = `WRONG PATH (${viaDma} bytes through DMA, expected ${dmaWanted})`;
   }
   if (verdict !== 'ok') failed = true;
-  results.push({ frame: Number(fields.frame), path: fields.path, crc, verdict, emulated, fields });
+  const frame = clipping ? CLIPPED : fields.frame;
+  results.push({ frame, path: fields.path, crc, verdict, emulated, fields });
   console.log(
-    `  frame ${fields.frame} (pose ${pose}, ${fields.path}): crc 0x${crc.toString(16).padStart(8, '0')} ${verdict}; ${viaDma} bytes by DMA; ` +
+    `  ${clipping ? 'clipping check' : `frame ${frame}`} (pose ${pose}, ${fields.path}, ${fields.clipped ?? '-'} triangles clipped): crc 0x${crc.toString(16).padStart(8, '0')} ${verdict}; ${viaDma} bytes by DMA; ` +
       `emulator cycles since the previous frame line ${emulated}`,
   );
 }
@@ -243,8 +253,14 @@ mcu.uart[0].onByte = (b) => {
   line = '';
   console.log(`uart: ${text}`);
   if (text.startsWith('frame=')) {
-    checkFrame(text);
+    checkFrame(text, false);
     framesSeen++;
+  } else if (text.startsWith(`${CLIPPED} `)) {
+    checkFrame(text, true);
+    clippedSeen++;
+  } else if (text.startsWith('memory:') && clippedSeen === 0) {
+    console.error('error: the stack was measured before the clipping check');
+    failed = true;
   } else if (text.startsWith('error')) {
     failed = true;
   } else if (text.startsWith('glisten on')) {
@@ -302,7 +318,7 @@ console.log(
 for (const r of results) {
   const f = r.fields;
   console.log(
-    `RESULT ${label} frame=${r.frame} path=${r.path} crc=${r.verdict === 'ok' ? 'ok' : 'FAIL'} ` +
+    `RESULT ${label} frame=${r.frame} path=${r.path} crc=${r.verdict === 'ok' ? 'ok' : 'FAIL'} clipped=${f.clipped ?? '-'} ` +
       `firmware_core0=${f.cycles_core0 ?? f.cycles} firmware_core1=${f.cycles_core1 ?? '-'} ` +
       `vertex_pass=${f.vertex_pass} output=${f.output ?? '-'} drain=${f.drain ?? '-'} emulator_between_lines=${r.emulated}`,
   );

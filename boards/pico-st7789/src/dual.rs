@@ -2,7 +2,7 @@
 //! ones, each with its own vertex pass, band, bins and DMA buffer (one
 //! [`Worker`] each); bands leave for the panel in order through the shared
 //! DMA link ([`panel`]). Core 0 starts a frame by writing its number to the
-//! SIO FIFO; core 1 answers with its cycles and pixels.
+//! SIO FIFO; core 1 answers with its cycles, pixels and clipped triangles.
 //!
 //! With the `emulator` feature (rp2040js models one core) the same two
 //! workers run on core 0, band by band in turn, each worker's cycles
@@ -10,9 +10,12 @@
 //! contention for the bus (see the README).
 
 use crate::clock::Cycles;
-use crate::render::{BAND_ROWS, Error, Prepared, Storage, Worker};
+use crate::render::{BAND_ROWS, Error, Prepared, Shot, Storage, Worker};
 use crate::{FrameLine, panel};
 use rp2040_hal as hal;
+
+#[cfg(feature = "emulator")]
+use core::sync::atomic::{AtomicU32, Ordering};
 
 /// One core's share of a frame.
 #[derive(Clone, Copy, Debug, Default)]
@@ -21,14 +24,20 @@ struct Share {
     vertex_pass: u32,
     output: u32,
     pixels: u32,
+    clipped: u32,
 }
 
-/// Renders the bands of `parity` of frame `n` and sends each to the panel.
+/// Renders the bands of `parity` of `shot` and sends each to the panel.
 #[cfg_attr(feature = "emulator", allow(dead_code))]
-fn share(prepared: &Prepared, n: u32, parity: u16, storage: &mut Storage) -> Result<Share, Error> {
+fn share(
+    prepared: &Prepared,
+    shot: Shot,
+    parity: u16,
+    storage: &mut Storage,
+) -> Result<Share, Error> {
     let mut clock = Cycles::new();
     let mut share = Share::default();
-    let mut worker = Worker::new(prepared, n, parity, storage)?;
+    let mut worker = Worker::new(prepared, shot, parity, storage)?;
     share.vertex_pass = clock.lap();
     let mut render = share.vertex_pass;
     while let Some((row, colors)) = worker.next_band()? {
@@ -39,7 +48,9 @@ fn share(prepared: &Prepared, n: u32, parity: u16, storage: &mut Storage) -> Res
         share.output += clock.lap();
     }
     share.cycles = render + share.output;
-    share.pixels = worker.stats().pixels_shaded;
+    let stats = worker.stats();
+    share.pixels = stats.pixels_shaded;
+    share.clipped = stats.triangles_clipped;
     Ok(share)
 }
 
@@ -91,19 +102,20 @@ impl<'f> Core1<'f> {
             .map_err(|_| Error("core 1 did not start"))
     }
 
-    /// Frame `n` on both cores.
+    /// `shot` on both cores.
     pub fn frame(
         &mut self,
         prepared: &Prepared,
-        n: u32,
+        shot: Shot,
         storage: &mut Storage,
     ) -> Result<FrameLine, Error> {
         self.spawn()?;
-        self.fifo.write_blocking(n);
-        let mine = share(prepared, n, 0, storage)?;
+        self.fifo.write_blocking(shot.to_word());
+        let mine = share(prepared, shot, 0, storage)?;
         let mut clock = Cycles::new();
         let core1 = self.fifo.read_blocking();
         let pixels1 = self.fifo.read_blocking();
+        let clipped1 = self.fifo.read_blocking();
         if core1 == u32::MAX {
             return Err(Error("core 1"));
         }
@@ -117,11 +129,13 @@ impl<'f> Core1<'f> {
             output: mine.output,
             drain,
             pixels: mine.pixels + pixels1,
+            clipped: mine.clipped + clipped1,
         })
     }
 }
 
-/// Core 1's loop: a frame number in, its cycles and pixels out.
+/// Core 1's loop: a shot in ([`Shot::to_word`]), its cycles, pixels and
+/// clipped triangles out.
 #[cfg(not(feature = "emulator"))]
 fn core1_main(storage: &'static mut Storage) {
     // SAFETY: core 1 needs its own handles to two per-core blocks: its end
@@ -139,15 +153,34 @@ fn core1_main(storage: &'static mut Storage) {
     crate::clock::start(&mut core.SYST);
     let prepared = Prepared::new();
     loop {
-        let n = sio.fifo.read_blocking();
+        let shot = Shot::from_word(sio.fifo.read_blocking());
         let result = match &prepared {
-            Ok(prepared) => share(prepared, n, 1, storage),
+            Ok(prepared) => share(prepared, shot, 1, storage),
             Err(e) => Err(*e),
         };
-        let (cycles, pixels) = result.map_or((u32::MAX, 0), |s| (s.cycles, s.pixels));
-        sio.fifo.write_blocking(cycles);
-        sio.fifo.write_blocking(pixels);
+        let share = result.unwrap_or(Share {
+            cycles: u32::MAX,
+            ..Share::default()
+        });
+        sio.fifo.write_blocking(share.cycles);
+        sio.fifo.write_blocking(share.pixels);
+        sio.fifo.write_blocking(share.clipped);
     }
+}
+
+/// Core 0's stack in use where the emulated two-core frame calls a
+/// worker's band (`Worker::next_band`), the same at every call: the stack
+/// used less this is what the band path took beneath it, which bounds what
+/// core 1's band path needs beneath its [`share`] (the same code below
+/// `next_band`, without the DMA interrupt, which core 1 does not take).
+#[cfg(feature = "emulator")]
+static BAND_CALL: AtomicU32 = AtomicU32::new(0);
+
+/// Core 0's stack in use at the emulated frame's band calls ([`BAND_CALL`];
+/// 0 before the first two-core frame).
+#[cfg(feature = "emulator")]
+pub fn band_call() -> u32 {
+    BAND_CALL.load(Ordering::Relaxed)
 }
 
 /// Core 1's share, run on core 0 after each of core 0's bands (emulator).
@@ -169,18 +202,18 @@ impl Core1 {
         Self { storage }
     }
 
-    /// Frame `n` as the two cores would render it, interleaved on one.
+    /// `shot` as the two cores would render it, interleaved on one.
     pub fn frame(
         &mut self,
         prepared: &Prepared,
-        n: u32,
+        shot: Shot,
         storage: &mut Storage,
     ) -> Result<FrameLine, Error> {
         let mut clock = Cycles::new();
         let mut shares = [Share::default(); 2];
-        let w0 = Worker::new(prepared, n, 0, storage)?;
+        let w0 = Worker::new(prepared, shot, 0, storage)?;
         shares[0].vertex_pass = clock.lap();
-        let w1 = Worker::new(prepared, n, 1, self.storage)?;
+        let w1 = Worker::new(prepared, shot, 1, self.storage)?;
         shares[1].vertex_pass = clock.lap();
         for share in &mut shares {
             share.cycles = share.vertex_pass;
@@ -188,6 +221,7 @@ impl Core1 {
         let mut workers = [w0, w1];
         for k in 0..crate::render::BANDS {
             let owner = usize::from(k % 2);
+            BAND_CALL.store(cortex_m_stack::current_stack_in_use(), Ordering::Relaxed);
             let Some((row, colors)) = workers[owner].next_band()? else {
                 return Err(Error("band missing"));
             };
@@ -210,6 +244,7 @@ impl Core1 {
             output: shares[0].output,
             drain,
             pixels: w0.stats().pixels_shaded + w1.stats().pixels_shaded,
+            clipped: w0.stats().triangles_clipped + w1.stats().triangles_clipped,
         })
     }
 }

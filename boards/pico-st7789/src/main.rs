@@ -11,6 +11,9 @@
 //! the core renders band k+1) and a frame on both cores (each rendering
 //! alternate bands, [`dual`]). After each frame it prints one line: the
 //! frame, the path, and each core's cycles (from its SysTick, [`clock`]).
+//! After frame 2 it draws the clipping check, a frame with the mesh cut by
+//! the near plane ([`render::Shot::Clipped`]), on both cores, and then
+//! prints the stack core 0 has used.
 //!
 //! All calls into glisten are in [`render`].
 
@@ -45,7 +48,7 @@ use hal::pll::{PLLConfig, common_configs::PLL_USB_48MHZ, setup_pll_blocking};
 use hal::uart::{DataBits, StopBits, UartConfig, UartPeripheral};
 
 use clock::Cycles;
-use render::{BAND_ROWS, HEIGHT, Prepared, Storage, WIDTH, turntable};
+use render::{BAND_ROWS, HEIGHT, Prepared, Shot, Storage, WIDTH, turntable};
 
 /// The second-stage bootloader for the Pico's W25Q080 flash, first in the
 /// image (the bootrom copies it to RAM and runs it; it sets up XIP and
@@ -188,17 +191,20 @@ fn main() -> ! {
         };
         let mut vertex = 0;
         let mut lap = Cycles::new();
-        let result = render::draw_frame(&prepared, 0, storage, &mut timed, || vertex = lap.lap());
+        let result = render::draw_frame(&prepared, Shot::Turntable(0), storage, &mut timed, || {
+            vertex = lap.lap()
+        });
         let render = timed.render + timed.cycles.lap();
         match result {
             Ok(stats) => {
                 let _ = writeln!(
                     uart,
-                    "frame=0 pose=0 path=mipidsi cycles_core0={} cycles_core1=- vertex_pass={} output={} drain=0 pixels={}",
+                    "frame=0 pose=0 path=mipidsi cycles_core0={} cycles_core1=- vertex_pass={} output={} drain=0 pixels={} clipped={}",
                     render + timed.output,
                     vertex,
                     timed.output,
-                    stats.pixels_shaded
+                    stats.pixels_shaded,
+                    stats.triangles_clipped
                 );
             }
             Err(e) => fail(&mut uart, e),
@@ -212,32 +218,67 @@ fn main() -> ! {
 
     let mut core1 = dual::Core1::start(&mut p.PSM, &mut p.PPB, &mut sio.fifo, storage1);
     let mut n = 1u32;
+    // After frame 2 (both paths have run), the clipping check: one frame
+    // with the mesh cut by the near plane (no turntable frame clips),
+    // checked by the harness like the others, and then the stack figure,
+    // so that it covers the clipper. It runs on both cores (core 1 runs
+    // the band path only, and the two-core frame is core 0's deepest),
+    // through the loop's own call: a second call of `Core1::frame` took it
+    // out of line in the emulator build, 9,548 B of stack against 8,036 B.
+    let mut clipping = false;
     loop {
-        let line = if n % 2 == 1 {
-            single(&prepared, n, storage)
+        let shot = if clipping {
+            Shot::Clipped
         } else {
-            core1.frame(&prepared, n, storage)
+            Shot::Turntable(n)
+        };
+        let line = if !clipping && n % 2 == 1 {
+            single(&prepared, shot, storage)
+        } else {
+            core1.frame(&prepared, shot, storage)
         };
         match line {
+            Ok(line) if clipping => {
+                let _ = writeln!(
+                    uart,
+                    "{} pose={} {}",
+                    render::baked::CLIPPED,
+                    turntable::CLIPPED_POSE,
+                    line
+                );
+            }
             Ok(line) => {
                 let _ = writeln!(uart, "frame={} pose={} {}", n, n % turntable::FRAMES, line);
             }
             Err(e) => fail(&mut uart, e),
         }
-        if n == 2 {
-            // Both paths have run: the stack has seen its deepest frames
-            // (on core 0; core 1's own stack is a static of 7 KB).
-            let untouched = cortex_m_stack::stack_painted();
-            let _ = writeln!(
-                uart,
-                "memory: ram 65536 B, stack {} B of which used {} B, {} B never touched; dma_irqs={}",
-                cortex_m_stack::stack_size(),
-                cortex_m_stack::stack_size() - untouched,
-                untouched,
-                panel::interrupts()
-            );
+        if !clipping {
+            clipping = n == 2;
+            n = n.wrapping_add(1);
+            continue;
         }
-        n = n.wrapping_add(1);
+        clipping = false;
+        // The stack has seen its deepest frames (on core 0; core 1's own
+        // stack is a static of 7 KB).
+        let untouched = cortex_m_stack::stack_painted();
+        let used = cortex_m_stack::stack_size() - untouched;
+        let _ = write!(
+            uart,
+            "memory: ram 65536 B, stack {} B of which used {} B, {} B never touched",
+            cortex_m_stack::stack_size(),
+            used,
+            untouched
+        );
+        // What the band path (a worker's `next_band` and all beneath it)
+        // took below the emulated two-core frame: beneath its `share`,
+        // core 1's stack needs no more.
+        #[cfg(feature = "emulator")]
+        let _ = write!(
+            uart,
+            ", {} B of them beneath the band call",
+            used.saturating_sub(dual::band_call())
+        );
+        let _ = writeln!(uart, "; dma_irqs={}", panel::interrupts());
     }
 }
 
@@ -261,6 +302,8 @@ pub struct FrameLine {
     pub drain: u32,
     /// Pixels shaded (both cores).
     pub pixels: u32,
+    /// Triangles clipped (both cores).
+    pub clipped: u32,
 }
 
 impl core::fmt::Display for FrameLine {
@@ -276,14 +319,18 @@ impl core::fmt::Display for FrameLine {
         }
         write!(
             f,
-            " vertex_pass={} output={} drain={} pixels={}",
-            self.vertex_pass, self.output, self.drain, self.pixels
+            " vertex_pass={} output={} drain={} pixels={} clipped={}",
+            self.vertex_pass, self.output, self.drain, self.pixels, self.clipped
         )
     }
 }
 
-/// Frame `n` on core 0 alone, through the DMA link.
-fn single(prepared: &Prepared, n: u32, storage: &mut Storage) -> Result<FrameLine, render::Error> {
+/// `shot` on core 0 alone, through the DMA link.
+fn single(
+    prepared: &Prepared,
+    shot: Shot,
+    storage: &mut Storage,
+) -> Result<FrameLine, render::Error> {
     let mut target = DmaTarget {
         cycles: Cycles::new(),
         band: 0,
@@ -294,7 +341,7 @@ fn single(prepared: &Prepared, n: u32, storage: &mut Storage) -> Result<FrameLin
     let stats = {
         let target = &mut target;
         let mut lap = Cycles::new();
-        let result = render::draw_frame(prepared, n, storage, target, || {
+        let result = render::draw_frame(prepared, shot, storage, target, || {
             vertex = lap.lap();
         });
         result?
@@ -310,6 +357,7 @@ fn single(prepared: &Prepared, n: u32, storage: &mut Storage) -> Result<FrameLin
         output: target.output,
         drain,
         pixels: stats.pixels_shaded,
+        clipped: stats.triangles_clipped,
     })
 }
 

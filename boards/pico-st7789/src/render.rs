@@ -6,6 +6,7 @@
 
 use embedded_graphics::pixelcolor::Rgb565;
 use embedded_graphics::prelude::DrawTarget;
+use glisten::math::I16F16;
 use glisten::math::trig::Angle;
 use glisten::setup::{Budget, Material, demo};
 use glisten::{
@@ -90,32 +91,83 @@ impl Prepared {
             camera: &self.camera,
         }
     }
+
+    /// The pose of `shot`.
+    fn pose(&self, shot: Shot) -> Pose {
+        let turntable = |n: u32| {
+            demo::pose(
+                &MESH,
+                Angle::ZERO,
+                n % turntable::FRAMES,
+                turntable::FRAMES,
+                demo::DISTANCE,
+            )
+        };
+        match shot {
+            Shot::Turntable(n) => turntable(n),
+            Shot::Clipped => {
+                let mut pose = turntable(turntable::CLIPPED_POSE);
+                let beyond = I16F16::from_bits(turntable::CLIPPED_BEYOND_NEAR_BITS);
+                pose.position.z = -(self.camera.near() + beyond);
+                pose
+            }
+        }
+    }
 }
 
-/// The pose of turntable frame `n`.
-fn pose(n: u32) -> Pose {
-    demo::pose(
-        &MESH,
-        Angle::ZERO,
-        n % turntable::FRAMES,
-        turntable::FRAMES,
-        demo::DISTANCE,
-    )
+/// What a frame shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shot {
+    /// Frame `n` of the turntable (its pose `n % turntable::FRAMES`).
+    Turntable(u32),
+    /// The clipping check: turntable pose `turntable::CLIPPED_POSE` with
+    /// the mesh's pivot `turntable::CLIPPED_BEYOND_NEAR_BITS` beyond the
+    /// near plane, so that the near plane cuts the mesh and the clipper
+    /// runs (no turntable frame clips).
+    Clipped,
 }
 
-/// Renders turntable frame `n` on one core through `storage` (binned),
+impl Shot {
+    /// The shot as one word, for the SIO FIFO: the turntable pose, or
+    /// `u32::MAX` for the clipping check.
+    #[cfg_attr(feature = "emulator", allow(dead_code))]
+    pub fn to_word(self) -> u32 {
+        match self {
+            Self::Turntable(n) => n % turntable::FRAMES,
+            Self::Clipped => u32::MAX,
+        }
+    }
+
+    /// The shot of [`Self::to_word`]'s word.
+    #[cfg_attr(feature = "emulator", allow(dead_code))]
+    pub fn from_word(word: u32) -> Self {
+        if word == u32::MAX {
+            Self::Clipped
+        } else {
+            Self::Turntable(word)
+        }
+    }
+}
+
+/// Renders `shot` on one core through `storage` (binned),
 /// writing each band to `target` with one `fill_contiguous`. `vertex_pass`
 /// is called between the vertex pass and the first band (for timing).
 pub fn draw_frame<D: DrawTarget<Color = Rgb565>>(
     prepared: &Prepared,
-    n: u32,
+    shot: Shot,
     storage: &mut Storage,
     target: &mut D,
     vertex_pass: impl FnOnce(),
 ) -> Result<Stats, Error> {
     let options = RenderOptions::new(BACKGROUND);
     storage
-        .render_with(&prepared.scene(), &pose(n), options, target, vertex_pass)
+        .render_with(
+            &prepared.scene(),
+            &prepared.pose(shot),
+            options,
+            target,
+            vertex_pass,
+        )
         .map_err(|e| match e {
             RenderError::Draw(_) => Error("display"),
             _ => Error("render"),
@@ -137,11 +189,11 @@ pub struct Worker<'a> {
 }
 
 impl<'a> Worker<'a> {
-    /// Runs the vertex pass of frame `n` (each core runs its own, into its
+    /// Runs the vertex pass of `shot` (each core runs its own, into its
     /// own storage, at the same time) for the bands of `parity`.
     pub fn new(
         prepared: &'a Prepared,
-        n: u32,
+        shot: Shot,
         parity: u16,
         storage: &'a mut Storage,
     ) -> Result<Self, Error> {
@@ -154,7 +206,7 @@ impl<'a> Worker<'a> {
             .into_parts(WIDTH)
             .map_err(|_| Error("band"))?;
         let options = RenderOptions::new(BACKGROUND);
-        let frame = Frame::new(&prepared.scene(), &pose(n), options, vertices)
+        let frame = Frame::new(&prepared.scene(), &prepared.pose(shot), options, vertices)
             .map_err(|_| Error("vertex pass"))?;
         Ok(Self {
             frame,
