@@ -94,6 +94,27 @@ read -r flash ram < <("$llvm_size" -A "$ELF" | awk '
     END { print flash, ram }')
 echo "emulator build: flash $flash B, static RAM $ram B (no core 1 stack)"
 
+# Core 1's stack, which rp2040js cannot run: the deepest call chain from
+# the HAL's core-1 entry (with `core1_main` inlined) in the board image's
+# disassembly (harness/stack.mjs), without the two paths this scene cannot
+# take (`draw_local`: point and spot lights; `walk_listed`: bins with a
+# drawable list) and panics. The same band path is measured painted on
+# core 0 below. Core 1's stack is 7,168 B (`dual.rs`: `CORE1_STACK`), of
+# which the HAL keeps 8 B for core1_startup's arguments and the MPU guards
+# the lowest 32 B.
+step "core 1's stack (board image, call graph): harness/stack.mjs"
+llvm_objdump=$(find "$(rustc --print sysroot)" -name llvm-objdump -type f | head -n 1)
+core1=$(node "$here/harness/stack.mjs" "$llvm_objdump" "$here/target/board.elf" core1_startup \
+    'panic|slice_index_fail|unwrap_failed|expect_failed|draw_local|walk_listed')
+echo "$core1"
+core1_usable=$((7168 - 8 - 32))
+core1_bytes=${core1%% B:*}
+echo "core 1: $core1_bytes B of its $core1_usable B"
+if [ "$core1_bytes" -gt "$core1_usable" ]; then
+    echo "FAILED: core 1's stack is too small" >&2
+    exit 1
+fi
+
 # The board image itself, up to its first two-core frame (which would start
 # core 1, which rp2040js does not have): frame 0 through mipidsi, frame 1 on
 # one core through DMA.

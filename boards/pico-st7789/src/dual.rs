@@ -67,9 +67,13 @@ pub struct Core1<'f> {
     buffers: Option<&'static mut Storage>,
 }
 
-/// Core 1's stack: 7 KB (core 0 measures 6.6 KB in the emulator with both
-/// paths; core 1 runs only the banded one). The HAL puts an MPU guard
-/// region at its bottom, so an overflow faults instead of corrupting.
+/// Core 1's stack: 7 KB. Core 1 runs only the band path; its deepest
+/// chain, the clipper's, is 6,268 B in the board image (run.sh, with
+/// `harness/stack.mjs`: the HAL's entry with `core1_main` 1,600 B, `share`
+/// 2,528 B and the band path 2,140 B, which the emulator build measures
+/// painted on core 0 with the clipping check), of the 7,128 B the HAL
+/// leaves. The HAL puts an MPU guard region at its bottom, so an overflow
+/// faults instead of corrupting.
 #[cfg(not(feature = "emulator"))]
 static CORE1_STACK: hal::multicore::Stack<1792> = hal::multicore::Stack::new();
 
