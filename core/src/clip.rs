@@ -75,7 +75,7 @@
 use heapless::Vec;
 
 use crate::math::Vec3;
-use crate::math::wide::mul_u32;
+use crate::math::wide::{mul_i32, mul_u32};
 use crate::raster::ScreenVertex;
 use crate::transform::{ClipVertex, GUARD, Outcode, Transform};
 
@@ -103,18 +103,25 @@ const PLANES: [Outcode; 6] = [
     Outcode::GUARD_Y,
 ];
 
-/// Signed distance of `c` to plane `k` (see the module doc).
-fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i128 {
+/// Signed distance of `c` to plane `k` (see the module doc), exactly.
+///
+/// Below 2^60 in magnitude, so an `i64` holds it: `|w|, |x|, |y| < 2^31`,
+/// `G 2^8 < 2^23` and `K < 2^28` (in Q8, [`crate::Camera::perspective`]
+/// bounds it by 2^20), so `G w 2^8` is below 2^53 and `K x` below 2^59.
+/// Both factors of each product fit an `i32`: one 32 x 32 multiply each
+/// ([`mul_i32`]; as 128-bit products they took about 25 instructions each
+/// on the M4F, with the registers spilled around them).
+fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i64 {
     let cam = t.camera();
-    let g = i128::from(GUARD) * (i128::from(c.w) << 8);
-    let focal = i128::from(cam.focal_q8);
     match k {
-        0 => i128::from(i64::from(c.w) - i64::from(cam.near)),
-        1 => i128::from(i64::from(cam.far) - i64::from(c.w)),
-        2 => g - focal * i128::from(c.x),
-        3 => g + focal * i128::from(c.x),
-        4 => g - focal * i128::from(c.y),
-        _ => g + focal * i128::from(c.y),
+        0 => i64::from(c.w) - i64::from(cam.near),
+        1 => i64::from(cam.far) - i64::from(c.w),
+        _ => {
+            let g = mul_i32(GUARD << 8, c.w);
+            let v = if k < 4 { c.x } else { c.y };
+            let kv = mul_i32(cam.focal_q8 as i32, v);
+            if k % 2 == 0 { g - kv } else { g + kv }
+        }
     }
 }
 
@@ -122,9 +129,8 @@ fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i128 {
 /// from the inside vertex (`num = d_in`, `den = d_in - d_out`, so `0 <= num
 /// < den`), for each coordinate of the new vertex ([`Self::lerp`]).
 ///
-/// Every distance is below 2^55 (the guard planes' `G w 2^8` with `|w| <
-/// 2^31` is below 2^53, and `K x` below 2^51), so `num` and `den` fit a
-/// `u64` with room to spare.
+/// Every distance is below 2^60 in magnitude ([`distance`]), so `den` is
+/// below 2^61 and `num` and `den` fit a `u64` with room to spare.
 #[derive(Clone, Copy, Debug)]
 struct Cut {
     num: u64,
@@ -142,10 +148,10 @@ impl Cut {
     /// compare and a subtraction each): as a 128-bit division it took 2,233
     /// instructions a cut on the M4F. Out of line, as [`Self::lerp`] is.
     #[inline(never)]
-    fn new(d_in: i128, d_out: i128) -> Self {
-        debug_assert!(d_in >= 0 && d_out < 0 && d_in - d_out < 1 << 56);
+    fn new(d_in: i64, d_out: i64) -> Self {
+        debug_assert!(d_in >= 0 && d_out < 0 && d_in - d_out < 1 << 61);
         let (num, den) = (d_in as u64, (d_in - d_out) as u64);
-        // Each step keeps `rest < den`, so `2 rest < 2^57` fits.
+        // Each step keeps `rest < den`, so `2 rest < 2^62` fits.
         let (mut rest, mut fraction) = (num, 0u32);
         for _ in 0..32 {
             rest <<= 1;
@@ -171,7 +177,7 @@ impl Cut {
     /// `|b - a| num / den` (the fraction is floored) and more than it less
     /// 1 (`|b - a| < 2^32`), and the rounding term adds less than 1, so `Q`
     /// is `g`, `g + 1` or `g + 2`. The remainder `|b - a| num + floor(den /
-    /// 2) - g den` is then in `[0, 3 den)`, below 2^58, so it is exact
+    /// 2) - g den` is then in `[0, 3 den)`, below 2^63, so it is exact
     /// modulo 2^64: three 32 x 32 products ([`mul_u32`]) and 32-bit ones
     /// give it, and two compares with `den` give `Q`. Each of the nine
     /// coordinates of a new vertex had its own 128-bit division before: on
@@ -389,15 +395,16 @@ mod tests {
 
     /// The cut's fraction is the division's, and its coordinates without a
     /// division are the division's, over
-    /// the distances' whole range (below 2^55), the ends of the `i32`
-    /// range and the ties of the rounding. A mutant that corrects the
-    /// first guess once instead of twice fails it.
+    /// the distances' whole range (below 2^60 in magnitude), the ends of
+    /// the `i32` range and the ties of the rounding. A mutant that corrects
+    /// the first guess once instead of twice fails it.
     #[test]
     fn the_cut_is_the_division() {
         let mut next = crate::math::xorshift64(0x2545_F491_4F6C_DD1D);
         let ends = [i32::MIN, i32::MIN + 1, -1, 0, 1, i32::MAX - 1, i32::MAX];
-        let check = |a: i32, b: i32, d_in: i128, d_out: i128| {
+        let check = |a: i32, b: i32, d_in: i64, d_out: i64| {
             let cut = Cut::new(d_in, d_out);
+            let (d_in, d_out) = (i128::from(d_in), i128::from(d_out));
             let fraction = (d_in << 32) / (d_in - d_out);
             assert_eq!(i128::from(cut.fraction), fraction, "{d_in} {d_out}");
             let want = lerp_by_division(a, b, d_in, d_in - d_out);
@@ -412,6 +419,9 @@ mod tests {
                     (3, -1),
                     (1 << 54, -1),
                     (1, -(1 << 54)),
+                    ((1 << 60) - 1, -1),
+                    (1, -(1 << 60)),
+                    ((1 << 60) - 1, -(1 << 60)),
                 ] {
                     check(a, b, d_in, d_out);
                 }
@@ -419,24 +429,93 @@ mod tests {
         }
         for _ in 0..1_000_000 {
             let (r, s) = (next(), next());
-            let bits = 1 + (r % 55) as u32;
-            let d_in = i128::from(s >> (64 - bits));
-            let d_out = -1 - i128::from(next() >> (64 - 1 - (r >> 8) % 55));
+            let bits = 1 + (r % 60) as u32;
+            let d_in = (s >> (64 - bits)) as i64;
+            let d_out = -1 - (next() >> (64 - 1 - (r >> 8) % 60)) as i64;
             check(next() as i32, next() as i32, d_in, d_out);
             // Small distances, where the rounding's ties are frequent.
             check(
                 next() as i32 % 1000,
                 next() as i32 % 1000,
-                (r % 8) as i128,
-                -1 - (s % 8) as i128,
+                (r % 8) as i64,
+                -1 - (s % 8) as i64,
             );
         }
     }
 
+    /// [`distance`] in 128-bit arithmetic, the module doc's formula with
+    /// nothing to overflow.
+    fn distance_wide(t: &Transform, k: usize, c: &ClipVertex) -> i128 {
+        let cam = t.camera();
+        let g = i128::from(GUARD) * (i128::from(c.w) << 8);
+        let focal = i128::from(cam.focal_q8);
+        match k {
+            0 => i128::from(c.w) - i128::from(cam.near),
+            1 => i128::from(cam.far) - i128::from(c.w),
+            2 => g - focal * i128::from(c.x),
+            3 => g + focal * i128::from(c.x),
+            4 => g - focal * i128::from(c.y),
+            _ => g + focal * i128::from(c.y),
+        }
+    }
+
+    /// [`distance`] in 64 bits is the 128-bit one for every plane, at the
+    /// ends of the `i32` range of each coordinate and at random, with the
+    /// smallest `K`, the demo's, the largest a camera accepts (a 1-degree
+    /// field of view can ask for more: refused) and `2^28 - 1`, the bound
+    /// [`distance`] assumes. Narrower products (a 32-bit `G w 2^8`, or `K`
+    /// cut to 27 bits) fail it.
+    #[test]
+    fn the_distance_fits_an_i64() {
+        let wide = Viewport::new(2046, 2046).unwrap();
+        let largest = (1..1000)
+            .find_map(|i| Camera::perspective(wide, 1.0 + i as f32 / 100.0, 0.5, 10.0).ok())
+            .unwrap();
+        assert!(largest.focal_q8 > 1 << 27, "{}", largest.focal_q8);
+        let pose = Pose::turntable(
+            Vec3::ZERO,
+            I16F16::ONE,
+            Angle::ZERO,
+            Angle::ZERO,
+            I16F16::from_num(3),
+        );
+        let mut next = crate::math::xorshift64(0xD1B5_4A32_D192_ED03);
+        let ends = [i32::MIN, i32::MIN + 1, -1, 0, 1, i32::MAX - 1, i32::MAX];
+        let demo = Camera::perspective(Viewport::new(240, 240).unwrap(), 60.0, 0.5, 10.0).unwrap();
+        for focal in [1 << 7, demo.focal_q8, largest.focal_q8, (1 << 28) - 1] {
+            let camera = Camera {
+                focal_q8: focal,
+                far: i32::MAX,
+                ..largest
+            };
+            let t = Transform::new(&camera, &pose);
+            let check = |c: ClipVertex| {
+                for k in 0..PLANES.len() {
+                    assert_eq!(
+                        i128::from(distance(&t, k, &c)),
+                        distance_wide(&t, k, &c),
+                        "{focal} {k} {c:?}"
+                    );
+                }
+            };
+            for &x in &ends {
+                for &y in &ends {
+                    for &w in &ends {
+                        check(ClipVertex { x, y, w });
+                    }
+                }
+            }
+            for _ in 0..100_000 {
+                let [x, y, w] = [next(), next(), next()].map(|r| r as i32);
+                check(ClipVertex { x, y, w });
+            }
+        }
+    }
+
     /// Sutherland-Hodgman into a second buffer, the textbook way: what
-    /// [`clip_by_plane`] does in place. It restates the cut, by the
-    /// division, so that it shares only `distance` with the code it
-    /// checks.
+    /// [`clip_by_plane`] does in place. It restates the distance in 128
+    /// bits and the cut by the division, so that it shares no arithmetic
+    /// with the code it checks.
     fn clip_by_plane_into<const P: usize>(
         t: &Transform,
         k: usize,
@@ -445,7 +524,7 @@ mod tests {
         let mut out = Vec::new();
         for i in 0..poly.len() {
             let (a, b) = (poly[i], poly[(i + 1) % poly.len()]);
-            let (da, db) = (distance(t, k, &a.c), distance(t, k, &b.c));
+            let (da, db) = (distance_wide(t, k, &a.c), distance_wide(t, k, &b.c));
             if da >= 0 {
                 out.push(a).unwrap();
             }
