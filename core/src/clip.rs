@@ -75,6 +75,8 @@
 use heapless::Vec;
 
 use crate::math::Vec3;
+use crate::math::clz::leading_zeros;
+use crate::math::recip::Reciprocal;
 use crate::math::wide::{mul_i32, mul_u32};
 use crate::raster::ScreenVertex;
 use crate::transform::{ClipVertex, GUARD, Outcode, Transform};
@@ -144,21 +146,30 @@ struct Cut {
 impl Cut {
     /// The cut of an edge whose inside end is `d_in >= 0` from the plane and
     /// its outside end `d_out < 0`. The fraction is the cut's one
-    /// division, done as 32 steps of binary long division (a shift, a
-    /// compare and a subtraction each): as a 128-bit division it took 2,233
-    /// instructions a cut on the M4F. Out of line, as [`Self::lerp`] is.
+    /// division, done without one: [`Self::estimate`] is within 3 of it, and
+    /// the remainder `num 2^32 - f den` of that estimate `f`, in `[-3 den, 4
+    /// den)` and so below 2^63 in magnitude (`den < 2^61`), is exact
+    /// modulo 2^64 (two 32 x 32 products); three steps each way bring it
+    /// into `[0, den)` and `f` to the floor. As 32 steps of binary long
+    /// division it took about 450 instructions a cut on the M4F, as a
+    /// 128-bit division 2,233. Out of line, as [`Self::lerp`] is.
     #[inline(never)]
     fn new(d_in: i64, d_out: i64) -> Self {
         debug_assert!(d_in >= 0 && d_out < 0 && d_in - d_out < 1 << 61);
         let (num, den) = (d_in as u64, (d_in - d_out) as u64);
-        // Each step keeps `rest < den`, so `2 rest < 2^62` fits.
-        let (mut rest, mut fraction) = (num, 0u32);
-        for _ in 0..32 {
-            rest <<= 1;
-            fraction <<= 1;
-            if rest >= den {
-                rest -= den;
-                fraction |= 1;
+        let mut fraction = Self::estimate(num, den);
+        let step = den as i64;
+        let mut rest = (num << 32).wrapping_sub(mul_mod_2_64(fraction, den)) as i64;
+        for _ in 0..3 {
+            if rest < 0 {
+                rest += step;
+                fraction -= 1;
+            }
+        }
+        for _ in 0..3 {
+            if rest >= step {
+                rest -= step;
+                fraction += 1;
             }
         }
         Self {
@@ -167,6 +178,43 @@ impl Cut {
             half: den / 2,
             fraction,
         }
+    }
+
+    /// `floor(num 2^32 / den)` (for `num < den < 2^61`) within 3, from
+    /// 32-bit words and one [`Reciprocal`]:
+    ///
+    /// - `n` and `d` are the top words of `num` and `den` shifted so that
+    ///   `den`'s top bit is bit 63 (`2^31 <= d < 2^32`, `n <= d`). Exact
+    ///   for `den < 2^32`; otherwise the dropped words move `n / d` by less
+    ///   than `1 / d <= 2^-31`, so `X = n 2^32 / d` is within 2 of `num 2^32
+    ///   / den` and its floor within 2 of the fraction.
+    /// - `r` is the reciprocal of `m = floor(d / 2)` (`2^30 <= m < 2^31`):
+    ///   `2^61 / m - 6 < r <= 2^61 / m`, so `f0 = floor(n r / 2^30)` is in
+    ///   `(X - 25, X + 4]` (`r` less than 6 low costs `n 6 / 2^30 < 24`,
+    ///   `m` for `d / 2` at most `n 2^31 / (2 m^2) <= 4`), still so when
+    ///   capped to `2^32 - 1` (`X <= 2^32`).
+    /// - Its remainder `e = n 2^32 - f0 d` is in `[-4 d, 25 d)`, below 2^37
+    ///   in magnitude, so an `i64`, and `e / 64` an `i32`; `c = floor((e >>
+    ///   6) r / 2^56)` is `e / d` to within 2^-21 (`r / 2^62` is `1 / d`
+    ///   within `7 / 2^62`, and the shift drops less than 2^-25), so `f0 +
+    ///   c` is within 1 of `floor(X)`, and capped to `0..2^32` within 3 of
+    ///   the fraction.
+    #[inline(always)]
+    fn estimate(num: u64, den: u64) -> u32 {
+        let (nh, nl) = ((num >> 32) as u32, num as u32);
+        let (dh, dl) = ((den >> 32) as u32, den as u32);
+        let (n, d) = if dh == 0 {
+            let z = leading_zeros(dl); // num < den < 2^32: nh = 0
+            (nl << z, dl << z)
+        } else {
+            let z = leading_zeros(dh); // 3..=31: den < 2^61
+            ((nh << z) | (nl >> (32 - z)), (dh << z) | (dl >> (32 - z)))
+        };
+        let r = Reciprocal::new(d >> 1).mantissa();
+        let f0 = (mul_u32(n, r as u32) >> 30).min(u64::from(u32::MAX)) as u32;
+        let e = (u64::from(n) << 32).wrapping_sub(mul_u32(f0, d)) as i64;
+        let c = mul_i32((e >> 6) as i32, r) >> 56;
+        (i64::from(f0) + c).clamp(0, i64::from(u32::MAX)) as u32
     }
 
     /// `a + (b - a) num / den`, the quotient rounded half away from zero:
@@ -188,13 +236,9 @@ impl Cut {
         let diff = i64::from(b) - i64::from(a);
         let mag = diff.unsigned_abs() as u32; // below 2^32
         let mut q = (mul_u32(mag, self.fraction) >> 32) as u32; // g <= Q <= mag
-        // x * y modulo 2^64, for a 32-bit x.
-        let times = |x: u32, y: u64| {
-            mul_u32(x, y as u32).wrapping_add(u64::from(x.wrapping_mul((y >> 32) as u32)) << 32)
-        };
-        let mut rest = times(mag, self.num)
+        let mut rest = mul_mod_2_64(mag, self.num)
             .wrapping_add(self.half)
-            .wrapping_sub(times(q, self.den));
+            .wrapping_sub(mul_mod_2_64(q, self.den));
         for _ in 0..2 {
             if rest >= self.den {
                 rest -= self.den;
@@ -204,6 +248,13 @@ impl Cut {
         let q = i64::from(q);
         (i64::from(a) + if diff < 0 { -q } else { q }) as i32
     }
+}
+
+/// `x y` modulo 2^64: the low word's product exactly ([`mul_u32`]) plus the
+/// high word's low word, shifted.
+#[inline(always)]
+fn mul_mod_2_64(x: u32, y: u64) -> u64 {
+    mul_u32(x, y as u32).wrapping_add(u64::from(x.wrapping_mul((y >> 32) as u32)) << 32)
 }
 
 /// Sutherland-Hodgman against plane `k`, in place: `poly` (a convex
@@ -441,6 +492,46 @@ mod tests {
                 -1 - (s % 8) as i64,
             );
         }
+    }
+
+    /// [`Cut::estimate`] is within 3 of the fraction and [`Cut::new`]
+    /// corrects it, where dropping the low words moves the estimate most
+    /// (the divisor's top word near 2^31 or 2^32, the dividend's just below
+    /// it, each low word at its ends) and at random. The estimate is 3 below
+    /// there (so all three upward steps are needed) and 2 above (the bound
+    /// allows 3).
+    #[test]
+    fn the_estimate_is_within_three() {
+        let mut next = crate::math::xorshift64(0x1234_5678_9ABC_DEF1);
+        let (mut low, mut high) = (0, 0);
+        let mut check = |num: u64, den: u64| {
+            let fraction = ((u128::from(num) << 32) / u128::from(den)) as i64;
+            let off = i64::from(Cut::estimate(num, den)) - fraction;
+            assert!(off.abs() <= 3, "{num} {den} {off}");
+            (low, high) = (off.min(low), off.max(high));
+            let cut = Cut::new(num as i64, num as i64 - den as i64);
+            assert_eq!(i64::from(cut.fraction), fraction, "{num} {den}");
+        };
+        for s in 1..=29 {
+            let m = (1u64 << s) - 1;
+            let ends = [0, 1, m / 2, m - 1, m];
+            for d in (1u64 << 31..(1 << 31) + 64).chain((1 << 32) - 64..1 << 32) {
+                for n in d - 8..d {
+                    for a in ends {
+                        for b in ends {
+                            check(n << s | a, d << s | b);
+                        }
+                    }
+                }
+            }
+        }
+        for _ in 0..1_000_000 {
+            let den = next() >> (3 + next() % 61);
+            if den > 0 {
+                check(next() % den, den);
+            }
+        }
+        assert_eq!((low, high), (-3, 2));
     }
 
     /// [`distance`] in 128-bit arithmetic, the module doc's formula with
