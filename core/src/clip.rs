@@ -277,8 +277,8 @@ fn clip_by_plane<const P: usize>(t: &Transform, k: usize, poly: &mut Vec<Point<P
     let d_first = distance(t, k, &first.c);
     let (mut a, mut da) = (first, d_first);
     let mut out = 0;
-    let mut emit = |poly: &mut Vec<Point<P>, MAX_CLIPPED>, p: Point<P>| {
-        match poly.get_mut(out) {
+    let emit = |poly: &mut Vec<Point<P>, MAX_CLIPPED>, out: &mut usize, p: Point<P>| {
+        match poly.get_mut(*out) {
             Some(slot) => *slot = p,
             // A convex polygon gains at most one vertex per plane, and it
             // has at most MAX_CLIPPED - 1: cannot fail.
@@ -286,7 +286,7 @@ fn clip_by_plane<const P: usize>(t: &Transform, k: usize, poly: &mut Vec<Point<P
                 let _ = poly.push(p);
             }
         }
-        out += 1;
+        *out += 1;
     };
     for i in 0..n {
         let (b, db) = match poly.get(i + 1) {
@@ -294,7 +294,12 @@ fn clip_by_plane<const P: usize>(t: &Transform, k: usize, poly: &mut Vec<Point<P
             None => (first, d_first),
         };
         if da >= 0 {
-            emit(poly, a);
+            // Until a vertex is dropped or added, `a` is still in its slot.
+            if out == i {
+                out += 1;
+            } else {
+                emit(poly, &mut out, a);
+            }
         }
         if (da >= 0) != (db >= 0) {
             let (inside, outside, d_in, d_out) = if da >= 0 {
@@ -314,6 +319,7 @@ fn clip_by_plane<const P: usize>(t: &Transform, k: usize, poly: &mut Vec<Point<P
                 core::array::from_fn(|j| cut.lerp(inside.position[j], outside.position[j]));
             emit(
                 poly,
+                &mut out,
                 Point {
                     c,
                     normal,
