@@ -122,7 +122,7 @@ fn distance(t: &Transform, k: usize, c: &ClipVertex) -> i64 {
             let g = mul_i32(GUARD << 8, c.w);
             let v = if k < 4 { c.x } else { c.y };
             let kv = mul_i32(cam.focal_q8 as i32, v);
-            if k % 2 == 0 { g - kv } else { g + kv }
+            if k & 1 == 0 { g - kv } else { g + kv }
         }
     }
 }
