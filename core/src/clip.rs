@@ -438,6 +438,17 @@ mod tests {
     use crate::math::{I16F16, trig::Angle};
     use crate::transform::{Camera, Pose};
 
+    /// The mesh unrotated and unscaled, 3 units in front of the camera.
+    fn unrotated_pose() -> Pose {
+        Pose::turntable(
+            Vec3::ZERO,
+            I16F16::ONE,
+            Angle::ZERO,
+            Angle::ZERO,
+            I16F16::from_num(3),
+        )
+    }
+
     /// `a + (b - a) num / den`, rounded half away from zero, by one 128-bit
     /// division: the cut as [`Cut::lerp`] must give it.
     fn lerp_by_division(a: i32, b: i32, num: i128, den: i128) -> i32 {
@@ -569,13 +580,7 @@ mod tests {
             .find_map(|i| Camera::perspective(wide, 1.0 + i as f32 / 100.0, 0.5, 10.0).ok())
             .unwrap();
         assert!(largest.focal_q8 > 1 << 27, "{}", largest.focal_q8);
-        let pose = Pose::turntable(
-            Vec3::ZERO,
-            I16F16::ONE,
-            Angle::ZERO,
-            Angle::ZERO,
-            I16F16::from_num(3),
-        );
+        let pose = unrotated_pose();
         let mut next = crate::math::xorshift64(0xD1B5_4A32_D192_ED03);
         let ends = [i32::MIN, i32::MIN + 1, -1, 0, 1, i32::MAX - 1, i32::MAX];
         let demo = Camera::perspective(Viewport::new(240, 240).unwrap(), 60.0, 0.5, 10.0).unwrap();
@@ -658,13 +663,7 @@ mod tests {
     fn clipping_in_place_matches_clipping_into_a_second_polygon() {
         let viewport = Viewport::new(240, 240).unwrap();
         let camera = Camera::perspective(viewport, 60.0, 0.5, 10.0).unwrap();
-        let pose = Pose::turntable(
-            Vec3::ZERO,
-            I16F16::ONE,
-            Angle::ZERO,
-            Angle::ZERO,
-            I16F16::from_num(3),
-        );
+        let pose = unrotated_pose();
         let t = Transform::new(&camera, &pose);
         let mut next = crate::math::xorshift64(0x9E37_79B9_7F4A_7C15);
         let mut grown = 0;
