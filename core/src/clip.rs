@@ -36,10 +36,10 @@
 //!
 //! **The cut.** An edge crossing a plane is cut at
 //! `p = p_in + (p_out - p_in) d_in / (d_in - d_out)`, always from the inside
-//! vertex, the exact quotient rounded once (one division a cut, none a
-//! coordinate: [`Cut`]). On the near and far planes
-//! `d` is `w` less a constant, so `(w_out - w_in) d_in / (d_in - d_out)` is
-//! exactly `-d_in` and the new `w` is exactly `near` or `far`; on a guard
+//! vertex, the exact quotient rounded once (with no division: [`Cut`]).
+//! On the near and far planes `d` is `w` less a constant, so `(w_out -
+//! w_in) d_in / (d_in - d_out)` is exactly `-d_in` and the new `w` is
+//! exactly `near` or `far`; on a guard
 //! plane each coordinate is within half a 16.16 unit of the exact cut, so
 //! the new vertex projects within `K / (2^17 w)` sub-pixels (per coordinate)
 //! of the band's edge and the clamp moves it by no more.
