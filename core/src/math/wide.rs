@@ -96,16 +96,18 @@ fn u31_partial_products(a: u32, b: u32) -> (u32, u32) {
     (ah * bh, ah * bl + al * bh + ((al * bl) >> 16))
 }
 
-/// [`mul_u31_high`] from [`u31_partial_products`]: `ah bh + floor(mid /
-/// 2^16)`.
+/// [`mul_u31_high`] from 16-bit halves (`a = ah 2^16 + al`, `b = bh 2^16 +
+/// bl`): `ah bh + floor(mid / 2^16)` with `mid = ah bl + al bh + floor(al
+/// bl / 2^16)`, which for factors below 2^31 fits one word, no carries.
 #[inline(always)]
 pub fn mul_u31_high_split(a: u32, b: u32) -> u32 {
     let (high, mid) = u31_partial_products(a, b);
     high + (mid >> 16)
 }
 
-/// [`mul_u31_shr31`] from [`u31_partial_products`]: `2 ah bh + floor(mid /
-/// 2^15)`, where `2 ah bh < 2^31` and `mid >> 15 < 2^17`.
+/// [`mul_u31_shr31`] from 16-bit halves, as [`mul_u31_high_split`]:
+/// `2 ah bh + floor(mid / 2^15)`, where `2 ah bh < 2^31` and `mid >> 15 <
+/// 2^17`.
 #[inline(always)]
 pub fn mul_u31_shr31_split(a: u32, b: u32) -> u32 {
     let (high, mid) = u31_partial_products(a, b);
