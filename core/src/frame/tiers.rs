@@ -88,14 +88,15 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         let lights = &self.shader.lights;
         let all = ((1u16 << lights.len()) - 1) as u8;
         let live = self.shader.live;
-        let fallback = inv_w.is_none_or(|w| !direction_error_holds(w));
         let classes = |mask, audit| Classes {
             mask,
             audit,
             gouraud: None,
         };
+        // The fallback is tested here, not before the match: most calls
+        // never run the classifier.
         let run = |tri: &TriangleNormals, test: Test| -> u8 {
-            if fallback {
+            if inv_w.is_none_or(|w| !direction_error_holds(w)) {
                 return live;
             }
             lights
