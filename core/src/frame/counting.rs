@@ -1,6 +1,7 @@
 //! The counters, in one place: each triangle once, in its home band
 //! ([`count_triangle`]), and each rasterized piece's pixels
-//! ([`count_pixels`]). See [`Stats`] for what each counter means.
+//! ([`count_pixels`], and [`count_significant`] where the pixel loop
+//! counts those). See [`Stats`] for what each counter means.
 
 use crate::shade::{MAX_LIGHTS, PixelCounts, ShadingMode};
 use crate::stats::Stats;
@@ -31,8 +32,9 @@ pub(super) fn count_triangle(stats: &mut Stats, mode: ShadingMode, visited: Visi
 }
 
 /// Counts the `shaded` pixels of one piece with `lights` lights, of which
-/// `mask` run the early-out test, and what the shader did (`counts`):
-/// `specular_skipped = shaded * lights - specular_evaluated`.
+/// `mask` run the early-out test, and the specular terms the shader
+/// evaluated (`counts`): `specular_skipped = shaded * lights -
+/// specular_evaluated`. The significant ones: [`count_significant`].
 #[inline(always)]
 pub(super) fn count_pixels(
     stats: &mut Stats,
@@ -45,6 +47,15 @@ pub(super) fn count_pixels(
     stats.specular_tested += shaded * lights_in(mask);
     stats.specular_evaluated += counts.evaluated;
     stats.specular_skipped += shaded * lights - counts.evaluated;
+}
+
+/// Counts a piece's significant terms (`Blinn` mode) and the significant
+/// terms the audit found outside the classes. Only the pixel loops whose
+/// policy or audit counts them call this: in the other loops both counts
+/// stay zero, and each piece's two tests of the options cost 0.2% of the
+/// peer scene's adaptive frame (M4F and v6-M).
+#[inline(always)]
+pub(super) fn count_significant(stats: &mut Stats, counts: &PixelCounts) {
     if let Some(sig) = stats.specular_significant.as_mut() {
         *sig += counts.significant;
     }

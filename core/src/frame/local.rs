@@ -19,7 +19,7 @@ use crate::target::{BandBuffer, OutputColor};
 use crate::transform::Outcode;
 
 use super::bands::BandRange;
-use super::counting::count_pixels;
+use super::counting::{count_pixels, count_significant};
 use super::memo::ClassMemo;
 use super::tiers::{CLASSIFY_MIN_AREA2, Classes, draw_gouraud, halfway, specular_policy};
 use super::triangle::Visited;
@@ -274,6 +274,7 @@ fn rasterize_local<C: OutputColor>(
             })
         })
     };
+    count_significant(stats, &counts);
     count_pixels(
         stats,
         shader.lights.len() as u32,

@@ -10,7 +10,7 @@ use crate::shade::{PixelCounts, PixelShader, ShadingMode, SpecularPolicy};
 use crate::stats::Stats;
 use crate::target::{BandBuffer, OutputColor};
 
-use super::counting::count_pixels;
+use super::counting::{count_pixels, count_significant};
 use super::memo::{ClassMemo, MemoSlot, Memoized};
 use super::{Frame, RenderOptions, TierTint};
 
@@ -268,14 +268,17 @@ pub(super) fn rasterize<C: OutputColor>(
         }
     } else {
         let tint = tint.map(|t| t.blinn.to_codes());
-        raster.rasterize(band, y0, rows, |n| {
+        let shaded = raster.rasterize(band, y0, rows, |n| {
             let lights = &shader.lights;
             let codes = shader.shade(lights, n, classes.mask, policy, classes.audit, &mut counts);
             C::from_codes(match tint {
                 None => codes,
                 Some(t) => halfway(codes, t),
             })
-        })
+        });
+        // The only loop here whose policy or audit counts significant terms.
+        count_significant(stats, &counts);
+        shaded
     };
     count_pixels(
         stats,
