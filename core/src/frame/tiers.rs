@@ -80,11 +80,14 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     #[inline(always)]
     pub(super) fn classify(
         &self,
-        normals: [Normal; 3],
+        normals: [&Normal; 3],
         inv_w: Option<[u16; 3]>,
         area2: i32,
         memo: Option<(ClassMemo<'_>, &Triangle)>,
     ) -> Classes {
+        // Copied from the mesh only where they are read: most calls
+        // decide without them.
+        let normals = || normals.map(|n| *n);
         let lights = &self.shader.lights;
         let all = ((1u16 << lights.len()) - 1) as u8;
         let live = self.shader.live;
@@ -110,7 +113,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 all,
                 self.options
                     .audit
-                    .then(|| run(&TriangleNormals::new(normals), Test::Exact)),
+                    .then(|| run(&TriangleNormals::new(normals()), Test::Exact)),
             ),
             ShadingMode::Lambert => classes(0, None),
             ShadingMode::Cutoff => classes(live, None),
@@ -118,6 +121,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 classes(live, None)
             }
             ShadingMode::Adaptive => {
+                let normals = normals();
                 let sure = || sure_blinn(&self.shader, live, &normals);
                 self.adaptive_classes(
                     normals,
@@ -130,7 +134,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 )
             }
             ShadingMode::Paper => {
-                classes(run(&TriangleNormals::new(normals), Test::EdgesOnly), None)
+                classes(run(&TriangleNormals::new(normals()), Test::EdgesOnly), None)
             }
         }
     }

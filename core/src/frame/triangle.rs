@@ -165,8 +165,8 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             return Visited::culled(why);
         }
         let inv_w = corners.projected.map(|v| v.inv_w);
-        let normals = corners.normals.map(|n| *n);
-        let classes = self.classify(normals, Some(inv_w), raster.area2(), memo.map(|m| (m, tri)));
+        let area2 = raster.area2();
+        let classes = self.classify(corners.normals, Some(inv_w), area2, memo.map(|m| (m, tri)));
         piece(raster, &classes);
         Visited {
             rasterized: true,
@@ -229,7 +229,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
             _ => band.y0 == 0,
         };
         // Clipped: the margin's bound on the normal length may not hold.
-        let classes = self.classify(normals, None, 0, None);
+        let classes = self.classify(normals.each_ref(), None, 0, None);
         let mut rasterized = false;
         for i in 1..poly.len().saturating_sub(1) {
             if set_up_piece(raster, [poly[0], poly[i], poly[i + 1]], self.viewport) {
