@@ -998,6 +998,14 @@ impl RasterTriangle {
     /// and row step (a cursor struct and four helpers) made both cheaper
     /// (M4F demo -0.6%, v6-M -1.0%) but put the micro:bit's adaptive 0.06%
     /// above its cutoff (11,770,688 against 11,763,250).
+    ///
+    /// Each row's edge values and depth are found from its offset `j` from
+    /// the box's top (`e + j e_dy`, and the plane's `z + j z_dy` for a
+    /// covered row), not carried from row to row: the same integers, and
+    /// the row loop carries five values fewer through the shading call.
+    /// On the M4F that took 0.8% off the demo's and the peer scene's
+    /// adaptive frames; on the M3 it moved them by +0.05% and 0%
+    /// (`walk_varying`, done so, cost the v6-M demo 1.4%).
     #[inline(always)]
     fn walk_rows(&self, y_from: i32, y_to: i32, mut row: impl FnMut(i32, i32, [i32; 3], i32, i32)) {
         let y_from = self.y_min.max(y_from);
@@ -1006,30 +1014,26 @@ impl RasterTriangle {
             return;
         }
         let z_step = ((self.z_dx + (1 << (PLANE_FRACTION - 1))) >> PLANE_FRACTION) as i32;
-        let first = y_from - self.y_min;
-        let mut e_row: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * first);
-        // The plane advances exactly (integers) from row to row, so the depth
-        // at a pixel does not depend on the band the walk starts in.
-        let mut z_row = self.z.wrapping_add(mul_i64_i32_wrapping(self.z_dy, first));
         // A `while` rather than a `RangeInclusive`, whose end flag costs a
         // test a row.
         let mut y = y_from;
         while y <= y_to {
-            let mut e = e_row;
+            let j = y - self.y_min;
+            let mut e: [i32; 3] = core::array::from_fn(|k| self.e[k] + self.e_dy[k] * j);
             let mut x = self.x_min;
             while x <= self.x_max && (e[0] | e[1] | e[2]) < 0 {
                 self.step_edges(&mut e);
                 x += 1;
             }
             if x <= self.x_max {
+                // The plane at the row's start, exactly (integers), so the
+                // depth at a pixel does not depend on the band the walk
+                // starts in.
+                let z_row = self.z.wrapping_add(mul_i64_i32_wrapping(self.z_dy, j));
                 let z = ((z_row >> PLANE_FRACTION) as i32)
                     .wrapping_add(z_step.wrapping_mul(x - self.x_min));
                 row(y, x, e, z, z_step);
             }
-            for (ek, dy) in e_row.iter_mut().zip(self.e_dy) {
-                *ek += dy;
-            }
-            z_row = z_row.wrapping_add(self.z_dy);
             y += 1;
         }
     }
