@@ -46,6 +46,14 @@ pub const MESH: Mesh<'static> = baked::MESH;
 
 /// Bytes of bins: the chunks' pairs and the classification memo.
 pub const BIN_BYTES: usize = turntable::CHUNK_BYTES + Bins::memo_bytes(MESH.triangle_count());
+// No drawable list: `Frame::bin` makes one only when the bins hold the memo,
+// the list (2 bytes a triangle) and a pair more. So the bands never take
+// `walk_listed`, which run.sh's stack figures (`harness/stack.mjs`) leave out.
+const _: () = assert!(
+    BIN_BYTES
+        < Bins::memo_bytes(MESH.triangle_count()) + Bins::list_bytes(MESH.triangle_count()) + 2,
+    "the bins hold a drawable list: run.sh's stack figures leave out walk_listed"
+);
 
 /// One core's buffers: the vertex pass's (10 bytes per mesh vertex), a
 /// band of colour and depth (4 bytes per pixel) and the bins.
