@@ -4,24 +4,47 @@
 // the functions it calls (`bl`, and `b` to another function's start: a tail
 // call), over the whole call graph.
 //
-//   node harness/stack.mjs LLVM-OBJDUMP FIRMWARE.elf FUNCTION [SKIP-REGEX]
+//   node harness/stack.mjs LLVM-OBJDUMP FIRMWARE.elf FUNCTION [[NAME=]SKIP-REGEX ...]
+//       [--indirect REGEX]
 //
-// Prints the depth and the chain that reaches it. FUNCTION is matched
-// against the demangled names (the first that contains it); callees whose
-// names match SKIP-REGEX are left out (panics by default: they end in the
-// panic handler's loop). Exits 1 if the chain meets a call it cannot
-// follow (`blx`, an indirect call) or a callee it does not know. run.sh
-// runs it for core 1, which rp2040js cannot run: its figure is the frames
-// above the band path (the HAL's `core1_startup`, `dual::share`) and the
-// same band path the emulator build's core 0 measures painted.
+// Prints, for each SKIP-REGEX, the depth and the chain that reaches it
+// (`NAME DEPTH B: chain`, or `DEPTH B: chain` without a name), one line
+// each, in order. FUNCTION is matched against the demangled names (the one
+// that equals it, else the first that contains it); callees whose names
+// match SKIP-REGEX are left out (panics by default: they end in the panic
+// handler's loop). Exits 1 if a chain meets a call it cannot follow (`blx`,
+// an indirect call) or a callee it does not know; with `--indirect`, the
+// indirect calls of the functions that match REGEX are left out instead,
+// and named on stderr. run.sh runs it for core 1, which rp2040js cannot
+// run, twice over: without `draw_local` (point and spot lights; the
+// board's scene has a directional light only) and with it. Its figure is
+// the frames above the band path (the HAL's `core1_startup`, `dual::share`)
+// and the same band path the emulator build's core 0 measures painted.
+// And for core 0 from `main`, with the log's `core::fmt::write` (a `dyn
+// Write` and its arguments' formatters) not followed.
 import { execFileSync } from 'node:child_process';
 
-const [objdump, elf, rootName, skipArg] = process.argv.slice(2);
+const args = process.argv.slice(2);
+let indirectOk = null;
+const at = args.indexOf('--indirect');
+if (at >= 0) {
+  indirectOk = new RegExp(args[at + 1]);
+  args.splice(at, 2);
+}
+const [objdump, elf, rootName, ...skipArgs] = args;
 if (!objdump || !elf || !rootName) {
-  console.error('usage: node stack.mjs LLVM-OBJDUMP FIRMWARE.elf FUNCTION [SKIP-REGEX]');
+  console.error(
+    'usage: node stack.mjs LLVM-OBJDUMP FIRMWARE.elf FUNCTION [[NAME=]SKIP-REGEX ...] [--indirect REGEX]',
+  );
   process.exit(2);
 }
-const skip = new RegExp(skipArg ?? 'panic|slice_index_fail|unwrap_failed|expect_failed');
+const PANICS = 'panic|slice_index_fail|unwrap_failed|expect_failed';
+const skips = (skipArgs.length ? skipArgs : [PANICS]).map((arg) => {
+  const named = arg.match(/^([\w/.-]+)=(.*)$/);
+  return named
+    ? { name: named[1], skip: new RegExp(named[2]) }
+    : { name: null, skip: new RegExp(arg) };
+});
 const text = execFileSync(objdump, ['-d', '--no-show-raw-insn', '-C', elf], {
   encoding: 'utf8',
   maxBuffer: 1 << 30,
@@ -78,38 +101,52 @@ function pretty(name) {
     .replace(/\.\./g, '::');
 }
 
-const problems = [];
-const memo = new Map();
-const onPath = new Set();
-function deepest(name) {
-  if (memo.has(name)) return memo.get(name);
-  const f = funcs.get(name);
-  if (!f) {
-    problems.push(`unknown callee ${name}`);
-    return { depth: 0, chain: [`${name} ?`] };
+// The deepest chain from `name` without the callees `skip` matches.
+function deepestOf(skip, problems, unfollowed) {
+  const memo = new Map();
+  const onPath = new Set();
+  function deepest(name) {
+    if (memo.has(name)) return memo.get(name);
+    const f = funcs.get(name);
+    if (!f) {
+      problems.push(`unknown callee ${name}`);
+      return { depth: 0, chain: [`${name} ?`] };
+    }
+    if (f.indirect) {
+      if (indirectOk?.test(name)) unfollowed.add(pretty(name));
+      else problems.push(`indirect call in ${name}`);
+    }
+    onPath.add(name);
+    let best = { depth: 0, chain: [] };
+    for (const callee of f.calls) {
+      if (skip.test(callee) || onPath.has(callee)) continue;
+      const d = deepest(callee);
+      if (d.depth > best.depth) best = d;
+    }
+    onPath.delete(name);
+    const own = frame(f);
+    const result = { depth: own + best.depth, chain: [`${pretty(name)} ${own}`, ...best.chain] };
+    memo.set(name, result);
+    return result;
   }
-  if (f.indirect) problems.push(`indirect call in ${name}`);
-  onPath.add(name);
-  let best = { depth: 0, chain: [] };
-  for (const callee of f.calls) {
-    if (skip.test(callee) || onPath.has(callee)) continue;
-    const d = deepest(callee);
-    if (d.depth > best.depth) best = d;
-  }
-  onPath.delete(name);
-  const own = frame(f);
-  const result = { depth: own + best.depth, chain: [`${pretty(name)} ${own}`, ...best.chain] };
-  memo.set(name, result);
-  return result;
+  return deepest;
 }
 
-const root = [...funcs.keys()].find((n) => n === rootName || n.includes(rootName));
+const names = [...funcs.keys()];
+const root = names.find((n) => n === rootName) ?? names.find((n) => n.includes(rootName));
 if (!root) {
   console.error(`${elf}: no function ${rootName}`);
   process.exit(1);
 }
-const { depth, chain } = deepest(root);
-console.log(`${depth} B: ${chain.join(', ')}`);
+const problems = [];
+const unfollowed = new Set();
+for (const { name, skip } of skips) {
+  const { depth, chain } = deepestOf(skip, problems, unfollowed)(root);
+  console.log(`${name ? `${name} ` : ''}${depth} B: ${chain.join(', ')}`);
+}
+if (unfollowed.size) {
+  console.error(`indirect calls not followed, in: ${[...unfollowed].join('; ')}`);
+}
 if (problems.length) {
   console.error(`cannot follow: ${[...new Set(problems)].join('; ')}`);
   process.exit(1);
