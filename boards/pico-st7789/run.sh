@@ -25,7 +25,7 @@
 #
 # Exits non-zero if a build fails, a frame is incomplete or differs from the
 # host, the clipping check is missing or clips nothing, the firmware panics
-# or stalls, or it exceeds the 64 KB RAM budget.
+# or stalls, or it exceeds the RAM budget memory.x gives it (66 KB).
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -68,6 +68,13 @@ fi
 # Node resolves `rp2040js` from the importing file's directory upwards.
 cp "$here/harness/run.mjs" "$cache/run.mjs"
 llvm_size=$(find "$(rustc --print sysroot)" -name llvm-size -type f | head -n 1)
+# The firmware's RAM: memory.x's `RAM` (its LENGTH, in KB).
+ram_kb=$(sed -n 's/^ *RAM *:.*LENGTH *= *\([0-9]*\)K.*/\1/p' "$here/memory.x")
+if [ -z "$ram_kb" ]; then
+    echo "memory.x: no RAM LENGTH in KB" >&2
+    exit 1
+fi
+ram_budget=$((ram_kb * 1024))
 
 step "host CRCs: cargo test --test integration board_crc::"
 (cd "$root" && cargo test --quiet --test integration board_crc::)
@@ -80,7 +87,7 @@ read -r flash ram < <("$llvm_size" -A "$ELF" | awk '
     /^\.data/ { flash += $2; ram += $2 }
     /^\.(bss|uninit)/ { ram += $2 }
     END { print flash, ram }')
-echo "board image: flash $flash B, static RAM $ram B (of the 65,536 B the linker script allows; the rest is core 0's stack)"
+echo "board image: flash $flash B, static RAM $ram B (of the $ram_budget B the linker script allows; the rest is core 0's stack)"
 board_flash=$flash board_ram=$ram
 cp "$ELF" "$here/target/board.elf"
 
@@ -143,7 +150,7 @@ if ! grep -q '^RESULT emulator frame=clipped .*crc=ok' "$log"; then
     echo "FAILED: the emulator build drew no clipping check" >&2
     exit 1
 fi
-awk -v stack="${stack_used:-0}" -v band="${band_path:-0}" -v bflash="$board_flash" -v bram="$board_ram" '
+awk -v stack="${stack_used:-0}" -v band="${band_path:-0}" -v bflash="$board_flash" -v bram="$board_ram" -v budget="$ram_budget" '
     /^RESULT/ {
         for (i = 3; i <= NF; i++) { split($i, kv, "="); f[kv[1]] = kv[2] }
         c0 = f["firmware_core0"]; c1 = f["firmware_core1"]
@@ -152,8 +159,8 @@ awk -v stack="${stack_used:-0}" -v band="${band_path:-0}" -v bflash="$board_flas
             $2, f["frame"], f["path"], c0, c1, frame, 133e6 / frame, f["emulator_between_lines"]
     }
     END {
-        printf "RAM (board image): %d B static + %d B of core 0 stack used = %d B (goal: under 65,536)\n", bram, stack, bram + stack
+        printf "RAM (board image): %d B static + %d B of core 0 stack used = %d B (goal: under %d, memory.x)\n", bram, stack, bram + stack, budget
         printf "band path, clipping included: %d B of that stack beneath the band call (core 1 needs it beneath its share; README.md)\n", band
         printf "flash (board image): %d B\n", bflash
-        if (stack == 0 || bram + stack >= 65536) exit 1
+        if (stack == 0 || bram + stack >= budget) exit 1
     }' "$log"

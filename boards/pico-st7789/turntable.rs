@@ -13,7 +13,8 @@ pub const HOST_FRAMES: u32 = 8;
 
 /// Rows per band. Two colour-and-depth bands (one per core) and two
 /// byte-order DMA buffers of this height, with two vertex buffers and both
-/// stacks, fit in 64 KB of RAM; 8-row bands cost 5% more than 12-row ones.
+/// stacks, fit in the board's 66 KB of RAM (`memory.x`); 8-row bands cost
+/// 5% more than 12-row ones.
 pub const BAND_ROWS: usize = 8;
 
 /// Bytes of the bins' chunk pairs (the value `firmware/` measured fastest

@@ -58,6 +58,10 @@ use render::{BAND_ROWS, HEIGHT, Prepared, Shot, Storage, WIDTH, turntable};
 #[used]
 pub static BOOT2: [u8; 256] = rp2040_boot2::BOOT_LOADER_W25Q080;
 
+/// Where the RP2040's SRAM starts (`memory.x`'s `RAM`, whose end is the
+/// top of core 0's stack).
+const SRAM: usize = 0x2000_0000;
+
 /// The Pico's crystal.
 const XOSC_HZ: u32 = 12_000_000;
 /// The system PLL at 133 MHz: 12 MHz x 133 = 1,596 MHz VCO, / 6 / 2.
@@ -259,12 +263,13 @@ fn main() -> ! {
         }
         clipping = false;
         // The stack has seen its deepest frames (on core 0; core 1's own
-        // stack is a static of 7 KB).
+        // stack is a static, `dual.rs`: `CORE1_STACK`).
         let untouched = cortex_m_stack::stack_painted();
         let used = cortex_m_stack::stack_size() - untouched;
         let _ = write!(
             uart,
-            "memory: ram 65536 B, stack {} B of which used {} B, {} B never touched",
+            "memory: ram {} B, stack {} B of which used {} B, {} B never touched",
+            cortex_m_stack::stack().start.addr() - SRAM,
             cortex_m_stack::stack_size(),
             used,
             untouched
