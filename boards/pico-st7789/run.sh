@@ -103,24 +103,40 @@ echo "emulator build: flash $flash B, static RAM $ram B (no core 1 stack)"
 
 # Core 1's stack, which rp2040js cannot run: the deepest call chain from
 # the HAL's core-1 entry (with `core1_main` inlined) in the board image's
-# disassembly (harness/stack.mjs), without the two paths this scene cannot
-# take (`draw_local`: point and spot lights; `walk_listed`: bins with a
-# drawable list) and panics. The same band path is measured painted on
-# core 0 below. Core 1's stack is 7,168 B (`dual.rs`: `CORE1_STACK`), of
-# which the HAL keeps 8 B for core1_startup's arguments and the MPU guards
-# the lowest 32 B.
+# disassembly (harness/stack.mjs), without panics and without
+# `walk_listed` (bins with a drawable list, which the board's bins have no
+# room for: `render.rs` asserts it). Twice: `scene`, also without
+# `draw_local` (point and spot lights; the board's scene has a directional
+# light only), and `point/spot`, with it. The scene's band path is
+# measured painted on core 0 below. Both must fit in core 1's stack
+# (`dual.rs`: `CORE1_STACK`, its words; its address from the image) less
+# what the HAL takes of it: 8 B for core1_startup's arguments below its
+# 8-byte-aligned top, and the 32 B MPU guard at the first 32-byte boundary
+# from its bottom.
 step "core 1's stack (board image, call graph): harness/stack.mjs"
 llvm_objdump=$(find "$(rustc --print sysroot)" -name llvm-objdump -type f | head -n 1)
+llvm_nm=$(find "$(rustc --print sysroot)" -name llvm-nm -type f | head -n 1)
+panics='panic|slice_index_fail|unwrap_failed|expect_failed'
 core1=$(node "$here/harness/stack.mjs" "$llvm_objdump" "$here/target/board.elf" core1_startup \
-    'panic|slice_index_fail|unwrap_failed|expect_failed|draw_local|walk_listed')
+    "scene=$panics|walk_listed|draw_local" "point/spot=$panics|walk_listed")
 echo "$core1"
-core1_usable=$((7168 - 8 - 32))
-core1_bytes=${core1%% B:*}
-echo "core 1: $core1_bytes B of its $core1_usable B"
-if [ "$core1_bytes" -gt "$core1_usable" ]; then
-    echo "FAILED: core 1's stack is too small" >&2
+core1_words=$(sed -n 's/^static CORE1_STACK: hal::multicore::Stack<\([0-9]*\)>.*/\1/p' "$here/src/dual.rs")
+core1_addr=$("$llvm_nm" -C "$here/target/board.elf" | awk '$3 ~ /^glisten_pico_st7789::dual::CORE1_STACK(::h[0-9a-f]+)?$/ { print $1 }')
+if [ -z "$core1_words" ] || [ -z "$core1_addr" ]; then
+    echo "FAILED: no CORE1_STACK in src/dual.rs or in the board image" >&2
     exit 1
 fi
+core1_bottom=$((16#$core1_addr))
+core1_top=$(((core1_bottom + 4 * core1_words) & ~7))
+core1_usable=$((core1_top - 8 - ((core1_bottom + 31) & ~31) - 32))
+echo "core 1's stack: $((4 * core1_words)) B, $core1_usable B of them usable"
+while read -r name bytes _; do
+    echo "core 1, $name: $bytes B of its $core1_usable B ($((core1_usable - bytes)) B to spare)"
+    if [ "$bytes" -gt "$core1_usable" ]; then
+        echo "FAILED: core 1's stack is too small for its $name chain" >&2
+        exit 1
+    fi
+done <<<"$core1"
 
 # The board image itself, up to its first two-core frame (which would start
 # core 1, which rp2040js does not have): frame 0 through mipidsi, frame 1 on

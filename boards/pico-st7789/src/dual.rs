@@ -67,15 +67,20 @@ pub struct Core1<'f> {
     buffers: Option<&'static mut Storage>,
 }
 
-/// Core 1's stack: 7 KB. Core 1 runs only the band path; its deepest
-/// chain, the clipper's, is 6,268 B in the board image (run.sh, with
-/// `harness/stack.mjs`: the HAL's entry with `core1_main` 1,600 B, `share`
-/// 2,528 B and the band path 2,140 B, which the emulator build measures
-/// painted on core 0 with the clipping check), of the 7,128 B the HAL
-/// leaves. The HAL puts an MPU guard region at its bottom, so an overflow
-/// faults instead of corrupting.
+/// Core 1's stack: 8.5 KB. Core 1 runs only the band path. Its deepest
+/// chain in the board image (run.sh, with `harness/stack.mjs`, core of
+/// cd22056) is 7,608 B with a point or spot light: the HAL's entry with
+/// `core1_main` 1,600 B, `share` 2,528 B, `walk_chunks` 832 B and
+/// `draw_local` with what it calls 2,648 B. With the board's own scene (a
+/// directional light) it is 6,184 B, through a clipped triangle
+/// (`visit_clipped`: 2,056 B beneath `share`, which the emulator build
+/// measures painted on core 0, 2,068 B). The HAL leaves 8,664 B of the
+/// 8,704 (8 B of arguments, a 32 B MPU guard), so the point-light chain
+/// has 1,056 B (13.9%) to spare; the 7 KB before left 7,128 B, too few.
+/// The guard faults an overflow instead of letting it corrupt what lies
+/// below.
 #[cfg(not(feature = "emulator"))]
-static CORE1_STACK: hal::multicore::Stack<1792> = hal::multicore::Stack::new();
+static CORE1_STACK: hal::multicore::Stack<2176> = hal::multicore::Stack::new();
 
 #[cfg(not(feature = "emulator"))]
 impl<'f> Core1<'f> {
