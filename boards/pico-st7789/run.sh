@@ -25,7 +25,9 @@
 #
 # Exits non-zero if a build fails, a frame is incomplete or differs from the
 # host, the clipping check is missing or clips nothing, the firmware panics
-# or stalls, or it exceeds the RAM budget memory.x gives it (66 KB).
+# or stalls, it exceeds the RAM budget memory.x gives it (66 KB), or either
+# core's deepest call chain, with or without point and spot lights, does
+# not fit its stack (harness/stack.mjs).
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -137,6 +139,37 @@ while read -r name bytes _; do
         exit 1
     fi
 done <<<"$core1"
+
+# Core 0's stack in the board image, the same two ways: from `main`
+# (cortex-m-rt's `Reset` before it has no frame), plus `DMA_IRQ_0`, which
+# can strike at the deepest point, and its 32 B exception frame with up to
+# 4 B of alignment. The log's `core::fmt::write` calls its `dyn Write` and
+# its arguments' formatters indirectly; those calls are not followed (the
+# log is written from `main`'s own frame, not beneath the band path, and
+# the painted figure below covers it). Both must fit in the stack
+# cortex-m-rt leaves core 0: from the end of the statics to the end of
+# memory.x's RAM. The emulator build's painted figure (below) is the
+# scene's only: no frame here has a point or spot light.
+step "core 0's stack (board image, call graph): harness/stack.mjs"
+core0=$(node "$here/harness/stack.mjs" "$llvm_objdump" "$here/target/board.elf" main \
+    "scene=$panics|walk_listed|draw_local" "point/spot=$panics|walk_listed" \
+    --indirect '^core::fmt::write$')
+echo "$core0"
+irq=$(node "$here/harness/stack.mjs" "$llvm_objdump" "$here/target/board.elf" DMA_IRQ_0)
+echo "$irq"
+irq_bytes=$((${irq%% B:*} + 32 + 4))
+read -r stack_top stack_bottom < <("$llvm_nm" "$here/target/board.elf" | awk '
+    $3 == "_stack_start" { top = $1 } $3 == "_stack_end" { bottom = $1 }
+    END { print top, bottom }')
+core0_stack=$((16#$stack_top - 16#$stack_bottom))
+echo "core 0's stack: $core0_stack B ($ram_budget B of RAM less the statics)"
+while read -r name bytes _; do
+    echo "core 0, $name: $bytes + $irq_bytes B (DMA_IRQ_0) of its $core0_stack B ($((core0_stack - bytes - irq_bytes)) B to spare)"
+    if [ $((bytes + irq_bytes)) -gt "$core0_stack" ]; then
+        echo "FAILED: core 0's stack is too small for its $name chain" >&2
+        exit 1
+    fi
+done <<<"$core0"
 
 # The board image itself, up to its first two-core frame (which would start
 # core 1, which rp2040js does not have): frame 0 through mipidsi, frame 1 on
