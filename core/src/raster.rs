@@ -217,24 +217,39 @@ impl Footprint {
     /// for the binning pass that makes no list, which leaves it the scan.
     #[inline(always)]
     pub fn bounds(p: [(i32, i32); 3], viewport: Viewport) -> Option<Self> {
-        let [(x0, y0), (x1, y1), (x2, y2)] = p;
-        // Each product is below 2^30 (guard band): the difference fits.
-        let area2 = (y1 - y0) * (x2 - x0) - (x1 - x0) * (y2 - y0);
+        let area2 = doubled_area(p);
         if area2 <= 0 {
             return None;
         }
+        let footprint = Self::with_area(p, area2, viewport);
+        (footprint.x_min <= footprint.x_max && footprint.y_min <= footprint.y_max)
+            .then_some(footprint)
+    }
+
+    /// The footprint of a triangle known to pass [`Self::bounds`]'s tests
+    /// (one of the drawable list's), without them.
+    #[inline(always)]
+    pub fn of_drawn(p: [(i32, i32); 3], viewport: Viewport) -> Self {
+        Self::with_area(p, doubled_area(p), viewport)
+    }
+
+    /// The footprint of a triangle with doubled area `area2`, its box not
+    /// tested for being empty.
+    #[inline(always)]
+    fn with_area(p: [(i32, i32); 3], area2: i32, viewport: Viewport) -> Self {
+        let [(x0, y0), (x1, y1), (x2, y2)] = p;
         let (w, h) = (i32::from(viewport.width()), i32::from(viewport.height()));
         let (y_min, y_max) = pixel_range(y0.min(y1).min(y2), y0.max(y1).max(y2), h);
         let (y_min, y_max) = (y_min.max(0), y_max.min(h - 1));
         let (x_min, x_max) = pixel_range(x0.min(x1).min(x2), x0.max(x1).max(x2), w);
         let (x_min, x_max) = (x_min.max(0), x_max.min(w - 1));
-        (x_min <= x_max && y_min <= y_max).then_some(Self {
+        Self {
             area2,
             x_min,
             x_max,
             y_min,
             y_max,
-        })
+        }
     }
 
     /// The centre of the box's first pixel, `(x_min, y_min)`, in sub-pixels
@@ -308,6 +323,15 @@ pub(crate) const SCANNED_CENTRES: i32 = 8;
 /// the demo scene, 96% against 42%. 2 pixels^2 caught fewer (89% on the
 /// peer scene) and cost more: peer adaptive 0.4% (M4F), 0.1% (v6-M).
 pub(crate) const SCANNED_AREA2: i32 = 3 * 256;
+
+/// Twice the signed area of the triangle with sub-pixel vertices `p`
+/// (within the guard band: each product is below 2^30, so the difference
+/// fits), positive when it is front-facing.
+#[inline(always)]
+fn doubled_area(p: [(i32, i32); 3]) -> i32 {
+    let [(x0, y0), (x1, y1), (x2, y2)] = p;
+    (y1 - y0) * (x2 - x0) - (x1 - x0) * (y2 - y0)
+}
 
 /// The three directed edges of a triangle with vertices `p`, edge `k`
 /// opposite vertex `k`: `p1 -> p2`, `p2 -> p0`, `p0 -> p1`.
@@ -772,8 +796,9 @@ impl RasterTriangle {
     ///
     /// `known_drawn`: the triangle is known to pass [`Footprint::new`] (the
     /// binning pass's drawable list holds only such triangles), which
-    /// spares the scan of a small box's centres: that second scan cost 0.9%
-    /// of the peer scene's frame.
+    /// spares the scan of a small box's centres (that second scan cost 0.9%
+    /// of the peer scene's frame) and the tests of [`Footprint::bounds`]
+    /// (0.6% of the peer scene's M4F frame, 0.8% of its M3 one).
     #[inline(always)]
     pub fn set_up(
         &mut self,
@@ -782,9 +807,12 @@ impl RasterTriangle {
         known_drawn: bool,
     ) -> Result<(), Culled> {
         let p = [v.xy(0), v.xy(1), v.xy(2)];
-        let Some(footprint) = Footprint::bounds(p, viewport) else {
-            return Err(Culled::Bounds);
+        let footprint = if known_drawn {
+            Footprint::of_drawn(p, viewport)
+        } else {
+            Footprint::bounds(p, viewport).ok_or(Culled::Bounds)?
         };
+        debug_assert!(!known_drawn || Footprint::bounds(p, viewport).is_some());
         let Footprint {
             area2,
             x_min,
