@@ -113,9 +113,10 @@ impl HighlightCone {
     /// cut-off for certain, so that [`TriangleNormals::needs_specular`] says
     /// Blinn for this light (it tests the same first): the cheap half of the
     /// test, with no [`TriangleNormals`] to build. `true` also when every
-    /// triangle is Blinn.
+    /// triangle is Blinn. The normals by reference, as the mesh holds them:
+    /// a triangle decided here is never copied.
     #[inline(always)]
-    pub fn has_vertex_within(&self, normals: &[Normal; 3]) -> bool {
+    pub fn has_vertex_within(&self, normals: [&Normal; 3]) -> bool {
         self.always
             || normals
                 .iter()
@@ -342,7 +343,7 @@ mod tests {
                 let h = [f64::from(i) * 0.02, f64::from(j) * 0.02, 1.0];
                 for c in [0.9, 0.99, 0.999, 0.9999, 1.0] {
                     let cone = cone(h, c);
-                    if cone.has_vertex_within(&normals) {
+                    if cone.has_vertex_within(normals.each_ref()) {
                         sure += 1;
                         assert!(t.needs_specular(&cone, Test::EdgesOnly), "{h:?} {c}");
                     }
@@ -351,7 +352,7 @@ mod tests {
         }
         assert!(sure > 100 && sure < 21 * 21 * 5, "{sure}");
         // A cut-off at or below zero: every triangle is Blinn.
-        assert!(cone([0.0, -1.0, 0.0], -0.5).has_vertex_within(&normals));
+        assert!(cone([0.0, -1.0, 0.0], -0.5).has_vertex_within(normals.each_ref()));
     }
 
     #[test]

@@ -210,7 +210,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 classes(live, None)
             }
             ShadingMode::Adaptive => self.adaptive_classes(
-                normals,
+                normals.each_ref(),
                 inv_w,
                 area2,
                 live,

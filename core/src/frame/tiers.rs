@@ -87,7 +87,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     ) -> Classes {
         // Copied from the mesh only where they are read: most calls
         // decide without them.
-        let normals = || normals.map(|n| *n);
+        let copied = || copied(normals);
         let lights = &self.shader.lights;
         let all = ((1u16 << lights.len()) - 1) as u8;
         let live = self.shader.live;
@@ -113,7 +113,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 all,
                 self.options
                     .audit
-                    .then(|| run(&TriangleNormals::new(normals()), Test::Exact)),
+                    .then(|| run(&TriangleNormals::new(copied()), Test::Exact)),
             ),
             ShadingMode::Lambert => classes(0, None),
             ShadingMode::Cutoff => classes(live, None),
@@ -121,8 +121,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 classes(live, None)
             }
             ShadingMode::Adaptive => {
-                let normals = normals();
-                let sure = || sure_blinn(&self.shader, live, &normals);
+                let sure = || sure_blinn(&self.shader, live, normals);
                 self.adaptive_classes(
                     normals,
                     inv_w,
@@ -134,7 +133,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 )
             }
             ShadingMode::Paper => {
-                classes(run(&TriangleNormals::new(normals()), Test::EdgesOnly), None)
+                classes(run(&TriangleNormals::new(copied()), Test::EdgesOnly), None)
             }
         }
     }
@@ -156,7 +155,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     #[inline(always)]
     pub(super) fn adaptive_classes(
         &self,
-        normals: [Normal; 3],
+        normals: [&Normal; 3],
         inv_w: Option<[u16; 3]>,
         area2: i32,
         live: u8,
@@ -165,21 +164,23 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         (sure, run): (impl Fn() -> u8, impl Fn(&TriangleNormals) -> u8),
     ) -> Classes {
         let memo = memo.map(|(m, tri)| m.slot(self.mesh.triangles(), tri));
+        // Copied only past the memo and the cheap test.
+        let normals = || copied(normals);
         let gouraud_codes = |tri: &TriangleNormals| match inv_w {
             Some(w) if gouraud_allowed && area2 < EXACT_WEIGHTS_AREA2 => {
-                self.shader.gouraud_codes(normals, tri.min_dot(), w)
+                self.shader.gouraud_codes(normals(), tri.min_dot(), w)
             }
             _ => None,
         };
         let (mask, gouraud) = match memo.map_or(Memoized::Unknown, MemoSlot::get) {
             Memoized::Blinn => (live, None),
             Memoized::Lambert => (0, None),
-            Memoized::Gouraud => (0, self.shader.gouraud_codes_again(normals)),
+            Memoized::Gouraud => (0, self.shader.gouraud_codes_again(normals())),
             Memoized::Unknown => {
                 let (mask, gouraud) = if live != 0 && sure() == live {
                     (live, None)
                 } else {
-                    let tri = TriangleNormals::new(normals);
+                    let tri = TriangleNormals::new(normals());
                     let mask = run(&tri);
                     (mask, if mask == 0 { gouraud_codes(&tri) } else { None })
                 };
@@ -202,12 +203,20 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     }
 }
 
+/// A triangle's vertex normals, copied out of the mesh. Written out: as
+/// `normals.map(..)` it stayed a call on the x86-64 host, where it cost
+/// adaptive frames 0.1% of their instructions.
+#[inline(always)]
+fn copied(normals: [&Normal; 3]) -> [Normal; 3] {
+    [*normals[0], *normals[1], *normals[2]]
+}
+
 /// The lights of `live` whose cut-off some vertex of a triangle with these
 /// `normals` is within for certain
 /// ([`crate::classify::HighlightCone::has_vertex_within`]): Blinn for those
 /// lights, with no exact test. Out of line, as the exact test is.
 #[inline(never)]
-fn sure_blinn(shader: &PixelShader, live: u8, normals: &[Normal; 3]) -> u8 {
+fn sure_blinn(shader: &PixelShader, live: u8, normals: [&Normal; 3]) -> u8 {
     shader
         .lights
         .iter()
