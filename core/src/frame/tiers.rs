@@ -85,9 +85,6 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         area2: i32,
         memo: Option<(ClassMemo<'_>, &Triangle)>,
     ) -> Classes {
-        // Copied from the mesh only where they are read: most calls
-        // decide without them.
-        let copied = || copied(normals);
         let lights = &self.shader.lights;
         let all = ((1u16 << lights.len()) - 1) as u8;
         let live = self.shader.live;
@@ -113,7 +110,7 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                 all,
                 self.options
                     .audit
-                    .then(|| run(&TriangleNormals::new(copied()), Test::Exact)),
+                    .then(|| run(&TriangleNormals::new(copied(normals)), Test::Exact)),
             ),
             ShadingMode::Lambert => classes(0, None),
             ShadingMode::Cutoff => classes(live, None),
@@ -132,9 +129,10 @@ impl<C: OutputColor> Frame<'_, '_, C> {
                     (sure, |tri| run(tri, Test::Exact)),
                 )
             }
-            ShadingMode::Paper => {
-                classes(run(&TriangleNormals::new(copied()), Test::EdgesOnly), None)
-            }
+            ShadingMode::Paper => classes(
+                run(&TriangleNormals::new(copied(normals)), Test::EdgesOnly),
+                None,
+            ),
         }
     }
 
@@ -164,23 +162,21 @@ impl<C: OutputColor> Frame<'_, '_, C> {
         (sure, run): (impl Fn() -> u8, impl Fn(&TriangleNormals) -> u8),
     ) -> Classes {
         let memo = memo.map(|(m, tri)| m.slot(self.mesh.triangles(), tri));
-        // Copied only past the memo and the cheap test.
-        let normals = || copied(normals);
         let gouraud_codes = |tri: &TriangleNormals| match inv_w {
             Some(w) if gouraud_allowed && area2 < EXACT_WEIGHTS_AREA2 => {
-                self.shader.gouraud_codes(normals(), tri.min_dot(), w)
+                self.shader.gouraud_codes(copied(normals), tri.min_dot(), w)
             }
             _ => None,
         };
         let (mask, gouraud) = match memo.map_or(Memoized::Unknown, MemoSlot::get) {
             Memoized::Blinn => (live, None),
             Memoized::Lambert => (0, None),
-            Memoized::Gouraud => (0, self.shader.gouraud_codes_again(normals())),
+            Memoized::Gouraud => (0, self.shader.gouraud_codes_again(copied(normals))),
             Memoized::Unknown => {
                 let (mask, gouraud) = if live != 0 && sure() == live {
                     (live, None)
                 } else {
-                    let tri = TriangleNormals::new(normals());
+                    let tri = TriangleNormals::new(copied(normals));
                     let mask = run(&tri);
                     (mask, if mask == 0 { gouraud_codes(&tri) } else { None })
                 };
@@ -203,9 +199,12 @@ impl<C: OutputColor> Frame<'_, '_, C> {
     }
 }
 
-/// A triangle's vertex normals, copied out of the mesh. Written out: as
-/// `normals.map(..)` it stayed a call on the x86-64 host, where it cost
-/// adaptive frames 0.1% of their instructions.
+/// A triangle's vertex normals, copied out of the mesh: the classifier
+/// takes them by reference and copies them only where a test reads them
+/// (most pieces are decided without them, and the cheap Blinn test reads
+/// them in place). Written out: as `normals.map(..)` it stayed a call on
+/// the x86-64 host, where it cost adaptive frames 0.1% of their
+/// instructions.
 #[inline(always)]
 fn copied(normals: [&Normal; 3]) -> [Normal; 3] {
     [*normals[0], *normals[1], *normals[2]]
