@@ -118,9 +118,20 @@ echo "emulator build: flash $flash B, static RAM $ram B (no core 1 stack)"
 step "core 1's stack (board image, call graph): harness/stack.mjs"
 llvm_objdump=$(find "$(rustc --print sysroot)" -name llvm-objdump -type f | head -n 1)
 llvm_nm=$(find "$(rustc --print sysroot)" -name llvm-nm -type f | head -n 1)
-panics='panic|slice_index_fail|unwrap_failed|expect_failed'
+# Each line of `chains` (`NAME BYTES B: chain`, from stack.mjs) with `extra`
+# bytes on top must fit in `usable`: prints each and fails if one does not.
+check_chains() {
+    local core=$1 chains=$2 usable=$3 extra=$4 what=$5 name bytes
+    while read -r name bytes _; do
+        echo "$core, $name: $bytes$what of its $usable B ($((usable - bytes - extra)) B to spare)"
+        if [ $((bytes + extra)) -gt "$usable" ]; then
+            echo "FAILED: $core's stack is too small for its $name chain" >&2
+            exit 1
+        fi
+    done <<<"$chains"
+}
 core1=$(node "$here/harness/stack.mjs" "$llvm_objdump" "$here/target/board.elf" core1_startup \
-    "scene=$panics|walk_listed|draw_local" "point/spot=$panics|walk_listed")
+    "scene=walk_listed|draw_local" "point/spot=walk_listed")
 echo "$core1"
 core1_words=$(sed -n 's/^static CORE1_STACK: hal::multicore::Stack<\([0-9]*\)>.*/\1/p' "$here/src/dual.rs")
 core1_addr=$("$llvm_nm" -C "$here/target/board.elf" | awk '$3 ~ /^glisten_pico_st7789::dual::CORE1_STACK(::h[0-9a-f]+)?$/ { print $1 }')
@@ -132,13 +143,7 @@ core1_bottom=$((16#$core1_addr))
 core1_top=$(((core1_bottom + 4 * core1_words) & ~7))
 core1_usable=$((core1_top - 8 - ((core1_bottom + 31) & ~31) - 32))
 echo "core 1's stack: $((4 * core1_words)) B, $core1_usable B of them usable"
-while read -r name bytes _; do
-    echo "core 1, $name: $bytes B of its $core1_usable B ($((core1_usable - bytes)) B to spare)"
-    if [ "$bytes" -gt "$core1_usable" ]; then
-        echo "FAILED: core 1's stack is too small for its $name chain" >&2
-        exit 1
-    fi
-done <<<"$core1"
+check_chains "core 1" "$core1" "$core1_usable" 0 " B"
 
 # Core 0's stack in the board image, the same two ways: from `main`
 # (cortex-m-rt's `Reset` before it has no frame), plus `DMA_IRQ_0`, which
@@ -152,7 +157,7 @@ done <<<"$core1"
 # scene's only: no frame here has a point or spot light.
 step "core 0's stack (board image, call graph): harness/stack.mjs"
 core0=$(node "$here/harness/stack.mjs" "$llvm_objdump" "$here/target/board.elf" main \
-    "scene=$panics|walk_listed|draw_local" "point/spot=$panics|walk_listed" \
+    "scene=walk_listed|draw_local" "point/spot=walk_listed" \
     --indirect '^core::fmt::write$')
 echo "$core0"
 irq=$(node "$here/harness/stack.mjs" "$llvm_objdump" "$here/target/board.elf" DMA_IRQ_0)
@@ -163,13 +168,7 @@ read -r stack_top stack_bottom < <("$llvm_nm" "$here/target/board.elf" | awk '
     END { print top, bottom }')
 core0_stack=$((16#$stack_top - 16#$stack_bottom))
 echo "core 0's stack: $core0_stack B ($ram_budget B of RAM less the statics)"
-while read -r name bytes _; do
-    echo "core 0, $name: $bytes + $irq_bytes B (DMA_IRQ_0) of its $core0_stack B ($((core0_stack - bytes - irq_bytes)) B to spare)"
-    if [ $((bytes + irq_bytes)) -gt "$core0_stack" ]; then
-        echo "FAILED: core 0's stack is too small for its $name chain" >&2
-        exit 1
-    fi
-done <<<"$core0"
+check_chains "core 0" "$core0" "$core0_stack" "$irq_bytes" " + $irq_bytes B (DMA_IRQ_0)"
 
 # The board image itself, up to its first two-core frame (which would start
 # core 1, which rp2040js does not have): frame 0 through mipidsi, frame 1 on

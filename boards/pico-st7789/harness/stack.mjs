@@ -11,8 +11,8 @@
 // (`NAME DEPTH B: chain`, or `DEPTH B: chain` without a name), one line
 // each, in order. FUNCTION is matched against the demangled names (the one
 // that equals it, else the first that contains it); callees whose names
-// match SKIP-REGEX are left out (panics by default: they end in the panic
-// handler's loop). Exits 1 if a chain meets a call it cannot follow (`blx`,
+// match SKIP-REGEX are left out, and so are the panics, always (they end
+// in the panic handler's loop). Exits 1 if a chain meets a call it cannot follow (`blx`,
 // an indirect call) or a callee it does not know; with `--indirect`, the
 // indirect calls of the functions that match REGEX are left out instead,
 // and named on stderr. run.sh runs it for core 1, which rp2040js cannot
@@ -39,11 +39,9 @@ if (!objdump || !elf || !rootName) {
   process.exit(2);
 }
 const PANICS = 'panic|slice_index_fail|unwrap_failed|expect_failed';
-const skips = (skipArgs.length ? skipArgs : [PANICS]).map((arg) => {
-  const named = arg.match(/^([\w/.-]+)=(.*)$/);
-  return named
-    ? { name: named[1], skip: new RegExp(named[2]) }
-    : { name: null, skip: new RegExp(arg) };
+const skips = (skipArgs.length ? skipArgs : ['']).map((arg) => {
+  const [, name = null, extra = arg] = arg.match(/^([\w/.-]+)=(.*)$/) ?? [];
+  return { name, skip: new RegExp(extra ? `${PANICS}|${extra}` : PANICS) };
 });
 const text = execFileSync(objdump, ['-d', '--no-show-raw-insn', '-C', elf], {
   encoding: 'utf8',
